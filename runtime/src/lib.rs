@@ -162,8 +162,8 @@ pub trait Model: Send + Sync {
 /// `A_DE X_E = R_D − Σ_{(i, c) ∈ unit} A_Dc R_i`,
 ///
 /// solved by LU factorisation with partial pivoting (nalgebra): an `ND × ND` factorisation
-/// instead of an `n × n` one (for the shipped ESTM, 5 × 5 instead of 8 × 8). Returns all NaN
-/// if `A_DE`, hence `A`, is singular.
+/// instead of an `n × n` one (for the shipped ESTM, 5 × 5 instead of 8 × 8), and none at all
+/// when every row is a unit row (`ND = 0`). Returns all NaN if `A_DE`, hence `A`, is singular.
 pub fn solve_mass<const N: usize, const ND: usize, const M: usize>(
     a: &nalgebra::SMatrix<f64, N, N>,
     r: &nalgebra::SMatrix<f64, N, M>,
@@ -182,7 +182,14 @@ where
             .fold(r[(row, k)], |acc, &(t, c)| acc - a[(row, c)] * r[(t, k)])
     });
     let mut x = nalgebra::SMatrix::<f64, N, M>::zeros();
-    match ade.lu().solve(&rd) {
+    // Every row a unit row (`ND = 0`, e.g. `der(x) == -k * x`): nothing is left to factorise,
+    // and nalgebra's LU of a 0 × 0 matrix would panic.
+    let xe = if ND == 0 {
+        Some(nalgebra::SMatrix::<f64, ND, M>::zeros())
+    } else {
+        ade.lu().solve(&rd)
+    };
+    match xe {
         Some(xe) => {
             for &(t, c) in unit {
                 for k in 0..M {
@@ -276,5 +283,24 @@ mod tests {
         a[(2, 2)] = 0.0;
         let x = solve_mass::<3, 2, 1>(&a, &SVector::repeat(1.0), &[(0, 0)], &[1, 2], &[1, 2]);
         assert!(x.iter().all(|v| v.is_nan()));
+    }
+
+    /// Guards issue 9 item 3: with every row of `A` a unit row there is no block left, and the
+    /// solve must read `X` off `R` (permuted by the unit columns) instead of panicking in a
+    /// 0 × 0 LU.
+    #[test]
+    fn solve_mass_with_only_unit_rows_does_not_panic() {
+        let a = SMatrix::<f64, 1, 1>::identity();
+        let x = solve_mass::<1, 0, 1>(&a, &SVector::from([-2.5]), &[(0, 0)], &[], &[]);
+        assert_eq!(x[0], -2.5);
+        // Rows e_1ᵀ, e_2ᵀ, e_0ᵀ: X_c = R_i for each (i, c).
+        let mut a = SMatrix::<f64, 3, 3>::zeros();
+        a[(0, 1)] = 1.0;
+        a[(1, 2)] = 1.0;
+        a[(2, 0)] = 1.0;
+        let r = SMatrix::<f64, 3, 2>::from_row_slice(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+        let x = solve_mass::<3, 0, 2>(&a, &r, &[(0, 1), (1, 2), (2, 0)], &[], &[]);
+        assert_eq!(x, a.lu().solve(&r).unwrap());
+        assert_eq!(x.row(1), r.row(0));
     }
 }
