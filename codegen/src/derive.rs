@@ -21,7 +21,8 @@ pub struct System {
     pub lowered: Lowered,
     /// `A[i][j]`, the coefficient of `der(x_j)` in reduced equation `i`.
     pub a: Vec<Vec<ExprId>>,
-    /// `B[i][j]`, the coefficient of `x_j` in the part of `R_i` linear in the states.
+    /// `B[i][j]`, the coefficient of `x_j` in the part of `R_i` linear in the states, when it
+    /// depends on the parameters only (an input-dependent one, as in `u * x`, stays in `V`).
     pub b: Vec<Vec<ExprId>>,
     /// `V_i = B_i x − R_i`: inputs and nonlinear terms, moved to the right.
     pub v: Vec<ExprId>,
@@ -129,10 +130,25 @@ pub fn derive(mut l: Lowered, diags: &mut Diagnostics) -> Option<System> {
     let mut sx = Splitter::new(g, &l.states);
     let mut b = Vec::with_capacity(n);
     let mut v = Vec::with_capacity(n);
+    // `B = B(p)`: of a state's coefficient that depends on an input (`(k + F) * x`) only the
+    // input-free part (`k`) is an entry of `B` (`linear_matrix` takes the parameters only);
+    // the rest (`F * x`) stays in `V(x, u)`.
+    let mut su = Splitter::new(g, &l.inputs);
     for &r in &rem {
-        let s = sx.split(g, r);
+        let mut s = sx.split(g, r);
+        let mut rest = vec![s.constant, s.nonlinear];
+        for (j, c) in s.linear.iter_mut().enumerate() {
+            if su.depends(g, *c) {
+                let free = su.split(g, *c).constant;
+                let on_u = g.neg(free);
+                let on_u = g.add(&[*c, on_u]);
+                let xj = g.sym(l.states[j]);
+                rest.push(g.mul(&[on_u, xj]));
+                *c = free;
+            }
+        }
         b.push(s.linear);
-        let kn = g.add(&[s.constant, s.nonlinear]);
+        let kn = g.add(&rest);
         v.push(g.neg(kn));
     }
     // F = A(x, u) ẋ + R(x, u), differentiated with ẋ held fixed: ∂f/∂x = −A⁻¹ ∂F/∂x. With a
