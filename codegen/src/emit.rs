@@ -4,6 +4,8 @@
 //! The macro and the file generator both call [`emit`]; the generator only formats the tokens.
 //! Emitted paths are fully qualified (`::ctc_runtime::...`, `::core::...`), so user code that
 //! shadows `Result`, `Option` or `Vec` does not break it, and nothing allocates on the heap.
+//! Locals are hygienic by construction ([`crate::names`]): a user's name `k` is bound as `_k`,
+//! the emitter's own locals begin with `__` or are fixed names no user name becomes.
 
 use crate::cse::{self, Plan};
 use crate::derive::System;
@@ -97,7 +99,7 @@ impl<'a> Emitter<'a> {
         let mut out = Vec::with_capacity(bound.len());
         for (k, id) in bound.into_iter().enumerate() {
             let code = self.node(id).ts;
-            let name = format_ident!("_t{}", k);
+            let name = format_ident!("__t{}", k);
             out.push(quote!(let #name = #code;));
             self.temps.insert(id, name);
         }
@@ -177,6 +179,7 @@ impl<'a> Emitter<'a> {
                 let base = self.expr(*b);
                 let base = wrap(base, Prec::Atom);
                 let ts = match g.as_num(*e) {
+                    // `powi` takes an `i32`: a larger integer power is a `powf`, not truncated.
                     Some(k) if k.fract() == 0.0 && k.abs() <= i32::MAX as f64 => {
                         let k = Literal::i32_unsuffixed(k as i32);
                         quote!(#base.powi(#k))
@@ -255,7 +258,8 @@ impl<'a> Emitter<'a> {
                 let base = self.expr(*b);
                 if k == -1.0 {
                     den.push(wrap(base, Prec::Unary));
-                } else if k.fract() == 0.0 {
+                } else if k.fract() == 0.0 && -k <= i32::MAX as f64 {
+                    // Integer powers beyond `i32` go to `powf` below, never truncated.
                     let base = wrap(base, Prec::Atom);
                     let kk = Literal::i32_unsuffixed(-k as i32);
                     den.push(quote!(#base.powi(#kk)));
@@ -358,22 +362,27 @@ pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
     let (n_, nu_) = (l.states.len(), l.inputs.len());
     let vis = if def.public { quote!(pub) } else { quote!() };
 
-    // Local names of the symbols: the user's own names; derivatives `_d_<state>`.
+    // Local names (hygiene by construction, crate::names): a user name `k`, which begins with
+    // a letter, is bound as `_k`; the emitter's own locals begin with `__` (temporaries `__t0`,
+    // `__m`, `__r`, `__dr`, `__xd`, derivatives `__d_<state>`) or are fixed names that are
+    // never user names (`x`, `u`, `p`, `a`, `s`, `name`, ...). User names themselves appear
+    // only as fields of `Params` and in strings.
+    let local = |id: &Ident| format_ident!("_{}", id);
     let mut names: HashMap<SymId, Ident> = HashMap::new();
     for (d, &s) in def.params.iter().zip(&l.params) {
-        names.insert(s, d.name.clone());
+        names.insert(s, local(&d.name));
     }
     for (d, &s) in def.states.iter().zip(&l.states) {
-        names.insert(s, d.name.clone());
+        names.insert(s, local(&d.name));
     }
     for (d, &s) in def.states.iter().zip(&l.ders) {
-        names.insert(s, format_ident!("_d_{}", d.name));
+        names.insert(s, format_ident!("__d_{}", d.name));
     }
     for (d, &s) in def.inputs.iter().zip(&l.inputs) {
-        names.insert(s, d.name.clone());
+        names.insert(s, local(&d.name));
     }
     for (d, &s) in def.unknowns.iter().zip(&l.unknowns) {
-        names.insert(s, d.name.clone());
+        names.insert(s, local(&d.name));
     }
 
     let param_idents: Vec<&Ident> = def.params.iter().map(|d| &d.name).collect();
@@ -420,15 +429,15 @@ pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
     let bind = |used: &BTreeSet<SymId>, with_x: bool, with_u: bool, with_d: bool| -> TokenStream {
         let mut pats = Vec::new();
         let mut vals = Vec::new();
-        let pfields: Vec<&Ident> = l
+        let (pfields, plocals): (Vec<&Ident>, Vec<&Ident>) = l
             .params
             .iter()
             .zip(&param_idents)
             .filter(|(s, _)| used.contains(s))
-            .map(|(_, i)| *i)
-            .collect();
+            .map(|(s, i)| (*i, &names[s]))
+            .unzip();
         if !pfields.is_empty() {
-            pats.push(quote!(#params_ty { #(#pfields,)* .. }));
+            pats.push(quote!(#params_ty { #(#pfields: #plocals,)* .. }));
             vals.push(quote!(*p));
         }
         let arr = |syms: &[SymId],
@@ -459,7 +468,7 @@ pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
             pats.push(pt);
             vals.push(v);
         }
-        if with_d && let Some((pt, v)) = arr(&l.ders, quote!(_xd), &n) {
+        if with_d && let Some((pt, v)) = arr(&l.ders, quote!(__xd), &n) {
             pats.push(pt);
             vals.push(v);
         }
@@ -492,7 +501,7 @@ pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
         // Entries with derivative symbols (∂F/∂x of a state-dependent A) need ẋ = f(x, u).
         let needs_d = l.ders.iter().any(|s| b.used.contains(s));
         let mut binds = if needs_d {
-            quote!(let _xd = Self::rhs(x, u, p);)
+            quote!(let __xd = Self::rhs(x, u, p);)
         } else {
             quote!()
         };
@@ -503,7 +512,7 @@ pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
             .zip(&b.roots)
             .map(|((i, j), code)| {
                 let (i, j) = (Literal::usize_unsuffixed(*i), Literal::usize_unsuffixed(*j));
-                quote!(_m[(#i, #j)] = #code;)
+                quote!(__m[(#i, #j)] = #code;)
             })
             .collect();
         let mutable = if sets.is_empty() {
@@ -515,9 +524,9 @@ pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
             binds,
             quote! {
                 #(#lets)*
-                let #mutable _m = ::ctc_runtime::nalgebra::SMatrix::<f64, #rows, #cols>::zeros();
+                let #mutable __m = ::ctc_runtime::nalgebra::SMatrix::<f64, #rows, #cols>::zeros();
                 #(#sets)*
-                _m
+                __m
             },
         )
     };
@@ -577,9 +586,9 @@ pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
         }
     };
     let (solve_rhs, solve_jac, solve_ju) = (
-        solve("_r", &Literal::usize_unsuffixed(1)),
-        solve("_dr", &n),
-        solve("_dr", &nu),
+        solve("__r", &Literal::usize_unsuffixed(1)),
+        solve("__dr", &n),
+        solve("__dr", &nu),
     );
     let (b_bind, b_body) = matrix_fn(&sys.b, &n, &n, false);
     let (v_bind, v_body) = vector_fn(&sys.v);
@@ -593,7 +602,7 @@ pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
     for e in sys.outputs.iter().rev() {
         let b = body(g, &names, &[e.value]);
         out_used.extend(b.used.iter().copied());
-        let id = &def.unknowns[e.unknown].name;
+        let id = &names[&l.unknowns[e.unknown]];
         let lets = &b.lets;
         let v = &b.roots[0];
         if lets.is_empty() {
@@ -606,10 +615,10 @@ pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
         out_used.remove(&s);
     }
     let y_bind = bind(&out_used, true, true, true);
-    let y_idents: Vec<&Ident> = def.unknowns.iter().map(|d| &d.name).collect();
+    let y_idents: Vec<&Ident> = l.unknowns.iter().map(|s| &names[s]).collect();
     let needs_xd = l.ders.iter().any(|s| out_used.contains(s));
     let xd_stmt = if needs_xd {
-        quote!(let _xd = Self::rhs(x, u, p);)
+        quote!(let __xd = Self::rhs(x, u, p);)
     } else {
         quote!()
     };
@@ -707,8 +716,7 @@ pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
 
             /// From values in declaration order.
             pub fn from_array(a: [f64; #np]) -> Self {
-                let [#(#param_idents),*] = a;
-                Self { #(#param_idents),* }
+                Self { #(#param_idents: a[#idx]),* }
             }
 
             /// The values in declaration order.
@@ -780,7 +788,6 @@ pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
             /// Checks the model's `require` conditions; the first violated one is the error.
             /// Non-finite values fail every condition they enter.
             pub fn validate(&self) -> ::core::result::Result<(), ::ctc_runtime::ParamError> {
-                let p = self;
                 #validate_body
                 ::core::result::Result::Ok(())
             }
@@ -858,7 +865,7 @@ pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
                 u: &::ctc_runtime::nalgebra::SVector<f64, #nu>,
                 p: &#params_ty,
             ) -> ::ctc_runtime::nalgebra::SVector<f64, #n> {
-                let _r = -Self::residual(x, u, p);
+                let __r = -Self::residual(x, u, p);
                 #solve_rhs
             }
 
@@ -888,7 +895,7 @@ pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
                 u: &::ctc_runtime::nalgebra::SVector<f64, #nu>,
                 p: &#params_ty,
             ) -> ::ctc_runtime::nalgebra::SMatrix<f64, #n, #n> {
-                let _dr = -Self::residual_jacobian(x, u, p);
+                let __dr = -Self::residual_jacobian(x, u, p);
                 #solve_jac
             }
 
@@ -898,7 +905,7 @@ pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
                 u: &::ctc_runtime::nalgebra::SVector<f64, #nu>,
                 p: &#params_ty,
             ) -> ::ctc_runtime::nalgebra::SMatrix<f64, #n, #nu> {
-                let _dr = -Self::residual_input_jacobian(x, u, p);
+                let __dr = -Self::residual_input_jacobian(x, u, p);
                 #solve_ju
             }
 
@@ -962,16 +969,17 @@ fn validate(
     let mut out = TokenStream::new();
     for r in reqs {
         let b = body(g, names, &[r.lhs, r.rhs]);
-        let pf: Vec<&Ident> = l
+        let (pf, pl): (Vec<&Ident>, Vec<&Ident>) = l
             .params
             .iter()
-            .filter(|s| b.used.contains(s))
-            .map(|s| &names[s])
-            .collect();
+            .zip(&l.def.params)
+            .filter(|(s, _)| b.used.contains(s))
+            .map(|(s, d)| (&d.name, &names[s]))
+            .unzip();
         let bind = if pf.is_empty() {
             quote!()
         } else {
-            quote!(let #params_ty { #(#pf,)* .. } = *p;)
+            quote!(let #params_ty { #(#pf: #pl,)* .. } = *self;)
         };
         let lets = &b.lets;
         // Comparisons bind looser than arithmetic; only an `if` operand needs parentheses.
@@ -1000,7 +1008,7 @@ fn validate(
                 if !(#lhs #op #rhs) {
                     return ::core::result::Result::Err(::ctc_runtime::ParamError {
                         param: #pname,
-                        value: p.#pid,
+                        value: self.#pid,
                         condition: #text,
                         reason: #reason,
                     });

@@ -3,7 +3,8 @@
 //!
 //! Pipeline, one module per stage: [`parse`] (tokens → [`ast`]) → [`lower`] (names, `let`s,
 //! `fn`s, `der()`, checks → residuals in the hash-consed [`expr`] graph) → [`derive`]
-//! ([`linear`] extraction, [`eliminate`] unknowns, [`diff`] Jacobians) → [`emit`] (with [`cse`]).
+//! ([`linear`] extraction, [`eliminate`] unknowns, [`diff`] Jacobians) → [`emit`] (with [`cse`]);
+//! [`names`] holds the identifier rules that keep user names apart from emitted ones.
 //! The `model!` macro calls [`expand`]; the file generator ([`generate`]) calls the same and
 //! formats the result.
 //!
@@ -21,6 +22,7 @@ pub mod expr;
 pub mod generate;
 pub mod linear;
 pub mod lower;
+pub mod names;
 pub mod parse;
 pub mod text;
 
@@ -82,6 +84,10 @@ pub fn derive_source(
 
 fn fallback(m: &ast::ModelDef) -> TokenStream {
     let name = &m.name;
+    // A model name Rust cannot take gets no fallback items (they would add errors of their own).
+    if !names::is_valid_model_name(&name.to_string()) {
+        return TokenStream::new();
+    }
     let params = quote::format_ident!("{}Params", name);
     // Only names that can be fields, once each, so the fallback adds no error of its own.
     let mut seen = std::collections::HashSet::new();
@@ -89,7 +95,7 @@ fn fallback(m: &ast::ModelDef) -> TokenStream {
         .params
         .iter()
         .map(|d| &d.name)
-        .filter(|n| !lower::is_rust_keyword(&n.to_string()) && seen.insert(n.to_string()))
+        .filter(|n| names::is_valid(&n.to_string()) && seen.insert(n.to_string()))
         .collect();
     let vis = if m.public { quote!(pub) } else { quote!() };
     quote! {

@@ -94,21 +94,14 @@ pub struct Lowered {
 pub fn lower(src: &ModelSource, diags: &mut Diagnostics) -> Option<Lowered> {
     let m = &src.model;
     let start = diags.count();
+    // Identifier rules (reserved `_` prefix, ASCII, keywords, model name): crate::names.
+    crate::names::check(src, diags);
     let mut g = Graph::new();
     let mut names: HashMap<String, (Role, Span)> = HashMap::new();
     // Declared names in declaration order, so "did you mean" picks deterministically.
     let mut order: Vec<String> = Vec::new();
     let mut declare = |id: &Ident, role: Role, diags: &mut Diagnostics| {
         let s = id.to_string();
-        if RUST_KEYWORDS.contains(&s.as_str()) {
-            diags.error(
-                id.span(),
-                format!(
-                    "`{s}` is a Rust keyword and cannot name {}: rename it",
-                    role.noun()
-                ),
-            );
-        }
         if let Some((prev, _)) = names.get(&s) {
             let msg = if *prev == role {
                 format!(
@@ -423,19 +416,7 @@ fn plural(n: usize) -> &'static str {
 /// Names the DSL reserves for built-ins.
 const BUILTINS: &[&str] = &["der", "sqrt"];
 
-/// Rust keywords (strict and reserved), which cannot name fields of the emitted `Params`.
-/// Whether `name` is a Rust keyword (strict or reserved), which cannot name a field.
-pub fn is_rust_keyword(name: &str) -> bool {
-    RUST_KEYWORDS.contains(&name)
-}
-
-const RUST_KEYWORDS: &[&str] = &[
-    "as", "break", "const", "continue", "crate", "else", "enum", "extern", "false", "fn", "for",
-    "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return",
-    "self", "Self", "static", "struct", "super", "trait", "true", "type", "unsafe", "use", "where",
-    "while", "async", "await", "dyn", "abstract", "become", "box", "do", "final", "macro",
-    "override", "priv", "typeof", "unsized", "virtual", "yield", "try", "gen",
-];
+pub use crate::names::is_rust_keyword;
 
 #[derive(Clone, Copy)]
 enum Global {

@@ -167,135 +167,70 @@ impl EstmMftParams {
     ];
     /// From values in declaration order.
     pub fn from_array(a: [f64; 63]) -> Self {
-        let [
-            m1,
-            m2,
-            ms1,
-            ms2,
-            Iz1,
-            Iz2,
-            Ixs1,
-            Ixs2,
-            Ixz1,
-            Ixz2,
-            lf1,
-            lr1,
-            lh1,
-            lf2,
-            lr2,
-            lh2,
-            h1,
-            h2,
-            w1,
-            w2,
-            c1,
-            c2,
-            Cf1,
-            Cr1,
-            Cf2,
-            Cr2,
-            ef1,
-            er1,
-            ef2,
-            er2,
-            is,
-            vx,
-            mu,
-            tyre_C,
-            tyre_E,
-            d1r_B,
-            d1r_C,
-            d1r_D,
-            d1r_R,
-            d1r_K,
-            d1r_G,
-            d1r_H,
-            d1c_B,
-            d1c_C,
-            d1c_D,
-            d1c_R,
-            d1c_K,
-            d1c_G,
-            d1c_H,
-            d2r_B,
-            d2r_C,
-            d2r_D,
-            d2r_R,
-            d2r_K,
-            d2r_G,
-            d2r_H,
-            d2c_B,
-            d2c_C,
-            d2c_D,
-            d2c_R,
-            d2c_K,
-            d2c_G,
-            d2c_H,
-        ] = a;
         Self {
-            m1,
-            m2,
-            ms1,
-            ms2,
-            Iz1,
-            Iz2,
-            Ixs1,
-            Ixs2,
-            Ixz1,
-            Ixz2,
-            lf1,
-            lr1,
-            lh1,
-            lf2,
-            lr2,
-            lh2,
-            h1,
-            h2,
-            w1,
-            w2,
-            c1,
-            c2,
-            Cf1,
-            Cr1,
-            Cf2,
-            Cr2,
-            ef1,
-            er1,
-            ef2,
-            er2,
-            is,
-            vx,
-            mu,
-            tyre_C,
-            tyre_E,
-            d1r_B,
-            d1r_C,
-            d1r_D,
-            d1r_R,
-            d1r_K,
-            d1r_G,
-            d1r_H,
-            d1c_B,
-            d1c_C,
-            d1c_D,
-            d1c_R,
-            d1c_K,
-            d1c_G,
-            d1c_H,
-            d2r_B,
-            d2r_C,
-            d2r_D,
-            d2r_R,
-            d2r_K,
-            d2r_G,
-            d2r_H,
-            d2c_B,
-            d2c_C,
-            d2c_D,
-            d2c_R,
-            d2c_K,
-            d2c_G,
-            d2c_H,
+            m1: a[0],
+            m2: a[1],
+            ms1: a[2],
+            ms2: a[3],
+            Iz1: a[4],
+            Iz2: a[5],
+            Ixs1: a[6],
+            Ixs2: a[7],
+            Ixz1: a[8],
+            Ixz2: a[9],
+            lf1: a[10],
+            lr1: a[11],
+            lh1: a[12],
+            lf2: a[13],
+            lr2: a[14],
+            lh2: a[15],
+            h1: a[16],
+            h2: a[17],
+            w1: a[18],
+            w2: a[19],
+            c1: a[20],
+            c2: a[21],
+            Cf1: a[22],
+            Cr1: a[23],
+            Cf2: a[24],
+            Cr2: a[25],
+            ef1: a[26],
+            er1: a[27],
+            ef2: a[28],
+            er2: a[29],
+            is: a[30],
+            vx: a[31],
+            mu: a[32],
+            tyre_C: a[33],
+            tyre_E: a[34],
+            d1r_B: a[35],
+            d1r_C: a[36],
+            d1r_D: a[37],
+            d1r_R: a[38],
+            d1r_K: a[39],
+            d1r_G: a[40],
+            d1r_H: a[41],
+            d1c_B: a[42],
+            d1c_C: a[43],
+            d1c_D: a[44],
+            d1c_R: a[45],
+            d1c_K: a[46],
+            d1c_G: a[47],
+            d1c_H: a[48],
+            d2r_B: a[49],
+            d2r_C: a[50],
+            d2r_D: a[51],
+            d2r_R: a[52],
+            d2r_K: a[53],
+            d2r_G: a[54],
+            d2r_H: a[55],
+            d2c_B: a[56],
+            d2c_C: a[57],
+            d2c_D: a[58],
+            d2c_R: a[59],
+            d2c_K: a[60],
+            d2c_G: a[61],
+            d2c_H: a[62],
         }
     }
     /// The values in declaration order.
@@ -636,552 +571,573 @@ impl EstmMftParams {
     /// Checks the model's `require` conditions; the first violated one is the error.
     /// Non-finite values fail every condition they enter.
     pub fn validate(&self) -> ::core::result::Result<(), ::ctc_runtime::ParamError> {
-        let p = self;
         {
-            let EstmMftParams { d1r_B, .. } = *p;
-            if !(d1r_B > 0.0) {
+            let EstmMftParams { d1r_B: _d1r_B, .. } = *self;
+            if !(_d1r_B > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1r_B",
-                    value: p.d1r_B,
+                    value: self.d1r_B,
                     condition: "d1r_B > 0",
                     reason: "Magic Formula damper: stiffness factor B must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d1r_D, .. } = *p;
-            if !(d1r_D > 0.0) {
+            let EstmMftParams { d1r_D: _d1r_D, .. } = *self;
+            if !(_d1r_D > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1r_D",
-                    value: p.d1r_D,
+                    value: self.d1r_D,
                     condition: "d1r_D > 0",
                     reason: "Magic Formula damper: force scale D must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d1r_C, .. } = *p;
-            if !(d1r_C > 0.0) {
+            let EstmMftParams { d1r_C: _d1r_C, .. } = *self;
+            if !(_d1r_C > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1r_C",
-                    value: p.d1r_C,
+                    value: self.d1r_C,
                     condition: "d1r_C > 0",
                     reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d1r_C, .. } = *p;
-            if !(d1r_C <= 1.0) {
+            let EstmMftParams { d1r_C: _d1r_C, .. } = *self;
+            if !(_d1r_C <= 1.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1r_C",
-                    value: p.d1r_C,
+                    value: self.d1r_C,
                     condition: "d1r_C <= 1",
                     reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d1r_R, .. } = *p;
-            if !(d1r_R <= 1.0) {
+            let EstmMftParams { d1r_R: _d1r_R, .. } = *self;
+            if !(_d1r_R <= 1.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1r_R",
-                    value: p.d1r_R,
+                    value: self.d1r_R,
                     condition: "d1r_R <= 1",
                     reason: "Magic Formula damper: curvature factor R must be at most 1 (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d1r_R, d1r_K, .. } = *p;
-            if !(d1r_R + d1r_K >= 0.0) {
+            let EstmMftParams {
+                d1r_R: _d1r_R,
+                d1r_K: _d1r_K,
+                ..
+            } = *self;
+            if !(_d1r_R + _d1r_K >= 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1r_R",
-                    value: p.d1r_R,
+                    value: self.d1r_R,
                     condition: "d1r_R + d1r_K >= 0",
                     reason: "Magic Formula damper: R + K must be non-negative (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d1r_G, .. } = *p;
-            if !(d1r_G >= 0.0) {
+            let EstmMftParams { d1r_G: _d1r_G, .. } = *self;
+            if !(_d1r_G >= 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1r_G",
-                    value: p.d1r_G,
+                    value: self.d1r_G,
                     condition: "d1r_G >= 0",
                     reason: "Magic Formula damper: blow-off factor G must be non-negative (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d1r_H, .. } = *p;
-            if !(d1r_H > 0.0) {
+            let EstmMftParams { d1r_H: _d1r_H, .. } = *self;
+            if !(_d1r_H > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1r_H",
-                    value: p.d1r_H,
+                    value: self.d1r_H,
                     condition: "d1r_H > 0",
                     reason: "Magic Formula damper: blow-off exponent H must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d1c_B, .. } = *p;
-            if !(d1c_B > 0.0) {
+            let EstmMftParams { d1c_B: _d1c_B, .. } = *self;
+            if !(_d1c_B > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1c_B",
-                    value: p.d1c_B,
+                    value: self.d1c_B,
                     condition: "d1c_B > 0",
                     reason: "Magic Formula damper: stiffness factor B must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d1c_D, .. } = *p;
-            if !(d1c_D > 0.0) {
+            let EstmMftParams { d1c_D: _d1c_D, .. } = *self;
+            if !(_d1c_D > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1c_D",
-                    value: p.d1c_D,
+                    value: self.d1c_D,
                     condition: "d1c_D > 0",
                     reason: "Magic Formula damper: force scale D must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d1c_C, .. } = *p;
-            if !(d1c_C > 0.0) {
+            let EstmMftParams { d1c_C: _d1c_C, .. } = *self;
+            if !(_d1c_C > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1c_C",
-                    value: p.d1c_C,
+                    value: self.d1c_C,
                     condition: "d1c_C > 0",
                     reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d1c_C, .. } = *p;
-            if !(d1c_C <= 1.0) {
+            let EstmMftParams { d1c_C: _d1c_C, .. } = *self;
+            if !(_d1c_C <= 1.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1c_C",
-                    value: p.d1c_C,
+                    value: self.d1c_C,
                     condition: "d1c_C <= 1",
                     reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d1c_R, .. } = *p;
-            if !(d1c_R <= 1.0) {
+            let EstmMftParams { d1c_R: _d1c_R, .. } = *self;
+            if !(_d1c_R <= 1.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1c_R",
-                    value: p.d1c_R,
+                    value: self.d1c_R,
                     condition: "d1c_R <= 1",
                     reason: "Magic Formula damper: curvature factor R must be at most 1 (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d1c_R, d1c_K, .. } = *p;
-            if !(d1c_R + d1c_K >= 0.0) {
+            let EstmMftParams {
+                d1c_R: _d1c_R,
+                d1c_K: _d1c_K,
+                ..
+            } = *self;
+            if !(_d1c_R + _d1c_K >= 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1c_R",
-                    value: p.d1c_R,
+                    value: self.d1c_R,
                     condition: "d1c_R + d1c_K >= 0",
                     reason: "Magic Formula damper: R + K must be non-negative (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d1c_G, .. } = *p;
-            if !(d1c_G >= 0.0) {
+            let EstmMftParams { d1c_G: _d1c_G, .. } = *self;
+            if !(_d1c_G >= 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1c_G",
-                    value: p.d1c_G,
+                    value: self.d1c_G,
                     condition: "d1c_G >= 0",
                     reason: "Magic Formula damper: blow-off factor G must be non-negative (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d1c_H, .. } = *p;
-            if !(d1c_H > 0.0) {
+            let EstmMftParams { d1c_H: _d1c_H, .. } = *self;
+            if !(_d1c_H > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1c_H",
-                    value: p.d1c_H,
+                    value: self.d1c_H,
                     condition: "d1c_H > 0",
                     reason: "Magic Formula damper: blow-off exponent H must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d2r_B, .. } = *p;
-            if !(d2r_B > 0.0) {
+            let EstmMftParams { d2r_B: _d2r_B, .. } = *self;
+            if !(_d2r_B > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2r_B",
-                    value: p.d2r_B,
+                    value: self.d2r_B,
                     condition: "d2r_B > 0",
                     reason: "Magic Formula damper: stiffness factor B must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d2r_D, .. } = *p;
-            if !(d2r_D > 0.0) {
+            let EstmMftParams { d2r_D: _d2r_D, .. } = *self;
+            if !(_d2r_D > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2r_D",
-                    value: p.d2r_D,
+                    value: self.d2r_D,
                     condition: "d2r_D > 0",
                     reason: "Magic Formula damper: force scale D must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d2r_C, .. } = *p;
-            if !(d2r_C > 0.0) {
+            let EstmMftParams { d2r_C: _d2r_C, .. } = *self;
+            if !(_d2r_C > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2r_C",
-                    value: p.d2r_C,
+                    value: self.d2r_C,
                     condition: "d2r_C > 0",
                     reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d2r_C, .. } = *p;
-            if !(d2r_C <= 1.0) {
+            let EstmMftParams { d2r_C: _d2r_C, .. } = *self;
+            if !(_d2r_C <= 1.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2r_C",
-                    value: p.d2r_C,
+                    value: self.d2r_C,
                     condition: "d2r_C <= 1",
                     reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d2r_R, .. } = *p;
-            if !(d2r_R <= 1.0) {
+            let EstmMftParams { d2r_R: _d2r_R, .. } = *self;
+            if !(_d2r_R <= 1.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2r_R",
-                    value: p.d2r_R,
+                    value: self.d2r_R,
                     condition: "d2r_R <= 1",
                     reason: "Magic Formula damper: curvature factor R must be at most 1 (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d2r_R, d2r_K, .. } = *p;
-            if !(d2r_R + d2r_K >= 0.0) {
+            let EstmMftParams {
+                d2r_R: _d2r_R,
+                d2r_K: _d2r_K,
+                ..
+            } = *self;
+            if !(_d2r_R + _d2r_K >= 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2r_R",
-                    value: p.d2r_R,
+                    value: self.d2r_R,
                     condition: "d2r_R + d2r_K >= 0",
                     reason: "Magic Formula damper: R + K must be non-negative (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d2r_G, .. } = *p;
-            if !(d2r_G >= 0.0) {
+            let EstmMftParams { d2r_G: _d2r_G, .. } = *self;
+            if !(_d2r_G >= 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2r_G",
-                    value: p.d2r_G,
+                    value: self.d2r_G,
                     condition: "d2r_G >= 0",
                     reason: "Magic Formula damper: blow-off factor G must be non-negative (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d2r_H, .. } = *p;
-            if !(d2r_H > 0.0) {
+            let EstmMftParams { d2r_H: _d2r_H, .. } = *self;
+            if !(_d2r_H > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2r_H",
-                    value: p.d2r_H,
+                    value: self.d2r_H,
                     condition: "d2r_H > 0",
                     reason: "Magic Formula damper: blow-off exponent H must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d2c_B, .. } = *p;
-            if !(d2c_B > 0.0) {
+            let EstmMftParams { d2c_B: _d2c_B, .. } = *self;
+            if !(_d2c_B > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2c_B",
-                    value: p.d2c_B,
+                    value: self.d2c_B,
                     condition: "d2c_B > 0",
                     reason: "Magic Formula damper: stiffness factor B must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d2c_D, .. } = *p;
-            if !(d2c_D > 0.0) {
+            let EstmMftParams { d2c_D: _d2c_D, .. } = *self;
+            if !(_d2c_D > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2c_D",
-                    value: p.d2c_D,
+                    value: self.d2c_D,
                     condition: "d2c_D > 0",
                     reason: "Magic Formula damper: force scale D must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d2c_C, .. } = *p;
-            if !(d2c_C > 0.0) {
+            let EstmMftParams { d2c_C: _d2c_C, .. } = *self;
+            if !(_d2c_C > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2c_C",
-                    value: p.d2c_C,
+                    value: self.d2c_C,
                     condition: "d2c_C > 0",
                     reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d2c_C, .. } = *p;
-            if !(d2c_C <= 1.0) {
+            let EstmMftParams { d2c_C: _d2c_C, .. } = *self;
+            if !(_d2c_C <= 1.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2c_C",
-                    value: p.d2c_C,
+                    value: self.d2c_C,
                     condition: "d2c_C <= 1",
                     reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d2c_R, .. } = *p;
-            if !(d2c_R <= 1.0) {
+            let EstmMftParams { d2c_R: _d2c_R, .. } = *self;
+            if !(_d2c_R <= 1.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2c_R",
-                    value: p.d2c_R,
+                    value: self.d2c_R,
                     condition: "d2c_R <= 1",
                     reason: "Magic Formula damper: curvature factor R must be at most 1 (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d2c_R, d2c_K, .. } = *p;
-            if !(d2c_R + d2c_K >= 0.0) {
+            let EstmMftParams {
+                d2c_R: _d2c_R,
+                d2c_K: _d2c_K,
+                ..
+            } = *self;
+            if !(_d2c_R + _d2c_K >= 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2c_R",
-                    value: p.d2c_R,
+                    value: self.d2c_R,
                     condition: "d2c_R + d2c_K >= 0",
                     reason: "Magic Formula damper: R + K must be non-negative (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d2c_G, .. } = *p;
-            if !(d2c_G >= 0.0) {
+            let EstmMftParams { d2c_G: _d2c_G, .. } = *self;
+            if !(_d2c_G >= 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2c_G",
-                    value: p.d2c_G,
+                    value: self.d2c_G,
                     condition: "d2c_G >= 0",
                     reason: "Magic Formula damper: blow-off factor G must be non-negative (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { d2c_H, .. } = *p;
-            if !(d2c_H > 0.0) {
+            let EstmMftParams { d2c_H: _d2c_H, .. } = *self;
+            if !(_d2c_H > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2c_H",
-                    value: p.d2c_H,
+                    value: self.d2c_H,
                     condition: "d2c_H > 0",
                     reason: "Magic Formula damper: blow-off exponent H must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmMftParams { m1, .. } = *p;
-            if !(m1 > 0.0) {
+            let EstmMftParams { m1: _m1, .. } = *self;
+            if !(_m1 > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "m1",
-                    value: p.m1,
+                    value: self.m1,
                     condition: "m1 > 0",
                     reason: "masses must be positive",
                 });
             }
         }
         {
-            let EstmMftParams { m2, .. } = *p;
-            if !(m2 > 0.0) {
+            let EstmMftParams { m2: _m2, .. } = *self;
+            if !(_m2 > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "m2",
-                    value: p.m2,
+                    value: self.m2,
                     condition: "m2 > 0",
                     reason: "masses must be positive",
                 });
             }
         }
         {
-            let EstmMftParams { ms1, .. } = *p;
-            if !(ms1 > 0.0) {
+            let EstmMftParams { ms1: _ms1, .. } = *self;
+            if !(_ms1 > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "ms1",
-                    value: p.ms1,
+                    value: self.ms1,
                     condition: "ms1 > 0",
                     reason: "masses must be positive",
                 });
             }
         }
         {
-            let EstmMftParams { ms2, .. } = *p;
-            if !(ms2 > 0.0) {
+            let EstmMftParams { ms2: _ms2, .. } = *self;
+            if !(_ms2 > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "ms2",
-                    value: p.ms2,
+                    value: self.ms2,
                     condition: "ms2 > 0",
                     reason: "masses must be positive",
                 });
             }
         }
         {
-            let EstmMftParams { Iz1, .. } = *p;
-            if !(Iz1 > 0.0) {
+            let EstmMftParams { Iz1: _Iz1, .. } = *self;
+            if !(_Iz1 > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "Iz1",
-                    value: p.Iz1,
+                    value: self.Iz1,
                     condition: "Iz1 > 0",
                     reason: "inertias must be positive",
                 });
             }
         }
         {
-            let EstmMftParams { Iz2, .. } = *p;
-            if !(Iz2 > 0.0) {
+            let EstmMftParams { Iz2: _Iz2, .. } = *self;
+            if !(_Iz2 > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "Iz2",
-                    value: p.Iz2,
+                    value: self.Iz2,
                     condition: "Iz2 > 0",
                     reason: "inertias must be positive",
                 });
             }
         }
         {
-            let EstmMftParams { Ixs1, .. } = *p;
-            if !(Ixs1 > 0.0) {
+            let EstmMftParams { Ixs1: _Ixs1, .. } = *self;
+            if !(_Ixs1 > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "Ixs1",
-                    value: p.Ixs1,
+                    value: self.Ixs1,
                     condition: "Ixs1 > 0",
                     reason: "inertias must be positive",
                 });
             }
         }
         {
-            let EstmMftParams { Ixs2, .. } = *p;
-            if !(Ixs2 > 0.0) {
+            let EstmMftParams { Ixs2: _Ixs2, .. } = *self;
+            if !(_Ixs2 > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "Ixs2",
-                    value: p.Ixs2,
+                    value: self.Ixs2,
                     condition: "Ixs2 > 0",
                     reason: "inertias must be positive",
                 });
             }
         }
         {
-            let EstmMftParams { vx, .. } = *p;
-            if !(vx > 0.0) {
+            let EstmMftParams { vx: _vx, .. } = *self;
+            if !(_vx > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "vx",
-                    value: p.vx,
+                    value: self.vx,
                     condition: "vx > 0",
                     reason: "the forward speed must be positive (the slip angles divide by it)",
                 });
             }
         }
         {
-            let EstmMftParams { is, .. } = *p;
-            if !(is > 0.0) {
+            let EstmMftParams { is: _is, .. } = *self;
+            if !(_is > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "is",
-                    value: p.is,
+                    value: self.is,
                     condition: "is > 0",
                     reason: "the steering ratio must be positive",
                 });
             }
         }
         {
-            let EstmMftParams { mu, .. } = *p;
-            if !(mu > 0.0) {
+            let EstmMftParams { mu: _mu, .. } = *self;
+            if !(_mu > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "mu",
-                    value: p.mu,
+                    value: self.mu,
                     condition: "mu > 0",
                     reason: "the friction coefficient must be positive (it sets the peak tyre force)",
                 });
             }
         }
         {
-            let EstmMftParams { tyre_C, .. } = *p;
-            if !(tyre_C > 0.0) {
+            let EstmMftParams {
+                tyre_C: _tyre_C, ..
+            } = *self;
+            if !(_tyre_C > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "tyre_C",
-                    value: p.tyre_C,
+                    value: self.tyre_C,
                     condition: "tyre_C > 0",
                     reason: "Magic Formula tyre: shape factor C must be in (0, 2) (C >= 2 reverses the force at large slip)",
                 });
             }
         }
         {
-            let EstmMftParams { tyre_C, .. } = *p;
-            if !(tyre_C < 2.0) {
+            let EstmMftParams {
+                tyre_C: _tyre_C, ..
+            } = *self;
+            if !(_tyre_C < 2.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "tyre_C",
-                    value: p.tyre_C,
+                    value: self.tyre_C,
                     condition: "tyre_C < 2",
                     reason: "Magic Formula tyre: shape factor C must be in (0, 2) (C >= 2 reverses the force at large slip)",
                 });
             }
         }
         {
-            let EstmMftParams { tyre_E, .. } = *p;
-            if !(tyre_E <= 1.0) {
+            let EstmMftParams {
+                tyre_E: _tyre_E, ..
+            } = *self;
+            if !(_tyre_E <= 1.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "tyre_E",
-                    value: p.tyre_E,
+                    value: self.tyre_E,
                     condition: "tyre_E <= 1",
                     reason: "Magic Formula tyre: curvature factor E must be at most 1 (else the force is not monotone up to the peak)",
                 });
             }
         }
         {
-            let EstmMftParams { Cf1, .. } = *p;
-            if !(Cf1 > 0.0) {
+            let EstmMftParams { Cf1: _Cf1, .. } = *self;
+            if !(_Cf1 > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "Cf1",
-                    value: p.Cf1,
+                    value: self.Cf1,
                     condition: "Cf1 > 0",
                     reason: "cornering stiffnesses must be positive (B = Ca / (C D) of the Magic Formula)",
                 });
             }
         }
         {
-            let EstmMftParams { Cr1, .. } = *p;
-            if !(Cr1 > 0.0) {
+            let EstmMftParams { Cr1: _Cr1, .. } = *self;
+            if !(_Cr1 > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "Cr1",
-                    value: p.Cr1,
+                    value: self.Cr1,
                     condition: "Cr1 > 0",
                     reason: "cornering stiffnesses must be positive (B = Ca / (C D) of the Magic Formula)",
                 });
             }
         }
         {
-            let EstmMftParams { Cf2, .. } = *p;
-            if !(Cf2 > 0.0) {
+            let EstmMftParams { Cf2: _Cf2, .. } = *self;
+            if !(_Cf2 > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "Cf2",
-                    value: p.Cf2,
+                    value: self.Cf2,
                     condition: "Cf2 > 0",
                     reason: "cornering stiffnesses must be positive (B = Ca / (C D) of the Magic Formula)",
                 });
             }
         }
         {
-            let EstmMftParams { Cr2, .. } = *p;
-            if !(Cr2 > 0.0) {
+            let EstmMftParams { Cr2: _Cr2, .. } = *self;
+            if !(_Cr2 > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "Cr2",
-                    value: p.Cr2,
+                    value: self.Cr2,
                     condition: "Cr2 > 0",
                     reason: "cornering stiffnesses must be positive (B = Ca / (C D) of the Magic Formula)",
                 });
@@ -1495,50 +1451,50 @@ impl EstmMft {
     /// The mass matrix `A(p)` of `A ẋ + B x = V(x, u)`: row `i` holds the coefficients of the derivatives in reduced equation `i`.
     pub fn mass_matrix(p: &EstmMftParams) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8> {
         let EstmMftParams {
-            m1,
-            m2,
-            ms1,
-            ms2,
-            Iz1,
-            Iz2,
-            Ixs1,
-            Ixs2,
-            Ixz1,
-            Ixz2,
-            lh1,
-            lh2,
-            h1,
-            h2,
+            m1: _m1,
+            m2: _m2,
+            ms1: _ms1,
+            ms2: _ms2,
+            Iz1: _Iz1,
+            Iz2: _Iz2,
+            Ixs1: _Ixs1,
+            Ixs2: _Ixs2,
+            Ixz1: _Ixz1,
+            Ixz2: _Ixz2,
+            lh1: _lh1,
+            lh2: _lh2,
+            h1: _h1,
+            h2: _h2,
             ..
         } = *p;
-        let _t0 = lh2 + lh1;
-        let _t1 = -ms1 * h1;
-        let _t2 = -ms2 * h2;
-        let mut _m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 8>::zeros();
-        _m[(0, 2)] = 1.0;
-        _m[(1, 4)] = 1.0;
-        _m[(2, 6)] = 1.0;
-        _m[(3, 0)] = m1 * lh1;
-        _m[(3, 1)] = Iz1;
-        _m[(3, 5)] = -Ixz1 - ms1 * lh1 * h1;
-        _m[(4, 0)] = _t1;
-        _m[(4, 1)] = -Ixz1;
-        _m[(4, 5)] = Ixs1;
-        _m[(5, 0)] = m1 + m2;
-        _m[(5, 1)] = -m2 * _t0;
-        _m[(5, 3)] = m2 * lh2;
-        _m[(5, 5)] = _t1;
-        _m[(5, 7)] = _t2;
-        _m[(6, 0)] = m1 * lh2;
-        _m[(6, 1)] = Iz2;
-        _m[(6, 3)] = -Iz2;
-        _m[(6, 5)] = -ms1 * lh2 * h1;
-        _m[(6, 7)] = -Ixz2;
-        _m[(7, 0)] = _t2;
-        _m[(7, 1)] = -Ixz2 + ms2 * h2 * _t0;
-        _m[(7, 3)] = Ixz2 - ms2 * lh2 * h2;
-        _m[(7, 7)] = Ixs2;
-        _m
+        let __t0 = _lh2 + _lh1;
+        let __t1 = -_ms1 * _h1;
+        let __t2 = -_ms2 * _h2;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 8>::zeros();
+        __m[(0, 2)] = 1.0;
+        __m[(1, 4)] = 1.0;
+        __m[(2, 6)] = 1.0;
+        __m[(3, 0)] = _m1 * _lh1;
+        __m[(3, 1)] = _Iz1;
+        __m[(3, 5)] = -_Ixz1 - _ms1 * _lh1 * _h1;
+        __m[(4, 0)] = __t1;
+        __m[(4, 1)] = -_Ixz1;
+        __m[(4, 5)] = _Ixs1;
+        __m[(5, 0)] = _m1 + _m2;
+        __m[(5, 1)] = -_m2 * __t0;
+        __m[(5, 3)] = _m2 * _lh2;
+        __m[(5, 5)] = __t1;
+        __m[(5, 7)] = __t2;
+        __m[(6, 0)] = _m1 * _lh2;
+        __m[(6, 1)] = _Iz2;
+        __m[(6, 3)] = -_Iz2;
+        __m[(6, 5)] = -_ms1 * _lh2 * _h1;
+        __m[(6, 7)] = -_Ixz2;
+        __m[(7, 0)] = __t2;
+        __m[(7, 1)] = -_Ixz2 + _ms2 * _h2 * __t0;
+        __m[(7, 3)] = _Ixz2 - _ms2 * _lh2 * _h2;
+        __m[(7, 7)] = _Ixs2;
+        __m
     }
     /// The mass matrix at a state: the same as [`Self::mass_matrix`] for this model,
     /// whose `A` depends on the parameters only.
@@ -1552,33 +1508,33 @@ impl EstmMft {
     /// The linear matrix `B(p)`: the coefficients of the states in the part of the equations that is linear in them.
     pub fn linear_matrix(p: &EstmMftParams) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8> {
         let EstmMftParams {
-            m1,
-            m2,
-            ms1,
-            ms2,
-            lh1,
-            lh2,
-            h1,
-            h2,
-            w1,
-            w2,
-            c1,
-            c2,
-            vx,
+            m1: _m1,
+            m2: _m2,
+            ms1: _ms1,
+            ms2: _ms2,
+            lh1: _lh1,
+            lh2: _lh2,
+            h1: _h1,
+            h2: _h2,
+            w1: _w1,
+            w2: _w2,
+            c1: _c1,
+            c2: _c2,
+            vx: _vx,
             ..
         } = *p;
-        let mut _m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 8>::zeros();
-        _m[(0, 3)] = -1.0;
-        _m[(1, 5)] = -1.0;
-        _m[(2, 7)] = -1.0;
-        _m[(3, 1)] = m1 * lh1 * vx;
-        _m[(4, 1)] = -ms1 * h1 * vx;
-        _m[(4, 4)] = c1 * w1.powi(2) - 9.81 * ms1 * h1;
-        _m[(5, 1)] = m1 * vx + m2 * vx;
-        _m[(6, 1)] = m1 * lh2 * vx;
-        _m[(7, 1)] = -ms2 * h2 * vx;
-        _m[(7, 6)] = c2 * w2.powi(2) - 9.81 * ms2 * h2;
-        _m
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 8>::zeros();
+        __m[(0, 3)] = -1.0;
+        __m[(1, 5)] = -1.0;
+        __m[(2, 7)] = -1.0;
+        __m[(3, 1)] = _m1 * _lh1 * _vx;
+        __m[(4, 1)] = -_ms1 * _h1 * _vx;
+        __m[(4, 4)] = _c1 * _w1.powi(2) - 9.81 * _ms1 * _h1;
+        __m[(5, 1)] = _m1 * _vx + _m2 * _vx;
+        __m[(6, 1)] = _m1 * _lh2 * _vx;
+        __m[(7, 1)] = -_ms2 * _h2 * _vx;
+        __m[(7, 6)] = _c2 * _w2.powi(2) - 9.81 * _ms2 * _h2;
+        __m
     }
     /// The remainder `V(x, u; p)`: inputs and nonlinear terms, moved to the right.
     pub fn nonlinear(
@@ -1588,179 +1544,200 @@ impl EstmMft {
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 8> {
         let (
             EstmMftParams {
-                m1,
-                m2,
-                lf1,
-                lr1,
-                lh1,
-                lf2,
-                lr2,
-                lh2,
-                w1,
-                w2,
-                Cf1,
-                Cr1,
-                Cf2,
-                Cr2,
-                ef1,
-                er1,
-                ef2,
-                er2,
-                is,
-                vx,
-                mu,
-                tyre_C,
-                tyre_E,
-                d1r_B,
-                d1r_C,
-                d1r_D,
-                d1r_R,
-                d1r_K,
-                d1r_G,
-                d1r_H,
-                d1c_B,
-                d1c_C,
-                d1c_D,
-                d1c_R,
-                d1c_K,
-                d1c_G,
-                d1c_H,
-                d2r_B,
-                d2r_C,
-                d2r_D,
-                d2r_R,
-                d2r_K,
-                d2r_G,
-                d2r_H,
-                d2c_B,
-                d2c_C,
-                d2c_D,
-                d2c_R,
-                d2c_K,
-                d2c_G,
-                d2c_H,
+                m1: _m1,
+                m2: _m2,
+                lf1: _lf1,
+                lr1: _lr1,
+                lh1: _lh1,
+                lf2: _lf2,
+                lr2: _lr2,
+                lh2: _lh2,
+                w1: _w1,
+                w2: _w2,
+                Cf1: _Cf1,
+                Cr1: _Cr1,
+                Cf2: _Cf2,
+                Cr2: _Cr2,
+                ef1: _ef1,
+                er1: _er1,
+                ef2: _ef2,
+                er2: _er2,
+                is: _is,
+                vx: _vx,
+                mu: _mu,
+                tyre_C: _tyre_C,
+                tyre_E: _tyre_E,
+                d1r_B: _d1r_B,
+                d1r_C: _d1r_C,
+                d1r_D: _d1r_D,
+                d1r_R: _d1r_R,
+                d1r_K: _d1r_K,
+                d1r_G: _d1r_G,
+                d1r_H: _d1r_H,
+                d1c_B: _d1c_B,
+                d1c_C: _d1c_C,
+                d1c_D: _d1c_D,
+                d1c_R: _d1c_R,
+                d1c_K: _d1c_K,
+                d1c_G: _d1c_G,
+                d1c_H: _d1c_H,
+                d2r_B: _d2r_B,
+                d2r_C: _d2r_C,
+                d2r_D: _d2r_D,
+                d2r_R: _d2r_R,
+                d2r_K: _d2r_K,
+                d2r_G: _d2r_G,
+                d2r_H: _d2r_H,
+                d2c_B: _d2c_B,
+                d2c_C: _d2c_C,
+                d2c_D: _d2c_D,
+                d2c_R: _d2c_R,
+                d2c_K: _d2c_K,
+                d2c_G: _d2c_G,
+                d2c_H: _d2c_H,
                 ..
             },
-            [vy1, r1, theta_h, dtheta_h, phi1, dphi1, phi2, dphi2],
-            [delta_H],
+            [_vy1, _r1, _theta_h, _dtheta_h, _phi1, _dphi1, _phi2, _dphi2],
+            [_delta_H],
         ) = (*p, <[f64; 8]>::from(*x), <[f64; 1]>::from(*u));
-        let _t0 = 1.0 / vx;
-        let _t1 = delta_H / is - _t0 * vy1 - lf1 * _t0 * r1 + ef1 * phi1;
-        let _t2 = 1.0 / (2.0 * lh2 - lf2 + lr2);
-        let _t3 = -2.0 * m2 * lh2 * _t2;
-        let _t4 = lf1 + lr1;
-        let _t5 = 1.0 / _t4;
-        let _t6 = m1 * lf1 + (lf1 + lh1) * (m2 + _t3);
-        let _t7 = m1 + m2 + _t3 - _t5 * _t6;
-        let _t8 = 1.0 / mu;
-        let _t9 = 1.0 / _t7;
-        let _t10 = 1.0 / tyre_C;
-        let _t11 = 0.1019367991845056 * Cf1 * _t8 * _t10 * _t1 * _t9;
-        let _t12 = (tyre_C
-            * (_t11 + tyre_E * (_t11.atan() - 0.1019367991845056 * Cf1 * _t8 * _t10 * _t1 * _t9))
+        let __t0 = 1.0 / _vx;
+        let __t1 = _delta_H / _is - __t0 * _vy1 - _lf1 * __t0 * _r1 + _ef1 * _phi1;
+        let __t2 = 1.0 / (2.0 * _lh2 - _lf2 + _lr2);
+        let __t3 = -2.0 * _m2 * _lh2 * __t2;
+        let __t4 = _lf1 + _lr1;
+        let __t5 = 1.0 / __t4;
+        let __t6 = _m1 * _lf1 + (_lf1 + _lh1) * (_m2 + __t3);
+        let __t7 = _m1 + _m2 + __t3 - __t5 * __t6;
+        let __t8 = 1.0 / _mu;
+        let __t9 = 1.0 / __t7;
+        let __t10 = 1.0 / _tyre_C;
+        let __t11 = 0.1019367991845056 * _Cf1 * __t8 * __t10 * __t1 * __t9;
+        let __t12 = (_tyre_C
+            * (__t11
+                + _tyre_E
+                    * (__t11.atan() - 0.1019367991845056 * _Cf1 * __t8 * __t10 * __t1 * __t9))
                 .atan())
         .sin();
-        let _t13 = 1.0 / _t6;
-        let _t14 = _t0 * vy1 - lr1 * _t0 * r1 - er1 * phi1;
-        let _t15 = -0.1019367991845056 * Cr1 * _t8 * _t10 * _t4 * _t13 * _t14;
-        let _t16 = (tyre_C
-            * (_t15
-                + tyre_E
-                    * (_t15.atan() + 0.1019367991845056 * Cr1 * _t8 * _t10 * _t4 * _t13 * _t14))
+        let __t13 = 1.0 / __t6;
+        let __t14 = __t0 * _vy1 - _lr1 * __t0 * _r1 - _er1 * _phi1;
+        let __t15 = -0.1019367991845056 * _Cr1 * __t8 * __t10 * __t4 * __t13 * __t14;
+        let __t16 = (_tyre_C
+            * (__t15
+                + _tyre_E
+                    * (__t15.atan()
+                        + 0.1019367991845056 * _Cr1 * __t8 * __t10 * __t4 * __t13 * __t14))
                 .atan())
         .sin();
-        let _t17 = w1 * dphi1;
-        let _t18 = w1 * d1r_B * dphi1;
-        let _t19 = _t18.atan();
-        let _t20 = _t18 - _t19;
-        let _t21 = d1r_D * (d1r_C * (_t18 - d1r_R * _t20 + d1r_K * _t19).atan()).sin()
-            + d1r_D * d1r_G * ::ctc_runtime::sign(_t20) * _t20.abs().powf(d1r_H);
-        let _t22 = w1 * d1c_B * dphi1;
-        let _t23 = _t22.atan();
-        let _t24 = _t22 - _t23;
-        let _t25 = -w1 * dphi1;
-        let _t26 = -w1 * d1r_B * dphi1;
-        let _t27 = _t26.atan();
-        let _t28 = _t26 - _t27;
-        let _t29 = d1r_D * (d1r_C * (_t26 + d1r_R * (_t18 + _t27) + d1r_K * _t27).atan()).sin()
-            + d1r_D * d1r_G * ::ctc_runtime::sign(_t28) * _t28.abs().powf(d1r_H);
-        let _t30 = -w1 * d1c_B * dphi1;
-        let _t31 = _t30.atan();
-        let _t32 = _t30 - _t31;
-        let _t33 = dtheta_h - r1;
-        let _t34 = _t0 * (vy1 - lh1 * r1 + lh2 * _t33);
-        let _t35 = 1.0 / m2;
-        let _t36 = 1.0 / lh2;
-        let _t37 = lh2 - 0.5 * lf2 + 0.5 * lr2;
-        let _t38 = theta_h + _t34 - lf2 * _t0 * _t33 - ef2 * phi2;
-        let _t39 = -0.2038735983690112 * _t35 * _t36 * Cf2 * _t8 * _t10 * _t37 * _t38;
-        let _t40 = (tyre_C
-            * (_t39
-                + tyre_E
-                    * (_t39.atan()
-                        + 0.2038735983690112 * _t35 * _t36 * Cf2 * _t8 * _t10 * _t37 * _t38))
+        let __t17 = _w1 * _dphi1;
+        let __t18 = _w1 * _d1r_B * _dphi1;
+        let __t19 = __t18.atan();
+        let __t20 = __t18 - __t19;
+        let __t21 = _d1r_D * (_d1r_C * (__t18 - _d1r_R * __t20 + _d1r_K * __t19).atan()).sin()
+            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t20) * __t20.abs().powf(_d1r_H);
+        let __t22 = _w1 * _d1c_B * _dphi1;
+        let __t23 = __t22.atan();
+        let __t24 = __t22 - __t23;
+        let __t25 = -_w1 * _dphi1;
+        let __t26 = -_w1 * _d1r_B * _dphi1;
+        let __t27 = __t26.atan();
+        let __t28 = __t26 - __t27;
+        let __t29 = _d1r_D
+            * (_d1r_C * (__t26 + _d1r_R * (__t18 + __t27) + _d1r_K * __t27).atan()).sin()
+            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t28) * __t28.abs().powf(_d1r_H);
+        let __t30 = -_w1 * _d1c_B * _dphi1;
+        let __t31 = __t30.atan();
+        let __t32 = __t30 - __t31;
+        let __t33 = _dtheta_h - _r1;
+        let __t34 = __t0 * (_vy1 - _lh1 * _r1 + _lh2 * __t33);
+        let __t35 = 1.0 / _m2;
+        let __t36 = 1.0 / _lh2;
+        let __t37 = _lh2 - 0.5 * _lf2 + 0.5 * _lr2;
+        let __t38 = _theta_h + __t34 - _lf2 * __t0 * __t33 - _ef2 * _phi2;
+        let __t39 = -0.2038735983690112 * __t35 * __t36 * _Cf2 * __t8 * __t10 * __t37 * __t38;
+        let __t40 = (_tyre_C
+            * (__t39
+                + _tyre_E
+                    * (__t39.atan()
+                        + 0.2038735983690112
+                            * __t35
+                            * __t36
+                            * _Cf2
+                            * __t8
+                            * __t10
+                            * __t37
+                            * __t38))
                 .atan())
         .sin();
-        let _t41 = theta_h + _t34 + lr2 * _t0 * _t33 - er2 * phi2;
-        let _t42 = -0.2038735983690112 * _t35 * _t36 * Cr2 * _t8 * _t10 * _t37 * _t41;
-        let _t43 = (tyre_C
-            * (_t42
-                + tyre_E
-                    * (_t42.atan()
-                        + 0.2038735983690112 * _t35 * _t36 * Cr2 * _t8 * _t10 * _t37 * _t41))
+        let __t41 = _theta_h + __t34 + _lr2 * __t0 * __t33 - _er2 * _phi2;
+        let __t42 = -0.2038735983690112 * __t35 * __t36 * _Cr2 * __t8 * __t10 * __t37 * __t41;
+        let __t43 = (_tyre_C
+            * (__t42
+                + _tyre_E
+                    * (__t42.atan()
+                        + 0.2038735983690112
+                            * __t35
+                            * __t36
+                            * _Cr2
+                            * __t8
+                            * __t10
+                            * __t37
+                            * __t41))
                 .atan())
         .sin();
-        let _t44 = w2 * dphi2;
-        let _t45 = w2 * d2r_B * dphi2;
-        let _t46 = _t45.atan();
-        let _t47 = _t45 - _t46;
-        let _t48 = d2r_D * (d2r_C * (_t45 - d2r_R * _t47 + d2r_K * _t46).atan()).sin()
-            + d2r_D * d2r_G * ::ctc_runtime::sign(_t47) * _t47.abs().powf(d2r_H);
-        let _t49 = w2 * d2c_B * dphi2;
-        let _t50 = _t49.atan();
-        let _t51 = _t49 - _t50;
-        let _t52 = -w2 * dphi2;
-        let _t53 = -w2 * d2r_B * dphi2;
-        let _t54 = _t53.atan();
-        let _t55 = _t53 - _t54;
-        let _t56 = d2r_D * (d2r_C * (_t53 + d2r_R * (_t45 + _t54) + d2r_K * _t54).atan()).sin()
-            + d2r_D * d2r_G * ::ctc_runtime::sign(_t55) * _t55.abs().powf(d2r_H);
-        let _t57 = -w2 * d2c_B * dphi2;
-        let _t58 = _t57.atan();
-        let _t59 = _t57 - _t58;
-        let _t60 = mu * _t7 * _t12 + mu * _t5 * _t6 * _t16;
+        let __t44 = _w2 * _dphi2;
+        let __t45 = _w2 * _d2r_B * _dphi2;
+        let __t46 = __t45.atan();
+        let __t47 = __t45 - __t46;
+        let __t48 = _d2r_D * (_d2r_C * (__t45 - _d2r_R * __t47 + _d2r_K * __t46).atan()).sin()
+            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t47) * __t47.abs().powf(_d2r_H);
+        let __t49 = _w2 * _d2c_B * _dphi2;
+        let __t50 = __t49.atan();
+        let __t51 = __t49 - __t50;
+        let __t52 = -_w2 * _dphi2;
+        let __t53 = -_w2 * _d2r_B * _dphi2;
+        let __t54 = __t53.atan();
+        let __t55 = __t53 - __t54;
+        let __t56 = _d2r_D
+            * (_d2r_C * (__t53 + _d2r_R * (__t45 + __t54) + _d2r_K * __t54).atan()).sin()
+            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t55) * __t55.abs().powf(_d2r_H);
+        let __t57 = -_w2 * _d2c_B * _dphi2;
+        let __t58 = __t57.atan();
+        let __t59 = __t57 - __t58;
+        let __t60 = _mu * __t7 * __t12 + _mu * __t5 * __t6 * __t16;
         ::ctc_runtime::nalgebra::SVector::<f64, 8>::from([
             0.0,
             0.0,
             0.0,
-            9.81 * lf1 * mu * _t7 * _t12 - 9.81 * lr1 * mu * _t5 * _t6 * _t16 + 9.81 * lh1 * _t60,
-            -w1 * ((if _t17 >= 0.0 {
-                _t21
+            9.81 * _lf1 * _mu * __t7 * __t12 - 9.81 * _lr1 * _mu * __t5 * __t6 * __t16
+                + 9.81 * _lh1 * __t60,
+            -_w1 * ((if __t17 >= 0.0 {
+                __t21
             } else {
-                d1c_D * (d1c_C * (_t22 - d1c_R * _t24 + d1c_K * _t23).atan()).sin()
-                    + d1c_D * d1c_G * ::ctc_runtime::sign(_t24) * _t24.abs().powf(d1c_H)
-            }) - (if _t25 >= 0.0 {
-                _t29
+                _d1c_D * (_d1c_C * (__t22 - _d1c_R * __t24 + _d1c_K * __t23).atan()).sin()
+                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t24) * __t24.abs().powf(_d1c_H)
+            }) - (if __t25 >= 0.0 {
+                __t29
             } else {
-                d1c_D * (d1c_C * (_t30 + d1c_R * (_t22 + _t31) + d1c_K * _t31).atan()).sin()
-                    + d1c_D * d1c_G * ::ctc_runtime::sign(_t32) * _t32.abs().powf(d1c_H)
+                _d1c_D * (_d1c_C * (__t30 + _d1c_R * (__t22 + __t31) + _d1c_K * __t31).atan()).sin()
+                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t32) * __t32.abs().powf(_d1c_H)
             })),
-            9.81 * mu * _t7 * _t12
-                + 9.81 * mu * _t5 * _t6 * _t16
-                + 9.81 * m2 * lh2 * mu * _t40 * _t2
-                + 9.81 * m2 * lh2 * mu * _t43 * _t2,
-            9.81 * m2 * lf2 * lh2 * mu * _t40 * _t2 - 9.81 * m2 * lr2 * lh2 * mu * _t43 * _t2
-                + 9.81 * lh2 * _t60,
-            -w2 * ((if _t44 >= 0.0 {
-                _t48
+            9.81 * _mu * __t7 * __t12
+                + 9.81 * _mu * __t5 * __t6 * __t16
+                + 9.81 * _m2 * _lh2 * _mu * __t40 * __t2
+                + 9.81 * _m2 * _lh2 * _mu * __t43 * __t2,
+            9.81 * _m2 * _lf2 * _lh2 * _mu * __t40 * __t2
+                - 9.81 * _m2 * _lr2 * _lh2 * _mu * __t43 * __t2
+                + 9.81 * _lh2 * __t60,
+            -_w2 * ((if __t44 >= 0.0 {
+                __t48
             } else {
-                d2c_D * (d2c_C * (_t49 - d2c_R * _t51 + d2c_K * _t50).atan()).sin()
-                    + d2c_D * d2c_G * ::ctc_runtime::sign(_t51) * _t51.abs().powf(d2c_H)
-            }) - (if _t52 >= 0.0 {
-                _t56
+                _d2c_D * (_d2c_C * (__t49 - _d2c_R * __t51 + _d2c_K * __t50).atan()).sin()
+                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t51) * __t51.abs().powf(_d2c_H)
+            }) - (if __t52 >= 0.0 {
+                __t56
             } else {
-                d2c_D * (d2c_C * (_t57 + d2c_R * (_t49 + _t58) + d2c_K * _t58).atan()).sin()
-                    + d2c_D * d2c_G * ::ctc_runtime::sign(_t59) * _t59.abs().powf(d2c_H)
+                _d2c_D * (_d2c_C * (__t57 + _d2c_R * (__t49 + __t58) + _d2c_K * __t58).atan()).sin()
+                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t59) * __t59.abs().powf(_d2c_H)
             })),
         ])
     }
@@ -1772,195 +1749,235 @@ impl EstmMft {
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 8> {
         let (
             EstmMftParams {
-                m1,
-                m2,
-                ms1,
-                ms2,
-                lf1,
-                lr1,
-                lh1,
-                lf2,
-                lr2,
-                lh2,
-                h1,
-                h2,
-                w1,
-                w2,
-                c1,
-                c2,
-                Cf1,
-                Cr1,
-                Cf2,
-                Cr2,
-                ef1,
-                er1,
-                ef2,
-                er2,
-                is,
-                vx,
-                mu,
-                tyre_C,
-                tyre_E,
-                d1r_B,
-                d1r_C,
-                d1r_D,
-                d1r_R,
-                d1r_K,
-                d1r_G,
-                d1r_H,
-                d1c_B,
-                d1c_C,
-                d1c_D,
-                d1c_R,
-                d1c_K,
-                d1c_G,
-                d1c_H,
-                d2r_B,
-                d2r_C,
-                d2r_D,
-                d2r_R,
-                d2r_K,
-                d2r_G,
-                d2r_H,
-                d2c_B,
-                d2c_C,
-                d2c_D,
-                d2c_R,
-                d2c_K,
-                d2c_G,
-                d2c_H,
+                m1: _m1,
+                m2: _m2,
+                ms1: _ms1,
+                ms2: _ms2,
+                lf1: _lf1,
+                lr1: _lr1,
+                lh1: _lh1,
+                lf2: _lf2,
+                lr2: _lr2,
+                lh2: _lh2,
+                h1: _h1,
+                h2: _h2,
+                w1: _w1,
+                w2: _w2,
+                c1: _c1,
+                c2: _c2,
+                Cf1: _Cf1,
+                Cr1: _Cr1,
+                Cf2: _Cf2,
+                Cr2: _Cr2,
+                ef1: _ef1,
+                er1: _er1,
+                ef2: _ef2,
+                er2: _er2,
+                is: _is,
+                vx: _vx,
+                mu: _mu,
+                tyre_C: _tyre_C,
+                tyre_E: _tyre_E,
+                d1r_B: _d1r_B,
+                d1r_C: _d1r_C,
+                d1r_D: _d1r_D,
+                d1r_R: _d1r_R,
+                d1r_K: _d1r_K,
+                d1r_G: _d1r_G,
+                d1r_H: _d1r_H,
+                d1c_B: _d1c_B,
+                d1c_C: _d1c_C,
+                d1c_D: _d1c_D,
+                d1c_R: _d1c_R,
+                d1c_K: _d1c_K,
+                d1c_G: _d1c_G,
+                d1c_H: _d1c_H,
+                d2r_B: _d2r_B,
+                d2r_C: _d2r_C,
+                d2r_D: _d2r_D,
+                d2r_R: _d2r_R,
+                d2r_K: _d2r_K,
+                d2r_G: _d2r_G,
+                d2r_H: _d2r_H,
+                d2c_B: _d2c_B,
+                d2c_C: _d2c_C,
+                d2c_D: _d2c_D,
+                d2c_R: _d2c_R,
+                d2c_K: _d2c_K,
+                d2c_G: _d2c_G,
+                d2c_H: _d2c_H,
                 ..
             },
-            [vy1, r1, theta_h, dtheta_h, phi1, dphi1, phi2, dphi2],
-            [delta_H],
+            [_vy1, _r1, _theta_h, _dtheta_h, _phi1, _dphi1, _phi2, _dphi2],
+            [_delta_H],
         ) = (*p, <[f64; 8]>::from(*x), <[f64; 1]>::from(*u));
-        let _t0 = 1.0 / vx;
-        let _t1 = delta_H / is - _t0 * vy1 - lf1 * _t0 * r1 + ef1 * phi1;
-        let _t2 = 1.0 / (2.0 * lh2 - lf2 + lr2);
-        let _t3 = -2.0 * m2 * lh2 * _t2;
-        let _t4 = lf1 + lr1;
-        let _t5 = 1.0 / _t4;
-        let _t6 = m1 * lf1 + (lf1 + lh1) * (m2 + _t3);
-        let _t7 = m1 + m2 + _t3 - _t5 * _t6;
-        let _t8 = 1.0 / mu;
-        let _t9 = 1.0 / _t7;
-        let _t10 = 1.0 / tyre_C;
-        let _t11 = 0.1019367991845056 * Cf1 * _t8 * _t10 * _t1 * _t9;
-        let _t12 = (tyre_C
-            * (_t11 + tyre_E * (_t11.atan() - 0.1019367991845056 * Cf1 * _t8 * _t10 * _t1 * _t9))
+        let __t0 = 1.0 / _vx;
+        let __t1 = _delta_H / _is - __t0 * _vy1 - _lf1 * __t0 * _r1 + _ef1 * _phi1;
+        let __t2 = 1.0 / (2.0 * _lh2 - _lf2 + _lr2);
+        let __t3 = -2.0 * _m2 * _lh2 * __t2;
+        let __t4 = _lf1 + _lr1;
+        let __t5 = 1.0 / __t4;
+        let __t6 = _m1 * _lf1 + (_lf1 + _lh1) * (_m2 + __t3);
+        let __t7 = _m1 + _m2 + __t3 - __t5 * __t6;
+        let __t8 = 1.0 / _mu;
+        let __t9 = 1.0 / __t7;
+        let __t10 = 1.0 / _tyre_C;
+        let __t11 = 0.1019367991845056 * _Cf1 * __t8 * __t10 * __t1 * __t9;
+        let __t12 = (_tyre_C
+            * (__t11
+                + _tyre_E
+                    * (__t11.atan() - 0.1019367991845056 * _Cf1 * __t8 * __t10 * __t1 * __t9))
                 .atan())
         .sin();
-        let _t13 = 1.0 / _t6;
-        let _t14 = _t0 * vy1 - lr1 * _t0 * r1 - er1 * phi1;
-        let _t15 = -0.1019367991845056 * Cr1 * _t8 * _t10 * _t4 * _t13 * _t14;
-        let _t16 = (tyre_C
-            * (_t15
-                + tyre_E
-                    * (_t15.atan() + 0.1019367991845056 * Cr1 * _t8 * _t10 * _t4 * _t13 * _t14))
+        let __t13 = 1.0 / __t6;
+        let __t14 = __t0 * _vy1 - _lr1 * __t0 * _r1 - _er1 * _phi1;
+        let __t15 = -0.1019367991845056 * _Cr1 * __t8 * __t10 * __t4 * __t13 * __t14;
+        let __t16 = (_tyre_C
+            * (__t15
+                + _tyre_E
+                    * (__t15.atan()
+                        + 0.1019367991845056 * _Cr1 * __t8 * __t10 * __t4 * __t13 * __t14))
                 .atan())
         .sin();
-        let _t17 = w1 * dphi1;
-        let _t18 = w1 * d1r_B * dphi1;
-        let _t19 = _t18.atan();
-        let _t20 = _t18 - _t19;
-        let _t21 = d1r_D * (d1r_C * (_t18 - d1r_R * _t20 + d1r_K * _t19).atan()).sin()
-            + d1r_D * d1r_G * ::ctc_runtime::sign(_t20) * _t20.abs().powf(d1r_H);
-        let _t22 = w1 * d1c_B * dphi1;
-        let _t23 = _t22.atan();
-        let _t24 = _t22 - _t23;
-        let _t25 = -w1 * dphi1;
-        let _t26 = -w1 * d1r_B * dphi1;
-        let _t27 = _t26.atan();
-        let _t28 = _t26 - _t27;
-        let _t29 = d1r_D * (d1r_C * (_t26 + d1r_R * (_t18 + _t27) + d1r_K * _t27).atan()).sin()
-            + d1r_D * d1r_G * ::ctc_runtime::sign(_t28) * _t28.abs().powf(d1r_H);
-        let _t30 = -w1 * d1c_B * dphi1;
-        let _t31 = _t30.atan();
-        let _t32 = _t30 - _t31;
-        let _t33 = dtheta_h - r1;
-        let _t34 = _t0 * (vy1 - lh1 * r1 + lh2 * _t33);
-        let _t35 = 1.0 / m2;
-        let _t36 = 1.0 / lh2;
-        let _t37 = lh2 - 0.5 * lf2 + 0.5 * lr2;
-        let _t38 = theta_h + _t34 - lf2 * _t0 * _t33 - ef2 * phi2;
-        let _t39 = -0.2038735983690112 * _t35 * _t36 * Cf2 * _t8 * _t10 * _t37 * _t38;
-        let _t40 = (tyre_C
-            * (_t39
-                + tyre_E
-                    * (_t39.atan()
-                        + 0.2038735983690112 * _t35 * _t36 * Cf2 * _t8 * _t10 * _t37 * _t38))
+        let __t17 = _w1 * _dphi1;
+        let __t18 = _w1 * _d1r_B * _dphi1;
+        let __t19 = __t18.atan();
+        let __t20 = __t18 - __t19;
+        let __t21 = _d1r_D * (_d1r_C * (__t18 - _d1r_R * __t20 + _d1r_K * __t19).atan()).sin()
+            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t20) * __t20.abs().powf(_d1r_H);
+        let __t22 = _w1 * _d1c_B * _dphi1;
+        let __t23 = __t22.atan();
+        let __t24 = __t22 - __t23;
+        let __t25 = -_w1 * _dphi1;
+        let __t26 = -_w1 * _d1r_B * _dphi1;
+        let __t27 = __t26.atan();
+        let __t28 = __t26 - __t27;
+        let __t29 = _d1r_D
+            * (_d1r_C * (__t26 + _d1r_R * (__t18 + __t27) + _d1r_K * __t27).atan()).sin()
+            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t28) * __t28.abs().powf(_d1r_H);
+        let __t30 = -_w1 * _d1c_B * _dphi1;
+        let __t31 = __t30.atan();
+        let __t32 = __t30 - __t31;
+        let __t33 = _dtheta_h - _r1;
+        let __t34 = __t0 * (_vy1 - _lh1 * _r1 + _lh2 * __t33);
+        let __t35 = 1.0 / _m2;
+        let __t36 = 1.0 / _lh2;
+        let __t37 = _lh2 - 0.5 * _lf2 + 0.5 * _lr2;
+        let __t38 = _theta_h + __t34 - _lf2 * __t0 * __t33 - _ef2 * _phi2;
+        let __t39 = -0.2038735983690112 * __t35 * __t36 * _Cf2 * __t8 * __t10 * __t37 * __t38;
+        let __t40 = (_tyre_C
+            * (__t39
+                + _tyre_E
+                    * (__t39.atan()
+                        + 0.2038735983690112
+                            * __t35
+                            * __t36
+                            * _Cf2
+                            * __t8
+                            * __t10
+                            * __t37
+                            * __t38))
                 .atan())
         .sin();
-        let _t41 = theta_h + _t34 + lr2 * _t0 * _t33 - er2 * phi2;
-        let _t42 = -0.2038735983690112 * _t35 * _t36 * Cr2 * _t8 * _t10 * _t37 * _t41;
-        let _t43 = (tyre_C
-            * (_t42
-                + tyre_E
-                    * (_t42.atan()
-                        + 0.2038735983690112 * _t35 * _t36 * Cr2 * _t8 * _t10 * _t37 * _t41))
+        let __t41 = _theta_h + __t34 + _lr2 * __t0 * __t33 - _er2 * _phi2;
+        let __t42 = -0.2038735983690112 * __t35 * __t36 * _Cr2 * __t8 * __t10 * __t37 * __t41;
+        let __t43 = (_tyre_C
+            * (__t42
+                + _tyre_E
+                    * (__t42.atan()
+                        + 0.2038735983690112
+                            * __t35
+                            * __t36
+                            * _Cr2
+                            * __t8
+                            * __t10
+                            * __t37
+                            * __t41))
                 .atan())
         .sin();
-        let _t44 = w2 * dphi2;
-        let _t45 = w2 * d2r_B * dphi2;
-        let _t46 = _t45.atan();
-        let _t47 = _t45 - _t46;
-        let _t48 = d2r_D * (d2r_C * (_t45 - d2r_R * _t47 + d2r_K * _t46).atan()).sin()
-            + d2r_D * d2r_G * ::ctc_runtime::sign(_t47) * _t47.abs().powf(d2r_H);
-        let _t49 = w2 * d2c_B * dphi2;
-        let _t50 = _t49.atan();
-        let _t51 = _t49 - _t50;
-        let _t52 = -w2 * dphi2;
-        let _t53 = -w2 * d2r_B * dphi2;
-        let _t54 = _t53.atan();
-        let _t55 = _t53 - _t54;
-        let _t56 = d2r_D * (d2r_C * (_t53 + d2r_R * (_t45 + _t54) + d2r_K * _t54).atan()).sin()
-            + d2r_D * d2r_G * ::ctc_runtime::sign(_t55) * _t55.abs().powf(d2r_H);
-        let _t57 = -w2 * d2c_B * dphi2;
-        let _t58 = _t57.atan();
-        let _t59 = _t57 - _t58;
-        let _t60 = mu * _t7 * _t12 + mu * _t5 * _t6 * _t16 - 0.1019367991845056 * m1 * vx * r1;
+        let __t44 = _w2 * _dphi2;
+        let __t45 = _w2 * _d2r_B * _dphi2;
+        let __t46 = __t45.atan();
+        let __t47 = __t45 - __t46;
+        let __t48 = _d2r_D * (_d2r_C * (__t45 - _d2r_R * __t47 + _d2r_K * __t46).atan()).sin()
+            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t47) * __t47.abs().powf(_d2r_H);
+        let __t49 = _w2 * _d2c_B * _dphi2;
+        let __t50 = __t49.atan();
+        let __t51 = __t49 - __t50;
+        let __t52 = -_w2 * _dphi2;
+        let __t53 = -_w2 * _d2r_B * _dphi2;
+        let __t54 = __t53.atan();
+        let __t55 = __t53 - __t54;
+        let __t56 = _d2r_D
+            * (_d2r_C * (__t53 + _d2r_R * (__t45 + __t54) + _d2r_K * __t54).atan()).sin()
+            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t55) * __t55.abs().powf(_d2r_H);
+        let __t57 = -_w2 * _d2c_B * _dphi2;
+        let __t58 = __t57.atan();
+        let __t59 = __t57 - __t58;
+        let __t60 =
+            _mu * __t7 * __t12 + _mu * __t5 * __t6 * __t16 - 0.1019367991845056 * _m1 * _vx * _r1;
         ::ctc_runtime::nalgebra::SVector::<f64, 8>::from([
-            -dtheta_h,
-            -dphi1,
-            -dphi2,
-            9.81 * lr1 * mu * _t5 * _t6 * _t16 - 9.81 * lf1 * mu * _t7 * _t12 - 9.81 * lh1 * _t60,
-            c1 * phi1 * w1.powi(2)
-                + w1 * ((if _t17 >= 0.0 {
-                    _t21
-                } else {
-                    d1c_D * (d1c_C * (_t22 - d1c_R * _t24 + d1c_K * _t23).atan()).sin()
-                        + d1c_D * d1c_G * ::ctc_runtime::sign(_t24) * _t24.abs().powf(d1c_H)
-                }) - (if _t25 >= 0.0 {
-                    _t29
-                } else {
-                    d1c_D * (d1c_C * (_t30 + d1c_R * (_t22 + _t31) + d1c_K * _t31).atan()).sin()
-                        + d1c_D * d1c_G * ::ctc_runtime::sign(_t32) * _t32.abs().powf(d1c_H)
-                }))
-                - 9.81 * ms1 * h1 * phi1
-                - ms1 * h1 * vx * r1,
-            -9.81 * mu * _t7 * _t12
-                - 9.81 * mu * _t5 * _t6 * _t16
-                - 9.81 * m2 * lh2 * mu * _t40 * _t2
-                - 9.81 * m2 * lh2 * mu * _t43 * _t2
-                + m1 * vx * r1
-                + m2 * vx * r1,
-            9.81 * m2 * lr2 * lh2 * mu * _t43 * _t2
-                - 9.81 * m2 * lf2 * lh2 * mu * _t40 * _t2
-                - 9.81 * lh2 * _t60,
-            c2 * phi2 * w2.powi(2)
-                + w2 * ((if _t44 >= 0.0 {
-                    _t48
-                } else {
-                    d2c_D * (d2c_C * (_t49 - d2c_R * _t51 + d2c_K * _t50).atan()).sin()
-                        + d2c_D * d2c_G * ::ctc_runtime::sign(_t51) * _t51.abs().powf(d2c_H)
-                }) - (if _t52 >= 0.0 {
-                    _t56
-                } else {
-                    d2c_D * (d2c_C * (_t57 + d2c_R * (_t49 + _t58) + d2c_K * _t58).atan()).sin()
-                        + d2c_D * d2c_G * ::ctc_runtime::sign(_t59) * _t59.abs().powf(d2c_H)
-                }))
-                - 9.81 * ms2 * h2 * phi2
-                - ms2 * h2 * vx * r1,
+            -_dtheta_h,
+            -_dphi1,
+            -_dphi2,
+            9.81 * _lr1 * _mu * __t5 * __t6 * __t16
+                - 9.81 * _lf1 * _mu * __t7 * __t12
+                - 9.81 * _lh1 * __t60,
+            _c1 * _phi1 * _w1.powi(2)
+                + _w1
+                    * ((if __t17 >= 0.0 {
+                        __t21
+                    } else {
+                        _d1c_D * (_d1c_C * (__t22 - _d1c_R * __t24 + _d1c_K * __t23).atan()).sin()
+                            + _d1c_D
+                                * _d1c_G
+                                * ::ctc_runtime::sign(__t24)
+                                * __t24.abs().powf(_d1c_H)
+                    }) - (if __t25 >= 0.0 {
+                        __t29
+                    } else {
+                        _d1c_D
+                            * (_d1c_C * (__t30 + _d1c_R * (__t22 + __t31) + _d1c_K * __t31).atan())
+                                .sin()
+                            + _d1c_D
+                                * _d1c_G
+                                * ::ctc_runtime::sign(__t32)
+                                * __t32.abs().powf(_d1c_H)
+                    }))
+                - 9.81 * _ms1 * _h1 * _phi1
+                - _ms1 * _h1 * _vx * _r1,
+            -9.81 * _mu * __t7 * __t12
+                - 9.81 * _mu * __t5 * __t6 * __t16
+                - 9.81 * _m2 * _lh2 * _mu * __t40 * __t2
+                - 9.81 * _m2 * _lh2 * _mu * __t43 * __t2
+                + _m1 * _vx * _r1
+                + _m2 * _vx * _r1,
+            9.81 * _m2 * _lr2 * _lh2 * _mu * __t43 * __t2
+                - 9.81 * _m2 * _lf2 * _lh2 * _mu * __t40 * __t2
+                - 9.81 * _lh2 * __t60,
+            _c2 * _phi2 * _w2.powi(2)
+                + _w2
+                    * ((if __t44 >= 0.0 {
+                        __t48
+                    } else {
+                        _d2c_D * (_d2c_C * (__t49 - _d2c_R * __t51 + _d2c_K * __t50).atan()).sin()
+                            + _d2c_D
+                                * _d2c_G
+                                * ::ctc_runtime::sign(__t51)
+                                * __t51.abs().powf(_d2c_H)
+                    }) - (if __t52 >= 0.0 {
+                        __t56
+                    } else {
+                        _d2c_D
+                            * (_d2c_C * (__t57 + _d2c_R * (__t49 + __t58) + _d2c_K * __t58).atan())
+                                .sin()
+                            + _d2c_D
+                                * _d2c_G
+                                * ::ctc_runtime::sign(__t59)
+                                * __t59.abs().powf(_d2c_H)
+                    }))
+                - 9.81 * _ms2 * _h2 * _phi2
+                - _ms2 * _h2 * _vx * _r1,
         ])
     }
     /// The right-hand side `ẋ = f(x, u; p) = −A⁻¹ R(x, u; p)`; NaN if `A` is singular.
@@ -1969,10 +1986,10 @@ impl EstmMft {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmMftParams,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 8> {
-        let _r = -Self::residual(x, u, p);
+        let __r = -Self::residual(x, u, p);
         ::ctc_runtime::solve_mass::<8, 5, 1>(
             &Self::mass_matrix_at(x, u, p),
-            &_r,
+            &__r,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
@@ -1986,428 +2003,452 @@ impl EstmMft {
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8> {
         let (
             EstmMftParams {
-                m1,
-                m2,
-                ms1,
-                ms2,
-                lf1,
-                lr1,
-                lh1,
-                lf2,
-                lr2,
-                lh2,
-                h1,
-                h2,
-                w1,
-                w2,
-                c1,
-                c2,
-                Cf1,
-                Cr1,
-                Cf2,
-                Cr2,
-                ef1,
-                er1,
-                ef2,
-                er2,
-                is,
-                vx,
-                mu,
-                tyre_C,
-                tyre_E,
-                d1r_B,
-                d1r_C,
-                d1r_D,
-                d1r_R,
-                d1r_K,
-                d1r_G,
-                d1r_H,
-                d1c_B,
-                d1c_C,
-                d1c_D,
-                d1c_R,
-                d1c_K,
-                d1c_G,
-                d1c_H,
-                d2r_B,
-                d2r_C,
-                d2r_D,
-                d2r_R,
-                d2r_K,
-                d2r_G,
-                d2r_H,
-                d2c_B,
-                d2c_C,
-                d2c_D,
-                d2c_R,
-                d2c_K,
-                d2c_G,
-                d2c_H,
+                m1: _m1,
+                m2: _m2,
+                ms1: _ms1,
+                ms2: _ms2,
+                lf1: _lf1,
+                lr1: _lr1,
+                lh1: _lh1,
+                lf2: _lf2,
+                lr2: _lr2,
+                lh2: _lh2,
+                h1: _h1,
+                h2: _h2,
+                w1: _w1,
+                w2: _w2,
+                c1: _c1,
+                c2: _c2,
+                Cf1: _Cf1,
+                Cr1: _Cr1,
+                Cf2: _Cf2,
+                Cr2: _Cr2,
+                ef1: _ef1,
+                er1: _er1,
+                ef2: _ef2,
+                er2: _er2,
+                is: _is,
+                vx: _vx,
+                mu: _mu,
+                tyre_C: _tyre_C,
+                tyre_E: _tyre_E,
+                d1r_B: _d1r_B,
+                d1r_C: _d1r_C,
+                d1r_D: _d1r_D,
+                d1r_R: _d1r_R,
+                d1r_K: _d1r_K,
+                d1r_G: _d1r_G,
+                d1r_H: _d1r_H,
+                d1c_B: _d1c_B,
+                d1c_C: _d1c_C,
+                d1c_D: _d1c_D,
+                d1c_R: _d1c_R,
+                d1c_K: _d1c_K,
+                d1c_G: _d1c_G,
+                d1c_H: _d1c_H,
+                d2r_B: _d2r_B,
+                d2r_C: _d2r_C,
+                d2r_D: _d2r_D,
+                d2r_R: _d2r_R,
+                d2r_K: _d2r_K,
+                d2r_G: _d2r_G,
+                d2r_H: _d2r_H,
+                d2c_B: _d2c_B,
+                d2c_C: _d2c_C,
+                d2c_D: _d2c_D,
+                d2c_R: _d2c_R,
+                d2c_K: _d2c_K,
+                d2c_G: _d2c_G,
+                d2c_H: _d2c_H,
                 ..
             },
-            [vy1, r1, theta_h, dtheta_h, phi1, dphi1, phi2, dphi2],
-            [delta_H],
+            [_vy1, _r1, _theta_h, _dtheta_h, _phi1, _dphi1, _phi2, _dphi2],
+            [_delta_H],
         ) = (*p, <[f64; 8]>::from(*x), <[f64; 1]>::from(*u));
-        let _t0 = 1.0 / vx;
-        let _t1 = delta_H / is - _t0 * vy1 - lf1 * _t0 * r1 + ef1 * phi1;
-        let _t2 = 1.0 / (2.0 * lh2 - lf2 + lr2);
-        let _t3 = -2.0 * m2 * lh2 * _t2;
-        let _t4 = lf1 + lr1;
-        let _t5 = 1.0 / _t4;
-        let _t6 = m1 * lf1 + (lf1 + lh1) * (m2 + _t3);
-        let _t7 = m1 + m2 + _t3 - _t5 * _t6;
-        let _t8 = 1.0 / mu;
-        let _t9 = 1.0 / _t7;
-        let _t10 = 1.0 / tyre_C;
-        let _t11 = 0.1019367991845056 * Cf1 * _t8 * _t10 * _t1 * _t9;
-        let _t12 =
-            _t11 + tyre_E * (_t11.atan() - 0.1019367991845056 * Cf1 * _t8 * _t10 * _t1 * _t9);
-        let _t13 = 1.0 / _t6;
-        let _t14 = _t0 * vy1 - lr1 * _t0 * r1 - er1 * phi1;
-        let _t15 = -0.1019367991845056 * Cr1 * _t8 * _t10 * _t4 * _t13 * _t14;
-        let _t16 = _t15
-            + tyre_E * (_t15.atan() + 0.1019367991845056 * Cr1 * _t8 * _t10 * _t4 * _t13 * _t14);
-        let _t17 = w1.powi(2);
-        let _t18 = w1 * dphi1;
-        let _t19 = w1 * d1r_B * dphi1;
-        let _t20 = _t19.atan();
-        let _t21 = _t19 - _t20;
-        let _t22 = _t19 - d1r_R * _t21 + d1r_K * _t20;
-        let _t23 = ::ctc_runtime::sign(_t21);
-        let _t24 = w1 * d1c_B * dphi1;
-        let _t25 = _t24.atan();
-        let _t26 = _t24 - _t25;
-        let _t27 = _t24 - d1c_R * _t26 + d1c_K * _t25;
-        let _t28 = ::ctc_runtime::sign(_t26);
-        let _t29 = -w1 * dphi1;
-        let _t30 = -w1 * d1r_B * dphi1;
-        let _t31 = _t30.atan();
-        let _t32 = _t30 - _t31;
-        let _t33 = _t30 + d1r_R * (_t19 + _t31) + d1r_K * _t31;
-        let _t34 = ::ctc_runtime::sign(_t32);
-        let _t35 = -w1 * d1c_B * dphi1;
-        let _t36 = _t35.atan();
-        let _t37 = _t35 - _t36;
-        let _t38 = _t35 + d1c_R * (_t24 + _t36) + d1c_K * _t36;
-        let _t39 = ::ctc_runtime::sign(_t37);
-        let _t40 = dtheta_h - r1;
-        let _t41 = _t0 * (vy1 - lh1 * r1 + lh2 * _t40);
-        let _t42 = 1.0 / m2;
-        let _t43 = 1.0 / lh2;
-        let _t44 = lh2 - 0.5 * lf2 + 0.5 * lr2;
-        let _t45 = theta_h + _t41 - lf2 * _t0 * _t40 - ef2 * phi2;
-        let _t46 = -0.2038735983690112 * _t42 * _t43 * Cf2 * _t8 * _t10 * _t44 * _t45;
-        let _t47 = _t46
-            + tyre_E
-                * (_t46.atan() + 0.2038735983690112 * _t42 * _t43 * Cf2 * _t8 * _t10 * _t44 * _t45);
-        let _t48 = theta_h + _t41 + lr2 * _t0 * _t40 - er2 * phi2;
-        let _t49 = -0.2038735983690112 * _t42 * _t43 * Cr2 * _t8 * _t10 * _t44 * _t48;
-        let _t50 = _t49
-            + tyre_E
-                * (_t49.atan() + 0.2038735983690112 * _t42 * _t43 * Cr2 * _t8 * _t10 * _t44 * _t48);
-        let _t51 = w2.powi(2);
-        let _t52 = w2 * dphi2;
-        let _t53 = w2 * d2r_B * dphi2;
-        let _t54 = _t53.atan();
-        let _t55 = _t53 - _t54;
-        let _t56 = _t53 - d2r_R * _t55 + d2r_K * _t54;
-        let _t57 = ::ctc_runtime::sign(_t55);
-        let _t58 = w2 * d2c_B * dphi2;
-        let _t59 = _t58.atan();
-        let _t60 = _t58 - _t59;
-        let _t61 = _t58 - d2c_R * _t60 + d2c_K * _t59;
-        let _t62 = ::ctc_runtime::sign(_t60);
-        let _t63 = -w2 * dphi2;
-        let _t64 = -w2 * d2r_B * dphi2;
-        let _t65 = _t64.atan();
-        let _t66 = _t64 - _t65;
-        let _t67 = _t64 + d2r_R * (_t53 + _t65) + d2r_K * _t65;
-        let _t68 = ::ctc_runtime::sign(_t66);
-        let _t69 = -w2 * d2c_B * dphi2;
-        let _t70 = _t69.atan();
-        let _t71 = _t69 - _t70;
-        let _t72 = _t69 + d2c_R * (_t58 + _t70) + d2c_K * _t70;
-        let _t73 = ::ctc_runtime::sign(_t71);
-        let _t74 = m1 * vx;
-        let _t75 = 1.0 / mu.powi(2);
-        let _t76 = 1.0 / tyre_C.powi(2);
-        let _t77 = Cr1 * _t0 * _t8 * _t10 * _t4 * _t13;
-        let _t78 = 1.0
+        let __t0 = 1.0 / _vx;
+        let __t1 = _delta_H / _is - __t0 * _vy1 - _lf1 * __t0 * _r1 + _ef1 * _phi1;
+        let __t2 = 1.0 / (2.0 * _lh2 - _lf2 + _lr2);
+        let __t3 = -2.0 * _m2 * _lh2 * __t2;
+        let __t4 = _lf1 + _lr1;
+        let __t5 = 1.0 / __t4;
+        let __t6 = _m1 * _lf1 + (_lf1 + _lh1) * (_m2 + __t3);
+        let __t7 = _m1 + _m2 + __t3 - __t5 * __t6;
+        let __t8 = 1.0 / _mu;
+        let __t9 = 1.0 / __t7;
+        let __t10 = 1.0 / _tyre_C;
+        let __t11 = 0.1019367991845056 * _Cf1 * __t8 * __t10 * __t1 * __t9;
+        let __t12 = __t11
+            + _tyre_E * (__t11.atan() - 0.1019367991845056 * _Cf1 * __t8 * __t10 * __t1 * __t9);
+        let __t13 = 1.0 / __t6;
+        let __t14 = __t0 * _vy1 - _lr1 * __t0 * _r1 - _er1 * _phi1;
+        let __t15 = -0.1019367991845056 * _Cr1 * __t8 * __t10 * __t4 * __t13 * __t14;
+        let __t16 = __t15
+            + _tyre_E
+                * (__t15.atan() + 0.1019367991845056 * _Cr1 * __t8 * __t10 * __t4 * __t13 * __t14);
+        let __t17 = _w1.powi(2);
+        let __t18 = _w1 * _dphi1;
+        let __t19 = _w1 * _d1r_B * _dphi1;
+        let __t20 = __t19.atan();
+        let __t21 = __t19 - __t20;
+        let __t22 = __t19 - _d1r_R * __t21 + _d1r_K * __t20;
+        let __t23 = ::ctc_runtime::sign(__t21);
+        let __t24 = _w1 * _d1c_B * _dphi1;
+        let __t25 = __t24.atan();
+        let __t26 = __t24 - __t25;
+        let __t27 = __t24 - _d1c_R * __t26 + _d1c_K * __t25;
+        let __t28 = ::ctc_runtime::sign(__t26);
+        let __t29 = -_w1 * _dphi1;
+        let __t30 = -_w1 * _d1r_B * _dphi1;
+        let __t31 = __t30.atan();
+        let __t32 = __t30 - __t31;
+        let __t33 = __t30 + _d1r_R * (__t19 + __t31) + _d1r_K * __t31;
+        let __t34 = ::ctc_runtime::sign(__t32);
+        let __t35 = -_w1 * _d1c_B * _dphi1;
+        let __t36 = __t35.atan();
+        let __t37 = __t35 - __t36;
+        let __t38 = __t35 + _d1c_R * (__t24 + __t36) + _d1c_K * __t36;
+        let __t39 = ::ctc_runtime::sign(__t37);
+        let __t40 = _dtheta_h - _r1;
+        let __t41 = __t0 * (_vy1 - _lh1 * _r1 + _lh2 * __t40);
+        let __t42 = 1.0 / _m2;
+        let __t43 = 1.0 / _lh2;
+        let __t44 = _lh2 - 0.5 * _lf2 + 0.5 * _lr2;
+        let __t45 = _theta_h + __t41 - _lf2 * __t0 * __t40 - _ef2 * _phi2;
+        let __t46 = -0.2038735983690112 * __t42 * __t43 * _Cf2 * __t8 * __t10 * __t44 * __t45;
+        let __t47 = __t46
+            + _tyre_E
+                * (__t46.atan()
+                    + 0.2038735983690112 * __t42 * __t43 * _Cf2 * __t8 * __t10 * __t44 * __t45);
+        let __t48 = _theta_h + __t41 + _lr2 * __t0 * __t40 - _er2 * _phi2;
+        let __t49 = -0.2038735983690112 * __t42 * __t43 * _Cr2 * __t8 * __t10 * __t44 * __t48;
+        let __t50 = __t49
+            + _tyre_E
+                * (__t49.atan()
+                    + 0.2038735983690112 * __t42 * __t43 * _Cr2 * __t8 * __t10 * __t44 * __t48);
+        let __t51 = _w2.powi(2);
+        let __t52 = _w2 * _dphi2;
+        let __t53 = _w2 * _d2r_B * _dphi2;
+        let __t54 = __t53.atan();
+        let __t55 = __t53 - __t54;
+        let __t56 = __t53 - _d2r_R * __t55 + _d2r_K * __t54;
+        let __t57 = ::ctc_runtime::sign(__t55);
+        let __t58 = _w2 * _d2c_B * _dphi2;
+        let __t59 = __t58.atan();
+        let __t60 = __t58 - __t59;
+        let __t61 = __t58 - _d2c_R * __t60 + _d2c_K * __t59;
+        let __t62 = ::ctc_runtime::sign(__t60);
+        let __t63 = -_w2 * _dphi2;
+        let __t64 = -_w2 * _d2r_B * _dphi2;
+        let __t65 = __t64.atan();
+        let __t66 = __t64 - __t65;
+        let __t67 = __t64 + _d2r_R * (__t53 + __t65) + _d2r_K * __t65;
+        let __t68 = ::ctc_runtime::sign(__t66);
+        let __t69 = -_w2 * _d2c_B * _dphi2;
+        let __t70 = __t69.atan();
+        let __t71 = __t69 - __t70;
+        let __t72 = __t69 + _d2c_R * (__t58 + __t70) + _d2c_K * __t70;
+        let __t73 = ::ctc_runtime::sign(__t71);
+        let __t74 = _m1 * _vx;
+        let __t75 = 1.0 / _mu.powi(2);
+        let __t76 = 1.0 / _tyre_C.powi(2);
+        let __t77 = _Cr1 * __t0 * __t8 * __t10 * __t4 * __t13;
+        let __t78 = 1.0
             / (1.0
-                + 0.010391111027982222 * _t75 * _t76 * _t4.powi(2) * Cr1.powi(2) * _t14.powi(2)
-                    / _t6.powi(2));
-        let _t79 = 1.0 / (1.0 + _t16.powi(2));
-        let _t80 = _t77 - tyre_E * (_t77 - Cr1 * _t0 * _t8 * _t10 * _t4 * _t13 * _t78);
-        let _t81 = (tyre_C * _t16.atan()).cos();
-        let _t82 = Cf1 * _t0 * _t8 * _t10 * _t9;
-        let _t83 = 1.0
-            / (1.0 + 0.010391111027982222 * _t75 * _t76 * _t1.powi(2) * Cf1.powi(2) / _t7.powi(2));
-        let _t84 = 1.0 / (1.0 + _t12.powi(2));
-        let _t85 = _t82 - tyre_E * (_t82 - Cf1 * _t0 * _t8 * _t10 * _t9 * _t83);
-        let _t86 = (tyre_C * _t12.atan()).cos();
-        let _t87 = mu * tyre_C * _t7 * _t85 * _t86 * _t84;
-        let _t88 = mu * tyre_C * _t5 * _t6 * _t80 * _t81 * _t79;
-        let _t89 = _t87 + _t88;
-        let _t90 = -1.0 + d1r_H;
-        let _t91 = _t21.abs().powf(_t90);
-        let _t92 = if _t21 > 0.0 {
-            _t91
-        } else if _t21 < 0.0 {
-            -_t91
-        } else {
-            0.0
-        };
-        let _t93 = -1.0 + d1c_H;
-        let _t94 = _t26.abs().powf(_t93);
-        let _t95 = if _t26 > 0.0 {
-            _t94
-        } else if _t26 < 0.0 {
-            -_t94
-        } else {
-            0.0
-        };
-        let _t96 = _t32.abs().powf(_t90);
-        let _t97 = if _t32 > 0.0 {
-            _t96
-        } else if _t32 < 0.0 {
-            -_t96
-        } else {
-            0.0
-        };
-        let _t98 = _t37.abs().powf(_t93);
-        let _t99 = if _t37 > 0.0 {
-            _t98
-        } else if _t37 < 0.0 {
-            -_t98
-        } else {
-            0.0
-        };
-        let _t100 = 1.0 / m2.powi(2);
-        let _t101 = 1.0 / lh2.powi(2);
-        let _t102 = _t42 * _t43 * Cf2 * _t0 * _t8 * _t10 * _t44;
-        let _t103 = _t44.powi(2);
-        let _t104 = 1.0
+                + 0.010391111027982222
+                    * __t75
+                    * __t76
+                    * __t4.powi(2)
+                    * _Cr1.powi(2)
+                    * __t14.powi(2)
+                    / __t6.powi(2));
+        let __t79 = 1.0 / (1.0 + __t16.powi(2));
+        let __t80 = __t77 - _tyre_E * (__t77 - _Cr1 * __t0 * __t8 * __t10 * __t4 * __t13 * __t78);
+        let __t81 = (_tyre_C * __t16.atan()).cos();
+        let __t82 = _Cf1 * __t0 * __t8 * __t10 * __t9;
+        let __t83 = 1.0
             / (1.0
-                + 0.04156444411192889
-                    * _t100
-                    * _t101
-                    * _t75
-                    * _t76
-                    * _t103
-                    * Cf2.powi(2)
-                    * _t45.powi(2));
-        let _t105 = 1.0 / (1.0 + _t47.powi(2));
-        let _t106 = _t102 - tyre_E * (_t102 - _t42 * _t43 * Cf2 * _t0 * _t8 * _t10 * _t44 * _t104);
-        let _t107 = (tyre_C * _t47.atan()).cos();
-        let _t108 = _t42 * _t43 * Cr2 * _t0 * _t8 * _t10 * _t44;
-        let _t109 = 1.0
+                + 0.010391111027982222 * __t75 * __t76 * __t1.powi(2) * _Cf1.powi(2)
+                    / __t7.powi(2));
+        let __t84 = 1.0 / (1.0 + __t12.powi(2));
+        let __t85 = __t82 - _tyre_E * (__t82 - _Cf1 * __t0 * __t8 * __t10 * __t9 * __t83);
+        let __t86 = (_tyre_C * __t12.atan()).cos();
+        let __t87 = _mu * _tyre_C * __t7 * __t85 * __t86 * __t84;
+        let __t88 = _mu * _tyre_C * __t5 * __t6 * __t80 * __t81 * __t79;
+        let __t89 = __t87 + __t88;
+        let __t90 = -1.0 + _d1r_H;
+        let __t91 = __t21.abs().powf(__t90);
+        let __t92 = if __t21 > 0.0 {
+            __t91
+        } else if __t21 < 0.0 {
+            -__t91
+        } else {
+            0.0
+        };
+        let __t93 = -1.0 + _d1c_H;
+        let __t94 = __t26.abs().powf(__t93);
+        let __t95 = if __t26 > 0.0 {
+            __t94
+        } else if __t26 < 0.0 {
+            -__t94
+        } else {
+            0.0
+        };
+        let __t96 = __t32.abs().powf(__t90);
+        let __t97 = if __t32 > 0.0 {
+            __t96
+        } else if __t32 < 0.0 {
+            -__t96
+        } else {
+            0.0
+        };
+        let __t98 = __t37.abs().powf(__t93);
+        let __t99 = if __t37 > 0.0 {
+            __t98
+        } else if __t37 < 0.0 {
+            -__t98
+        } else {
+            0.0
+        };
+        let __t100 = 1.0 / _m2.powi(2);
+        let __t101 = 1.0 / _lh2.powi(2);
+        let __t102 = __t42 * __t43 * _Cf2 * __t0 * __t8 * __t10 * __t44;
+        let __t103 = __t44.powi(2);
+        let __t104 = 1.0
             / (1.0
                 + 0.04156444411192889
-                    * _t100
-                    * _t101
-                    * _t75
-                    * _t76
-                    * _t103
-                    * Cr2.powi(2)
-                    * _t48.powi(2));
-        let _t110 = 1.0 / (1.0 + _t50.powi(2));
-        let _t111 = _t108 - tyre_E * (_t108 - _t42 * _t43 * Cr2 * _t0 * _t8 * _t10 * _t44 * _t109);
-        let _t112 = (tyre_C * _t50.atan()).cos();
-        let _t113 = -1.0 + d2r_H;
-        let _t114 = _t55.abs().powf(_t113);
-        let _t115 = if _t55 > 0.0 {
-            _t114
-        } else if _t55 < 0.0 {
-            -_t114
+                    * __t100
+                    * __t101
+                    * __t75
+                    * __t76
+                    * __t103
+                    * _Cf2.powi(2)
+                    * __t45.powi(2));
+        let __t105 = 1.0 / (1.0 + __t47.powi(2));
+        let __t106 = __t102
+            - _tyre_E * (__t102 - __t42 * __t43 * _Cf2 * __t0 * __t8 * __t10 * __t44 * __t104);
+        let __t107 = (_tyre_C * __t47.atan()).cos();
+        let __t108 = __t42 * __t43 * _Cr2 * __t0 * __t8 * __t10 * __t44;
+        let __t109 = 1.0
+            / (1.0
+                + 0.04156444411192889
+                    * __t100
+                    * __t101
+                    * __t75
+                    * __t76
+                    * __t103
+                    * _Cr2.powi(2)
+                    * __t48.powi(2));
+        let __t110 = 1.0 / (1.0 + __t50.powi(2));
+        let __t111 = __t108
+            - _tyre_E * (__t108 - __t42 * __t43 * _Cr2 * __t0 * __t8 * __t10 * __t44 * __t109);
+        let __t112 = (_tyre_C * __t50.atan()).cos();
+        let __t113 = -1.0 + _d2r_H;
+        let __t114 = __t55.abs().powf(__t113);
+        let __t115 = if __t55 > 0.0 {
+            __t114
+        } else if __t55 < 0.0 {
+            -__t114
         } else {
             0.0
         };
-        let _t116 = -1.0 + d2c_H;
-        let _t117 = _t60.abs().powf(_t116);
-        let _t118 = if _t60 > 0.0 {
-            _t117
-        } else if _t60 < 0.0 {
-            -_t117
+        let __t116 = -1.0 + _d2c_H;
+        let __t117 = __t60.abs().powf(__t116);
+        let __t118 = if __t60 > 0.0 {
+            __t117
+        } else if __t60 < 0.0 {
+            -__t117
         } else {
             0.0
         };
-        let _t119 = _t66.abs().powf(_t113);
-        let _t120 = if _t66 > 0.0 {
-            _t119
-        } else if _t66 < 0.0 {
-            -_t119
+        let __t119 = __t66.abs().powf(__t113);
+        let __t120 = if __t66 > 0.0 {
+            __t119
+        } else if __t66 < 0.0 {
+            -__t119
         } else {
             0.0
         };
-        let _t121 = _t71.abs().powf(_t116);
-        let _t122 = if _t71 > 0.0 {
-            _t121
-        } else if _t71 < 0.0 {
-            -_t121
+        let __t121 = __t71.abs().powf(__t116);
+        let __t122 = if __t71 > 0.0 {
+            __t121
+        } else if __t71 < 0.0 {
+            -__t121
         } else {
             0.0
         };
-        let _t123 = lr1 * Cr1 * _t0 * _t8 * _t10 * _t4 * _t13;
-        let _t124 = _t123 - tyre_E * (_t123 - lr1 * Cr1 * _t0 * _t8 * _t10 * _t4 * _t13 * _t78);
-        let _t125 = lf1 * Cf1 * _t0 * _t8 * _t10 * _t9;
-        let _t126 = _t125 - tyre_E * (_t125 - lf1 * Cf1 * _t0 * _t8 * _t10 * _t9 * _t83);
-        let _t127 = mu * tyre_C * _t7 * _t86 * _t126 * _t84;
-        let _t128 = -mu * tyre_C * _t5 * _t6 * _t81 * _t124 * _t79;
-        let _t129 = _t74 + _t127 + _t128;
-        let _t130 = _t0 * (lh2 + lh1);
-        let _t131 = _t130 - lf2 * _t0;
-        let _t132 = _t42 * _t43 * Cf2 * _t8 * _t10 * _t44 * _t131;
-        let _t133 =
-            _t132 - tyre_E * (_t132 - _t42 * _t43 * Cf2 * _t8 * _t10 * _t44 * _t131 * _t104);
-        let _t134 = lr2 * _t0;
-        let _t135 = _t130 + _t134;
-        let _t136 = _t42 * _t43 * Cr2 * _t8 * _t10 * _t44 * _t135;
-        let _t137 =
-            _t136 - tyre_E * (_t136 - _t42 * _t43 * Cr2 * _t8 * _t10 * _t44 * _t135 * _t109);
-        let _t138 = _t42 * _t43 * Cf2 * _t8 * _t10 * _t44;
-        let _t139 = _t138 - tyre_E * (_t138 - _t42 * _t43 * Cf2 * _t8 * _t10 * _t44 * _t104);
-        let _t140 = _t42 * _t43 * Cr2 * _t8 * _t10 * _t44;
-        let _t141 = _t140 - tyre_E * (_t140 - _t42 * _t43 * Cr2 * _t8 * _t10 * _t44 * _t109);
-        let _t142 = lf2 * _t0 - lh2 * _t0;
-        let _t143 = _t42 * _t43 * Cf2 * _t8 * _t10 * _t44 * _t142;
-        let _t144 =
-            _t143 - tyre_E * (_t143 - _t42 * _t43 * Cf2 * _t8 * _t10 * _t44 * _t142 * _t104);
-        let _t145 = _t134 + lh2 * _t0;
-        let _t146 = _t42 * _t43 * Cr2 * _t8 * _t10 * _t44 * _t145;
-        let _t147 =
-            _t146 - tyre_E * (_t146 - _t42 * _t43 * Cr2 * _t8 * _t10 * _t44 * _t145 * _t109);
-        let _t148 = Cr1 * er1 * _t8 * _t10 * _t4 * _t13;
-        let _t149 = _t148 - tyre_E * (_t148 - Cr1 * er1 * _t8 * _t10 * _t4 * _t13 * _t78);
-        let _t150 = Cf1 * ef1 * _t8 * _t10 * _t9;
-        let _t151 = _t150 - tyre_E * (_t150 - Cf1 * ef1 * _t8 * _t10 * _t9 * _t83);
-        let _t152 =
-            mu * tyre_C * _t7 * _t86 * _t151 * _t84 + mu * tyre_C * _t5 * _t6 * _t81 * _t149 * _t79;
-        let _t153 = w1 * d1r_B;
-        let _t154 = dphi1.powi(2);
-        let _t155 = 1.0 / (1.0 + _t17 * _t154 * d1r_B.powi(2));
-        let _t156 = _t153 - w1 * d1r_B * _t155;
-        let _t157 = _t153 - d1r_R * _t156 + w1 * d1r_B * d1r_K * _t155;
-        let _t158 = 1.0 / (1.0 + _t22.powi(2));
-        let _t159 = (d1r_C * _t22.atan()).cos();
-        let _t160 = w1 * d1c_B;
-        let _t161 = 1.0 / (1.0 + _t17 * _t154 * d1c_B.powi(2));
-        let _t162 = _t160 - w1 * d1c_B * _t161;
-        let _t163 = _t160 - d1c_R * _t162 + w1 * d1c_B * d1c_K * _t161;
-        let _t164 = 1.0 / (1.0 + _t27.powi(2));
-        let _t165 = (d1c_C * _t27.atan()).cos();
-        let _t166 = 1.0 / (1.0 + _t33.powi(2));
-        let _t167 = (d1r_C * _t33.atan()).cos();
-        let _t168 = 1.0 / (1.0 + _t38.powi(2));
-        let _t169 = (d1c_C * _t38.atan()).cos();
-        let _t170 = _t42 * _t43 * Cf2 * ef2 * _t8 * _t10 * _t44;
-        let _t171 = _t170 - tyre_E * (_t170 - _t42 * _t43 * Cf2 * ef2 * _t8 * _t10 * _t44 * _t104);
-        let _t172 = _t42 * _t43 * Cr2 * er2 * _t8 * _t10 * _t44;
-        let _t173 = _t172 - tyre_E * (_t172 - _t42 * _t43 * Cr2 * er2 * _t8 * _t10 * _t44 * _t109);
-        let _t174 = w2 * d2r_B;
-        let _t175 = dphi2.powi(2);
-        let _t176 = 1.0 / (1.0 + _t51 * _t175 * d2r_B.powi(2));
-        let _t177 = _t174 - w2 * d2r_B * _t176;
-        let _t178 = _t174 - d2r_R * _t177 + w2 * d2r_B * d2r_K * _t176;
-        let _t179 = 1.0 / (1.0 + _t56.powi(2));
-        let _t180 = (d2r_C * _t56.atan()).cos();
-        let _t181 = w2 * d2c_B;
-        let _t182 = 1.0 / (1.0 + _t51 * _t175 * d2c_B.powi(2));
-        let _t183 = _t181 - w2 * d2c_B * _t182;
-        let _t184 = _t181 - d2c_R * _t183 + w2 * d2c_B * d2c_K * _t182;
-        let _t185 = 1.0 / (1.0 + _t61.powi(2));
-        let _t186 = (d2c_C * _t61.atan()).cos();
-        let _t187 = 1.0 / (1.0 + _t67.powi(2));
-        let _t188 = (d2r_C * _t67.atan()).cos();
-        let _t189 = 1.0 / (1.0 + _t72.powi(2));
-        let _t190 = (d2c_C * _t72.atan()).cos();
-        let mut _m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 8>::zeros();
-        _m[(0, 3)] = -1.0;
-        _m[(1, 5)] = -1.0;
-        _m[(2, 7)] = -1.0;
-        _m[(3, 0)] = -lr1 * mu * tyre_C * _t5 * _t6 * _t80 * _t81 * _t79
-            + lf1 * mu * tyre_C * _t7 * _t85 * _t86 * _t84
-            + lh1 * _t89;
-        _m[(3, 1)] = lr1 * mu * tyre_C * _t5 * _t6 * _t81 * _t124 * _t79
-            + lf1 * mu * tyre_C * _t7 * _t86 * _t126 * _t84
-            + lh1 * _t129;
-        _m[(3, 4)] = lr1 * mu * tyre_C * _t5 * _t6 * _t81 * _t149 * _t79
-            - lf1 * mu * tyre_C * _t7 * _t86 * _t151 * _t84
-            - lh1 * _t152;
-        _m[(4, 1)] = -ms1 * h1 * vx;
-        _m[(4, 4)] = c1 * _t17 - 9.81 * ms1 * h1;
-        _m[(4, 5)] = w1
-            * ((if _t18 > 0.0 {
-                d1r_C * d1r_D * _t157 * _t159 * _t158 + d1r_D * d1r_G * d1r_H * _t23 * _t92 * _t156
-            } else if _t18 < 0.0 {
-                d1c_C * d1c_D * _t163 * _t165 * _t164 + d1c_D * d1c_G * d1c_H * _t28 * _t95 * _t162
+        let __t123 = _lr1 * _Cr1 * __t0 * __t8 * __t10 * __t4 * __t13;
+        let __t124 =
+            __t123 - _tyre_E * (__t123 - _lr1 * _Cr1 * __t0 * __t8 * __t10 * __t4 * __t13 * __t78);
+        let __t125 = _lf1 * _Cf1 * __t0 * __t8 * __t10 * __t9;
+        let __t126 = __t125 - _tyre_E * (__t125 - _lf1 * _Cf1 * __t0 * __t8 * __t10 * __t9 * __t83);
+        let __t127 = _mu * _tyre_C * __t7 * __t86 * __t126 * __t84;
+        let __t128 = -_mu * _tyre_C * __t5 * __t6 * __t81 * __t124 * __t79;
+        let __t129 = __t74 + __t127 + __t128;
+        let __t130 = __t0 * (_lh2 + _lh1);
+        let __t131 = __t130 - _lf2 * __t0;
+        let __t132 = __t42 * __t43 * _Cf2 * __t8 * __t10 * __t44 * __t131;
+        let __t133 = __t132
+            - _tyre_E * (__t132 - __t42 * __t43 * _Cf2 * __t8 * __t10 * __t44 * __t131 * __t104);
+        let __t134 = _lr2 * __t0;
+        let __t135 = __t130 + __t134;
+        let __t136 = __t42 * __t43 * _Cr2 * __t8 * __t10 * __t44 * __t135;
+        let __t137 = __t136
+            - _tyre_E * (__t136 - __t42 * __t43 * _Cr2 * __t8 * __t10 * __t44 * __t135 * __t109);
+        let __t138 = __t42 * __t43 * _Cf2 * __t8 * __t10 * __t44;
+        let __t139 =
+            __t138 - _tyre_E * (__t138 - __t42 * __t43 * _Cf2 * __t8 * __t10 * __t44 * __t104);
+        let __t140 = __t42 * __t43 * _Cr2 * __t8 * __t10 * __t44;
+        let __t141 =
+            __t140 - _tyre_E * (__t140 - __t42 * __t43 * _Cr2 * __t8 * __t10 * __t44 * __t109);
+        let __t142 = _lf2 * __t0 - _lh2 * __t0;
+        let __t143 = __t42 * __t43 * _Cf2 * __t8 * __t10 * __t44 * __t142;
+        let __t144 = __t143
+            - _tyre_E * (__t143 - __t42 * __t43 * _Cf2 * __t8 * __t10 * __t44 * __t142 * __t104);
+        let __t145 = __t134 + _lh2 * __t0;
+        let __t146 = __t42 * __t43 * _Cr2 * __t8 * __t10 * __t44 * __t145;
+        let __t147 = __t146
+            - _tyre_E * (__t146 - __t42 * __t43 * _Cr2 * __t8 * __t10 * __t44 * __t145 * __t109);
+        let __t148 = _Cr1 * _er1 * __t8 * __t10 * __t4 * __t13;
+        let __t149 =
+            __t148 - _tyre_E * (__t148 - _Cr1 * _er1 * __t8 * __t10 * __t4 * __t13 * __t78);
+        let __t150 = _Cf1 * _ef1 * __t8 * __t10 * __t9;
+        let __t151 = __t150 - _tyre_E * (__t150 - _Cf1 * _ef1 * __t8 * __t10 * __t9 * __t83);
+        let __t152 = _mu * _tyre_C * __t7 * __t86 * __t151 * __t84
+            + _mu * _tyre_C * __t5 * __t6 * __t81 * __t149 * __t79;
+        let __t153 = _w1 * _d1r_B;
+        let __t154 = _dphi1.powi(2);
+        let __t155 = 1.0 / (1.0 + __t17 * __t154 * _d1r_B.powi(2));
+        let __t156 = __t153 - _w1 * _d1r_B * __t155;
+        let __t157 = __t153 - _d1r_R * __t156 + _w1 * _d1r_B * _d1r_K * __t155;
+        let __t158 = 1.0 / (1.0 + __t22.powi(2));
+        let __t159 = (_d1r_C * __t22.atan()).cos();
+        let __t160 = _w1 * _d1c_B;
+        let __t161 = 1.0 / (1.0 + __t17 * __t154 * _d1c_B.powi(2));
+        let __t162 = __t160 - _w1 * _d1c_B * __t161;
+        let __t163 = __t160 - _d1c_R * __t162 + _w1 * _d1c_B * _d1c_K * __t161;
+        let __t164 = 1.0 / (1.0 + __t27.powi(2));
+        let __t165 = (_d1c_C * __t27.atan()).cos();
+        let __t166 = 1.0 / (1.0 + __t33.powi(2));
+        let __t167 = (_d1r_C * __t33.atan()).cos();
+        let __t168 = 1.0 / (1.0 + __t38.powi(2));
+        let __t169 = (_d1c_C * __t38.atan()).cos();
+        let __t170 = __t42 * __t43 * _Cf2 * _ef2 * __t8 * __t10 * __t44;
+        let __t171 = __t170
+            - _tyre_E * (__t170 - __t42 * __t43 * _Cf2 * _ef2 * __t8 * __t10 * __t44 * __t104);
+        let __t172 = __t42 * __t43 * _Cr2 * _er2 * __t8 * __t10 * __t44;
+        let __t173 = __t172
+            - _tyre_E * (__t172 - __t42 * __t43 * _Cr2 * _er2 * __t8 * __t10 * __t44 * __t109);
+        let __t174 = _w2 * _d2r_B;
+        let __t175 = _dphi2.powi(2);
+        let __t176 = 1.0 / (1.0 + __t51 * __t175 * _d2r_B.powi(2));
+        let __t177 = __t174 - _w2 * _d2r_B * __t176;
+        let __t178 = __t174 - _d2r_R * __t177 + _w2 * _d2r_B * _d2r_K * __t176;
+        let __t179 = 1.0 / (1.0 + __t56.powi(2));
+        let __t180 = (_d2r_C * __t56.atan()).cos();
+        let __t181 = _w2 * _d2c_B;
+        let __t182 = 1.0 / (1.0 + __t51 * __t175 * _d2c_B.powi(2));
+        let __t183 = __t181 - _w2 * _d2c_B * __t182;
+        let __t184 = __t181 - _d2c_R * __t183 + _w2 * _d2c_B * _d2c_K * __t182;
+        let __t185 = 1.0 / (1.0 + __t61.powi(2));
+        let __t186 = (_d2c_C * __t61.atan()).cos();
+        let __t187 = 1.0 / (1.0 + __t67.powi(2));
+        let __t188 = (_d2r_C * __t67.atan()).cos();
+        let __t189 = 1.0 / (1.0 + __t72.powi(2));
+        let __t190 = (_d2c_C * __t72.atan()).cos();
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 8>::zeros();
+        __m[(0, 3)] = -1.0;
+        __m[(1, 5)] = -1.0;
+        __m[(2, 7)] = -1.0;
+        __m[(3, 0)] = -_lr1 * _mu * _tyre_C * __t5 * __t6 * __t80 * __t81 * __t79
+            + _lf1 * _mu * _tyre_C * __t7 * __t85 * __t86 * __t84
+            + _lh1 * __t89;
+        __m[(3, 1)] = _lr1 * _mu * _tyre_C * __t5 * __t6 * __t81 * __t124 * __t79
+            + _lf1 * _mu * _tyre_C * __t7 * __t86 * __t126 * __t84
+            + _lh1 * __t129;
+        __m[(3, 4)] = _lr1 * _mu * _tyre_C * __t5 * __t6 * __t81 * __t149 * __t79
+            - _lf1 * _mu * _tyre_C * __t7 * __t86 * __t151 * __t84
+            - _lh1 * __t152;
+        __m[(4, 1)] = -_ms1 * _h1 * _vx;
+        __m[(4, 4)] = _c1 * __t17 - 9.81 * _ms1 * _h1;
+        __m[(4, 5)] = _w1
+            * ((if __t18 > 0.0 {
+                _d1r_C * _d1r_D * __t157 * __t159 * __t158
+                    + _d1r_D * _d1r_G * _d1r_H * __t23 * __t92 * __t156
+            } else if __t18 < 0.0 {
+                _d1c_C * _d1c_D * __t163 * __t165 * __t164
+                    + _d1c_D * _d1c_G * _d1c_H * __t28 * __t95 * __t162
             } else {
-                0.5 * d1r_C * d1r_D * _t157 * _t159 * _t158
-                    + 0.5 * d1r_D * d1r_G * d1r_H * _t23 * _t92 * _t156
-                    + 0.5 * d1c_C * d1c_D * _t163 * _t165 * _t164
-                    + 0.5 * d1c_D * d1c_G * d1c_H * _t28 * _t95 * _t162
-            }) - (if _t29 > 0.0 {
-                -d1r_C * d1r_D * _t157 * _t167 * _t166 - d1r_D * d1r_G * d1r_H * _t34 * _t97 * _t156
-            } else if _t29 < 0.0 {
-                -d1c_C * d1c_D * _t163 * _t169 * _t168 - d1c_D * d1c_G * d1c_H * _t39 * _t99 * _t162
+                0.5 * _d1r_C * _d1r_D * __t157 * __t159 * __t158
+                    + 0.5 * _d1r_D * _d1r_G * _d1r_H * __t23 * __t92 * __t156
+                    + 0.5 * _d1c_C * _d1c_D * __t163 * __t165 * __t164
+                    + 0.5 * _d1c_D * _d1c_G * _d1c_H * __t28 * __t95 * __t162
+            }) - (if __t29 > 0.0 {
+                -_d1r_C * _d1r_D * __t157 * __t167 * __t166
+                    - _d1r_D * _d1r_G * _d1r_H * __t34 * __t97 * __t156
+            } else if __t29 < 0.0 {
+                -_d1c_C * _d1c_D * __t163 * __t169 * __t168
+                    - _d1c_D * _d1c_G * _d1c_H * __t39 * __t99 * __t162
             } else {
-                -0.5 * d1r_C * d1r_D * _t157 * _t167 * _t166
-                    - 0.5 * d1r_D * d1r_G * d1r_H * _t34 * _t97 * _t156
-                    - 0.5 * d1c_C * d1c_D * _t163 * _t169 * _t168
-                    - 0.5 * d1c_D * d1c_G * d1c_H * _t39 * _t99 * _t162
+                -0.5 * _d1r_C * _d1r_D * __t157 * __t167 * __t166
+                    - 0.5 * _d1r_D * _d1r_G * _d1r_H * __t34 * __t97 * __t156
+                    - 0.5 * _d1c_C * _d1c_D * __t163 * __t169 * __t168
+                    - 0.5 * _d1c_D * _d1c_G * _d1c_H * __t39 * __t99 * __t162
             }));
-        _m[(5, 0)] = _t87
-            + _t88
-            + 2.0 * m2 * lh2 * mu * tyre_C * _t106 * _t107 * _t2 * _t105
-            + 2.0 * m2 * lh2 * mu * tyre_C * _t111 * _t112 * _t2 * _t110;
-        _m[(5, 1)] = _t74 + m2 * vx + _t127 + _t128
-            - 2.0 * m2 * lh2 * mu * tyre_C * _t107 * _t133 * _t2 * _t105
-            - 2.0 * m2 * lh2 * mu * tyre_C * _t112 * _t137 * _t2 * _t110;
-        _m[(5, 2)] = 2.0 * m2 * lh2 * mu * tyre_C * _t107 * _t139 * _t2 * _t105
-            + 2.0 * m2 * lh2 * mu * tyre_C * _t112 * _t141 * _t2 * _t110;
-        _m[(5, 3)] = -2.0 * m2 * lh2 * mu * tyre_C * _t107 * _t144 * _t2 * _t105
-            + 2.0 * m2 * lh2 * mu * tyre_C * _t112 * _t147 * _t2 * _t110;
-        _m[(5, 4)] = -mu * tyre_C * _t7 * _t86 * _t151 * _t84
-            - mu * tyre_C * _t5 * _t6 * _t81 * _t149 * _t79;
-        _m[(5, 6)] = -2.0 * m2 * lh2 * mu * tyre_C * _t107 * _t171 * _t2 * _t105
-            - 2.0 * m2 * lh2 * mu * tyre_C * _t112 * _t173 * _t2 * _t110;
-        _m[(6, 0)] = -2.0 * m2 * lr2 * lh2 * mu * tyre_C * _t111 * _t112 * _t2 * _t110
-            + 2.0 * m2 * lf2 * lh2 * mu * tyre_C * _t106 * _t107 * _t2 * _t105
-            + lh2 * _t89;
-        _m[(6, 1)] = 2.0 * m2 * lr2 * lh2 * mu * tyre_C * _t112 * _t137 * _t2 * _t110
-            - 2.0 * m2 * lf2 * lh2 * mu * tyre_C * _t107 * _t133 * _t2 * _t105
-            + lh2 * _t129;
-        _m[(6, 2)] = -2.0 * m2 * lr2 * lh2 * mu * tyre_C * _t112 * _t141 * _t2 * _t110
-            + 2.0 * m2 * lf2 * lh2 * mu * tyre_C * _t107 * _t139 * _t2 * _t105;
-        _m[(6, 3)] = -2.0 * m2 * lr2 * lh2 * mu * tyre_C * _t112 * _t147 * _t2 * _t110
-            - 2.0 * m2 * lf2 * lh2 * mu * tyre_C * _t107 * _t144 * _t2 * _t105;
-        _m[(6, 4)] = -lh2 * _t152;
-        _m[(6, 6)] = 2.0 * m2 * lr2 * lh2 * mu * tyre_C * _t112 * _t173 * _t2 * _t110
-            - 2.0 * m2 * lf2 * lh2 * mu * tyre_C * _t107 * _t171 * _t2 * _t105;
-        _m[(7, 1)] = -ms2 * h2 * vx;
-        _m[(7, 6)] = c2 * _t51 - 9.81 * ms2 * h2;
-        _m[(7, 7)] = w2
-            * ((if _t52 > 0.0 {
-                d2r_C * d2r_D * _t178 * _t180 * _t179 + d2r_D * d2r_G * d2r_H * _t57 * _t115 * _t177
-            } else if _t52 < 0.0 {
-                d2c_C * d2c_D * _t184 * _t186 * _t185 + d2c_D * d2c_G * d2c_H * _t62 * _t118 * _t183
+        __m[(5, 0)] = __t87
+            + __t88
+            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t106 * __t107 * __t2 * __t105
+            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t111 * __t112 * __t2 * __t110;
+        __m[(5, 1)] = __t74 + _m2 * _vx + __t127 + __t128
+            - 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t107 * __t133 * __t2 * __t105
+            - 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t112 * __t137 * __t2 * __t110;
+        __m[(5, 2)] = 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t107 * __t139 * __t2 * __t105
+            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t112 * __t141 * __t2 * __t110;
+        __m[(5, 3)] = -2.0 * _m2 * _lh2 * _mu * _tyre_C * __t107 * __t144 * __t2 * __t105
+            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t112 * __t147 * __t2 * __t110;
+        __m[(5, 4)] = -_mu * _tyre_C * __t7 * __t86 * __t151 * __t84
+            - _mu * _tyre_C * __t5 * __t6 * __t81 * __t149 * __t79;
+        __m[(5, 6)] = -2.0 * _m2 * _lh2 * _mu * _tyre_C * __t107 * __t171 * __t2 * __t105
+            - 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t112 * __t173 * __t2 * __t110;
+        __m[(6, 0)] = -2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t111 * __t112 * __t2 * __t110
+            + 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t106 * __t107 * __t2 * __t105
+            + _lh2 * __t89;
+        __m[(6, 1)] = 2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t112 * __t137 * __t2 * __t110
+            - 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t107 * __t133 * __t2 * __t105
+            + _lh2 * __t129;
+        __m[(6, 2)] = -2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t112 * __t141 * __t2 * __t110
+            + 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t107 * __t139 * __t2 * __t105;
+        __m[(6, 3)] = -2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t112 * __t147 * __t2 * __t110
+            - 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t107 * __t144 * __t2 * __t105;
+        __m[(6, 4)] = -_lh2 * __t152;
+        __m[(6, 6)] = 2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t112 * __t173 * __t2 * __t110
+            - 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t107 * __t171 * __t2 * __t105;
+        __m[(7, 1)] = -_ms2 * _h2 * _vx;
+        __m[(7, 6)] = _c2 * __t51 - 9.81 * _ms2 * _h2;
+        __m[(7, 7)] = _w2
+            * ((if __t52 > 0.0 {
+                _d2r_C * _d2r_D * __t178 * __t180 * __t179
+                    + _d2r_D * _d2r_G * _d2r_H * __t57 * __t115 * __t177
+            } else if __t52 < 0.0 {
+                _d2c_C * _d2c_D * __t184 * __t186 * __t185
+                    + _d2c_D * _d2c_G * _d2c_H * __t62 * __t118 * __t183
             } else {
-                0.5 * d2r_C * d2r_D * _t178 * _t180 * _t179
-                    + 0.5 * d2r_D * d2r_G * d2r_H * _t57 * _t115 * _t177
-                    + 0.5 * d2c_C * d2c_D * _t184 * _t186 * _t185
-                    + 0.5 * d2c_D * d2c_G * d2c_H * _t62 * _t118 * _t183
-            }) - (if _t63 > 0.0 {
-                -d2r_C * d2r_D * _t178 * _t188 * _t187
-                    - d2r_D * d2r_G * d2r_H * _t68 * _t120 * _t177
-            } else if _t63 < 0.0 {
-                -d2c_C * d2c_D * _t184 * _t190 * _t189
-                    - d2c_D * d2c_G * d2c_H * _t73 * _t122 * _t183
+                0.5 * _d2r_C * _d2r_D * __t178 * __t180 * __t179
+                    + 0.5 * _d2r_D * _d2r_G * _d2r_H * __t57 * __t115 * __t177
+                    + 0.5 * _d2c_C * _d2c_D * __t184 * __t186 * __t185
+                    + 0.5 * _d2c_D * _d2c_G * _d2c_H * __t62 * __t118 * __t183
+            }) - (if __t63 > 0.0 {
+                -_d2r_C * _d2r_D * __t178 * __t188 * __t187
+                    - _d2r_D * _d2r_G * _d2r_H * __t68 * __t120 * __t177
+            } else if __t63 < 0.0 {
+                -_d2c_C * _d2c_D * __t184 * __t190 * __t189
+                    - _d2c_D * _d2c_G * _d2c_H * __t73 * __t122 * __t183
             } else {
-                -0.5 * d2r_C * d2r_D * _t178 * _t188 * _t187
-                    - 0.5 * d2r_D * d2r_G * d2r_H * _t68 * _t120 * _t177
-                    - 0.5 * d2c_C * d2c_D * _t184 * _t190 * _t189
-                    - 0.5 * d2c_D * d2c_G * d2c_H * _t73 * _t122 * _t183
+                -0.5 * _d2r_C * _d2r_D * __t178 * __t188 * __t187
+                    - 0.5 * _d2r_D * _d2r_G * _d2r_H * __t68 * __t120 * __t177
+                    - 0.5 * _d2c_C * _d2c_D * __t184 * __t190 * __t189
+                    - 0.5 * _d2c_D * _d2c_G * _d2c_H * __t73 * __t122 * __t183
             }));
-        _m
+        __m
     }
     /// `∂F/∂u`, likewise.
     pub fn residual_input_jacobian(
@@ -2417,52 +2458,53 @@ impl EstmMft {
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 1> {
         let (
             EstmMftParams {
-                m1,
-                m2,
-                lf1,
-                lr1,
-                lh1,
-                lf2,
-                lr2,
-                lh2,
-                Cf1,
-                ef1,
-                is,
-                vx,
-                mu,
-                tyre_C,
-                tyre_E,
+                m1: _m1,
+                m2: _m2,
+                lf1: _lf1,
+                lr1: _lr1,
+                lh1: _lh1,
+                lf2: _lf2,
+                lr2: _lr2,
+                lh2: _lh2,
+                Cf1: _Cf1,
+                ef1: _ef1,
+                is: _is,
+                vx: _vx,
+                mu: _mu,
+                tyre_C: _tyre_C,
+                tyre_E: _tyre_E,
                 ..
             },
-            [vy1, r1, _, _, phi1, _, _, _],
-            [delta_H],
+            [_vy1, _r1, _, _, _phi1, _, _, _],
+            [_delta_H],
         ) = (*p, <[f64; 8]>::from(*x), <[f64; 1]>::from(*u));
-        let _t0 = 1.0 / is;
-        let _t1 = 1.0 / vx;
-        let _t2 = _t0 * delta_H - _t1 * vy1 - lf1 * _t1 * r1 + ef1 * phi1;
-        let _t3 = -2.0 * m2 * lh2 / (2.0 * lh2 - lf2 + lr2);
-        let _t4 = m1 + m2 + _t3 - (m1 * lf1 + (lf1 + lh1) * (m2 + _t3)) / (lf1 + lr1);
-        let _t5 = 1.0 / mu;
-        let _t6 = 1.0 / _t4;
-        let _t7 = 1.0 / tyre_C;
-        let _t8 = 0.1019367991845056 * Cf1 * _t5 * _t7 * _t2 * _t6;
-        let _t9 = _t8 + tyre_E * (_t8.atan() - 0.1019367991845056 * Cf1 * _t5 * _t7 * _t2 * _t6);
-        let _t10 = 1.0 / (1.0 + _t9.powi(2));
-        let _t11 = (tyre_C * _t9.atan()).cos();
-        let _t12 = Cf1 * _t0 * _t5 * _t7 * _t6;
-        let _t13 = _t12
-            - tyre_E
-                * (_t12
-                    - Cf1 * _t0 * _t5 * _t7 * _t6
+        let __t0 = 1.0 / _is;
+        let __t1 = 1.0 / _vx;
+        let __t2 = __t0 * _delta_H - __t1 * _vy1 - _lf1 * __t1 * _r1 + _ef1 * _phi1;
+        let __t3 = -2.0 * _m2 * _lh2 / (2.0 * _lh2 - _lf2 + _lr2);
+        let __t4 = _m1 + _m2 + __t3 - (_m1 * _lf1 + (_lf1 + _lh1) * (_m2 + __t3)) / (_lf1 + _lr1);
+        let __t5 = 1.0 / _mu;
+        let __t6 = 1.0 / __t4;
+        let __t7 = 1.0 / _tyre_C;
+        let __t8 = 0.1019367991845056 * _Cf1 * __t5 * __t7 * __t2 * __t6;
+        let __t9 =
+            __t8 + _tyre_E * (__t8.atan() - 0.1019367991845056 * _Cf1 * __t5 * __t7 * __t2 * __t6);
+        let __t10 = 1.0 / (1.0 + __t9.powi(2));
+        let __t11 = (_tyre_C * __t9.atan()).cos();
+        let __t12 = _Cf1 * __t0 * __t5 * __t7 * __t6;
+        let __t13 = __t12
+            - _tyre_E
+                * (__t12
+                    - _Cf1 * __t0 * __t5 * __t7 * __t6
                         / (1.0
-                            + 0.010391111027982222 * _t2.powi(2) * Cf1.powi(2)
-                                / (mu.powi(2) * tyre_C.powi(2) * _t4.powi(2))));
-        let mut _m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 1>::zeros();
-        _m[(3, 0)] = -lf1 * mu * tyre_C * _t4 * _t11 * _t13 * _t10
-            - lh1 * mu * tyre_C * _t4 * _t11 * _t13 * _t10;
-        _m[(5, 0)] = -mu * tyre_C * _t4 * _t11 * _t13 * _t10;
-        _m[(6, 0)] = -lh2 * mu * tyre_C * _t4 * _t11 * _t13 * _t10;
-        _m
+                            + 0.010391111027982222 * __t2.powi(2) * _Cf1.powi(2)
+                                / (_mu.powi(2) * _tyre_C.powi(2) * __t4.powi(2))));
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 1>::zeros();
+        __m[(3, 0)] = -_lf1 * _mu * _tyre_C * __t4 * __t11 * __t13 * __t10
+            - _lh1 * _mu * _tyre_C * __t4 * __t11 * __t13 * __t10;
+        __m[(5, 0)] = -_mu * _tyre_C * __t4 * __t11 * __t13 * __t10;
+        __m[(6, 0)] = -_lh2 * _mu * _tyre_C * __t4 * __t11 * __t13 * __t10;
+        __m
     }
     /// The Jacobian `∂f/∂x = −A⁻¹ ∂F/∂x` (`F = A ẋ + R`, `ẋ` held; `∂R/∂x` when `A` is constant); NaN if `A` is singular. At a switching point of a piecewise term it uses the mean of the one-sided derivatives.
     pub fn jacobian(
@@ -2470,10 +2512,10 @@ impl EstmMft {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmMftParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8> {
-        let _dr = -Self::residual_jacobian(x, u, p);
+        let __dr = -Self::residual_jacobian(x, u, p);
         ::ctc_runtime::solve_mass::<8, 5, 8>(
             &Self::mass_matrix_at(x, u, p),
-            &_dr,
+            &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
@@ -2485,10 +2527,10 @@ impl EstmMft {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmMftParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 1> {
-        let _dr = -Self::residual_input_jacobian(x, u, p);
+        let __dr = -Self::residual_input_jacobian(x, u, p);
         ::ctc_runtime::solve_mass::<8, 5, 1>(
             &Self::mass_matrix_at(x, u, p),
-            &_dr,
+            &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
@@ -2500,79 +2542,86 @@ impl EstmMft {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmMftParams,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 1> {
-        let _xd = Self::rhs(x, u, p);
+        let __xd = Self::rhs(x, u, p);
         let (
             EstmMftParams {
-                m1,
-                m2,
-                ms1,
-                lf1,
-                lr1,
-                lh1,
-                lf2,
-                lr2,
-                lh2,
-                h1,
-                Cf1,
-                Cr1,
-                ef1,
-                er1,
-                is,
-                vx,
-                mu,
-                tyre_C,
-                tyre_E,
+                m1: _m1,
+                m2: _m2,
+                ms1: _ms1,
+                lf1: _lf1,
+                lr1: _lr1,
+                lh1: _lh1,
+                lf2: _lf2,
+                lr2: _lr2,
+                lh2: _lh2,
+                h1: _h1,
+                Cf1: _Cf1,
+                Cr1: _Cr1,
+                ef1: _ef1,
+                er1: _er1,
+                is: _is,
+                vx: _vx,
+                mu: _mu,
+                tyre_C: _tyre_C,
+                tyre_E: _tyre_E,
                 ..
             },
-            [vy1, r1, _, _, phi1, _, _, _],
-            [delta_H],
-            [_d_vy1, _, _, _, _, _d_dphi1, _, _],
+            [_vy1, _r1, _, _, _phi1, _, _, _],
+            [_delta_H],
+            [__d_vy1, _, _, _, _, __d_dphi1, _, _],
         ) = (
             *p,
             <[f64; 8]>::from(*x),
             <[f64; 1]>::from(*u),
-            <[f64; 8]>::from(_xd),
+            <[f64; 8]>::from(__xd),
         );
-        let Fyh = {
-            let _t0 = 1.0 / vx;
-            let _t1 = delta_H / is - _t0 * vy1 - lf1 * _t0 * r1 + ef1 * phi1;
-            let _t2 = -2.0 * m2 * lh2 / (2.0 * lh2 - lf2 + lr2);
-            let _t3 = lf1 + lr1;
-            let _t4 = 1.0 / _t3;
-            let _t5 = m1 * lf1 + (lf1 + lh1) * (m2 + _t2);
-            let _t6 = m1 + m2 + _t2 - _t4 * _t5;
-            let _t7 = 1.0 / mu;
-            let _t8 = 1.0 / _t6;
-            let _t9 = 1.0 / tyre_C;
-            let _t10 = 0.1019367991845056 * Cf1 * _t7 * _t9 * _t1 * _t8;
-            let _t11 = 1.0 / _t5;
-            let _t12 = _t0 * vy1 - lr1 * _t0 * r1 - er1 * phi1;
-            let _t13 = -0.1019367991845056 * Cr1 * _t7 * _t9 * _t3 * _t11 * _t12;
-            ms1 * h1 * _d_dphi1
+        let _Fyh = {
+            let __t0 = 1.0 / _vx;
+            let __t1 = _delta_H / _is - __t0 * _vy1 - _lf1 * __t0 * _r1 + _ef1 * _phi1;
+            let __t2 = -2.0 * _m2 * _lh2 / (2.0 * _lh2 - _lf2 + _lr2);
+            let __t3 = _lf1 + _lr1;
+            let __t4 = 1.0 / __t3;
+            let __t5 = _m1 * _lf1 + (_lf1 + _lh1) * (_m2 + __t2);
+            let __t6 = _m1 + _m2 + __t2 - __t4 * __t5;
+            let __t7 = 1.0 / _mu;
+            let __t8 = 1.0 / __t6;
+            let __t9 = 1.0 / _tyre_C;
+            let __t10 = 0.1019367991845056 * _Cf1 * __t7 * __t9 * __t1 * __t8;
+            let __t11 = 1.0 / __t5;
+            let __t12 = __t0 * _vy1 - _lr1 * __t0 * _r1 - _er1 * _phi1;
+            let __t13 = -0.1019367991845056 * _Cr1 * __t7 * __t9 * __t3 * __t11 * __t12;
+            _ms1 * _h1 * __d_dphi1
                 + 9.81
-                    * mu
-                    * _t6
-                    * (tyre_C
-                        * (_t10
-                            + tyre_E
-                                * (_t10.atan() - 0.1019367991845056 * Cf1 * _t7 * _t9 * _t1 * _t8))
+                    * _mu
+                    * __t6
+                    * (_tyre_C
+                        * (__t10
+                            + _tyre_E
+                                * (__t10.atan()
+                                    - 0.1019367991845056 * _Cf1 * __t7 * __t9 * __t1 * __t8))
                             .atan())
                     .sin()
                 + 9.81
-                    * mu
-                    * _t4
-                    * _t5
-                    * (tyre_C
-                        * (_t13
-                            + tyre_E
-                                * (_t13.atan()
-                                    + 0.1019367991845056 * Cr1 * _t7 * _t9 * _t3 * _t11 * _t12))
+                    * _mu
+                    * __t4
+                    * __t5
+                    * (_tyre_C
+                        * (__t13
+                            + _tyre_E
+                                * (__t13.atan()
+                                    + 0.1019367991845056
+                                        * _Cr1
+                                        * __t7
+                                        * __t9
+                                        * __t3
+                                        * __t11
+                                        * __t12))
                             .atan())
                     .sin()
-                - m1 * vx * r1
-                - m1 * _d_vy1
+                - _m1 * _vx * _r1
+                - _m1 * __d_vy1
         };
-        ::ctc_runtime::nalgebra::SVector::<f64, 1>::from([Fyh])
+        ::ctc_runtime::nalgebra::SVector::<f64, 1>::from([_Fyh])
     }
 }
 impl ::ctc_runtime::Model for EstmMft {

@@ -154,129 +154,67 @@ impl EstmPrintedParams {
     ];
     /// From values in declaration order.
     pub fn from_array(a: [f64; 60]) -> Self {
-        let [
-            m1,
-            m2,
-            ms1,
-            ms2,
-            Iz1,
-            Iz2,
-            Ixs1,
-            Ixs2,
-            Ixz1,
-            Ixz2,
-            lf1,
-            lr1,
-            lh1,
-            lf2,
-            lr2,
-            lh2,
-            h1,
-            h2,
-            w1,
-            w2,
-            c1,
-            c2,
-            Cf1,
-            Cr1,
-            Cf2,
-            Cr2,
-            ef1,
-            er1,
-            ef2,
-            er2,
-            is,
-            vx,
-            d1r_B,
-            d1r_C,
-            d1r_D,
-            d1r_R,
-            d1r_K,
-            d1r_G,
-            d1r_H,
-            d1c_B,
-            d1c_C,
-            d1c_D,
-            d1c_R,
-            d1c_K,
-            d1c_G,
-            d1c_H,
-            d2r_B,
-            d2r_C,
-            d2r_D,
-            d2r_R,
-            d2r_K,
-            d2r_G,
-            d2r_H,
-            d2c_B,
-            d2c_C,
-            d2c_D,
-            d2c_R,
-            d2c_K,
-            d2c_G,
-            d2c_H,
-        ] = a;
         Self {
-            m1,
-            m2,
-            ms1,
-            ms2,
-            Iz1,
-            Iz2,
-            Ixs1,
-            Ixs2,
-            Ixz1,
-            Ixz2,
-            lf1,
-            lr1,
-            lh1,
-            lf2,
-            lr2,
-            lh2,
-            h1,
-            h2,
-            w1,
-            w2,
-            c1,
-            c2,
-            Cf1,
-            Cr1,
-            Cf2,
-            Cr2,
-            ef1,
-            er1,
-            ef2,
-            er2,
-            is,
-            vx,
-            d1r_B,
-            d1r_C,
-            d1r_D,
-            d1r_R,
-            d1r_K,
-            d1r_G,
-            d1r_H,
-            d1c_B,
-            d1c_C,
-            d1c_D,
-            d1c_R,
-            d1c_K,
-            d1c_G,
-            d1c_H,
-            d2r_B,
-            d2r_C,
-            d2r_D,
-            d2r_R,
-            d2r_K,
-            d2r_G,
-            d2r_H,
-            d2c_B,
-            d2c_C,
-            d2c_D,
-            d2c_R,
-            d2c_K,
-            d2c_G,
-            d2c_H,
+            m1: a[0],
+            m2: a[1],
+            ms1: a[2],
+            ms2: a[3],
+            Iz1: a[4],
+            Iz2: a[5],
+            Ixs1: a[6],
+            Ixs2: a[7],
+            Ixz1: a[8],
+            Ixz2: a[9],
+            lf1: a[10],
+            lr1: a[11],
+            lh1: a[12],
+            lf2: a[13],
+            lr2: a[14],
+            lh2: a[15],
+            h1: a[16],
+            h2: a[17],
+            w1: a[18],
+            w2: a[19],
+            c1: a[20],
+            c2: a[21],
+            Cf1: a[22],
+            Cr1: a[23],
+            Cf2: a[24],
+            Cr2: a[25],
+            ef1: a[26],
+            er1: a[27],
+            ef2: a[28],
+            er2: a[29],
+            is: a[30],
+            vx: a[31],
+            d1r_B: a[32],
+            d1r_C: a[33],
+            d1r_D: a[34],
+            d1r_R: a[35],
+            d1r_K: a[36],
+            d1r_G: a[37],
+            d1r_H: a[38],
+            d1c_B: a[39],
+            d1c_C: a[40],
+            d1c_D: a[41],
+            d1c_R: a[42],
+            d1c_K: a[43],
+            d1c_G: a[44],
+            d1c_H: a[45],
+            d2r_B: a[46],
+            d2r_C: a[47],
+            d2r_D: a[48],
+            d2r_R: a[49],
+            d2r_K: a[50],
+            d2r_G: a[51],
+            d2r_H: a[52],
+            d2c_B: a[53],
+            d2c_C: a[54],
+            d2c_D: a[55],
+            d2c_R: a[56],
+            d2c_K: a[57],
+            d2c_G: a[58],
+            d2c_H: a[59],
         }
     }
     /// The values in declaration order.
@@ -553,464 +491,479 @@ impl EstmPrintedParams {
     /// Checks the model's `require` conditions; the first violated one is the error.
     /// Non-finite values fail every condition they enter.
     pub fn validate(&self) -> ::core::result::Result<(), ::ctc_runtime::ParamError> {
-        let p = self;
         {
-            let EstmPrintedParams { d1r_B, .. } = *p;
-            if !(d1r_B > 0.0) {
+            let EstmPrintedParams { d1r_B: _d1r_B, .. } = *self;
+            if !(_d1r_B > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1r_B",
-                    value: p.d1r_B,
+                    value: self.d1r_B,
                     condition: "d1r_B > 0",
                     reason: "Magic Formula damper: stiffness factor B must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d1r_D, .. } = *p;
-            if !(d1r_D > 0.0) {
+            let EstmPrintedParams { d1r_D: _d1r_D, .. } = *self;
+            if !(_d1r_D > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1r_D",
-                    value: p.d1r_D,
+                    value: self.d1r_D,
                     condition: "d1r_D > 0",
                     reason: "Magic Formula damper: force scale D must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d1r_C, .. } = *p;
-            if !(d1r_C > 0.0) {
+            let EstmPrintedParams { d1r_C: _d1r_C, .. } = *self;
+            if !(_d1r_C > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1r_C",
-                    value: p.d1r_C,
+                    value: self.d1r_C,
                     condition: "d1r_C > 0",
                     reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d1r_C, .. } = *p;
-            if !(d1r_C <= 1.0) {
+            let EstmPrintedParams { d1r_C: _d1r_C, .. } = *self;
+            if !(_d1r_C <= 1.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1r_C",
-                    value: p.d1r_C,
+                    value: self.d1r_C,
                     condition: "d1r_C <= 1",
                     reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d1r_R, .. } = *p;
-            if !(d1r_R <= 1.0) {
+            let EstmPrintedParams { d1r_R: _d1r_R, .. } = *self;
+            if !(_d1r_R <= 1.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1r_R",
-                    value: p.d1r_R,
+                    value: self.d1r_R,
                     condition: "d1r_R <= 1",
                     reason: "Magic Formula damper: curvature factor R must be at most 1 (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d1r_R, d1r_K, .. } = *p;
-            if !(d1r_R + d1r_K >= 0.0) {
+            let EstmPrintedParams {
+                d1r_R: _d1r_R,
+                d1r_K: _d1r_K,
+                ..
+            } = *self;
+            if !(_d1r_R + _d1r_K >= 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1r_R",
-                    value: p.d1r_R,
+                    value: self.d1r_R,
                     condition: "d1r_R + d1r_K >= 0",
                     reason: "Magic Formula damper: R + K must be non-negative (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d1r_G, .. } = *p;
-            if !(d1r_G >= 0.0) {
+            let EstmPrintedParams { d1r_G: _d1r_G, .. } = *self;
+            if !(_d1r_G >= 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1r_G",
-                    value: p.d1r_G,
+                    value: self.d1r_G,
                     condition: "d1r_G >= 0",
                     reason: "Magic Formula damper: blow-off factor G must be non-negative (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d1r_H, .. } = *p;
-            if !(d1r_H > 0.0) {
+            let EstmPrintedParams { d1r_H: _d1r_H, .. } = *self;
+            if !(_d1r_H > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1r_H",
-                    value: p.d1r_H,
+                    value: self.d1r_H,
                     condition: "d1r_H > 0",
                     reason: "Magic Formula damper: blow-off exponent H must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d1c_B, .. } = *p;
-            if !(d1c_B > 0.0) {
+            let EstmPrintedParams { d1c_B: _d1c_B, .. } = *self;
+            if !(_d1c_B > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1c_B",
-                    value: p.d1c_B,
+                    value: self.d1c_B,
                     condition: "d1c_B > 0",
                     reason: "Magic Formula damper: stiffness factor B must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d1c_D, .. } = *p;
-            if !(d1c_D > 0.0) {
+            let EstmPrintedParams { d1c_D: _d1c_D, .. } = *self;
+            if !(_d1c_D > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1c_D",
-                    value: p.d1c_D,
+                    value: self.d1c_D,
                     condition: "d1c_D > 0",
                     reason: "Magic Formula damper: force scale D must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d1c_C, .. } = *p;
-            if !(d1c_C > 0.0) {
+            let EstmPrintedParams { d1c_C: _d1c_C, .. } = *self;
+            if !(_d1c_C > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1c_C",
-                    value: p.d1c_C,
+                    value: self.d1c_C,
                     condition: "d1c_C > 0",
                     reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d1c_C, .. } = *p;
-            if !(d1c_C <= 1.0) {
+            let EstmPrintedParams { d1c_C: _d1c_C, .. } = *self;
+            if !(_d1c_C <= 1.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1c_C",
-                    value: p.d1c_C,
+                    value: self.d1c_C,
                     condition: "d1c_C <= 1",
                     reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d1c_R, .. } = *p;
-            if !(d1c_R <= 1.0) {
+            let EstmPrintedParams { d1c_R: _d1c_R, .. } = *self;
+            if !(_d1c_R <= 1.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1c_R",
-                    value: p.d1c_R,
+                    value: self.d1c_R,
                     condition: "d1c_R <= 1",
                     reason: "Magic Formula damper: curvature factor R must be at most 1 (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d1c_R, d1c_K, .. } = *p;
-            if !(d1c_R + d1c_K >= 0.0) {
+            let EstmPrintedParams {
+                d1c_R: _d1c_R,
+                d1c_K: _d1c_K,
+                ..
+            } = *self;
+            if !(_d1c_R + _d1c_K >= 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1c_R",
-                    value: p.d1c_R,
+                    value: self.d1c_R,
                     condition: "d1c_R + d1c_K >= 0",
                     reason: "Magic Formula damper: R + K must be non-negative (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d1c_G, .. } = *p;
-            if !(d1c_G >= 0.0) {
+            let EstmPrintedParams { d1c_G: _d1c_G, .. } = *self;
+            if !(_d1c_G >= 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1c_G",
-                    value: p.d1c_G,
+                    value: self.d1c_G,
                     condition: "d1c_G >= 0",
                     reason: "Magic Formula damper: blow-off factor G must be non-negative (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d1c_H, .. } = *p;
-            if !(d1c_H > 0.0) {
+            let EstmPrintedParams { d1c_H: _d1c_H, .. } = *self;
+            if !(_d1c_H > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d1c_H",
-                    value: p.d1c_H,
+                    value: self.d1c_H,
                     condition: "d1c_H > 0",
                     reason: "Magic Formula damper: blow-off exponent H must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d2r_B, .. } = *p;
-            if !(d2r_B > 0.0) {
+            let EstmPrintedParams { d2r_B: _d2r_B, .. } = *self;
+            if !(_d2r_B > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2r_B",
-                    value: p.d2r_B,
+                    value: self.d2r_B,
                     condition: "d2r_B > 0",
                     reason: "Magic Formula damper: stiffness factor B must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d2r_D, .. } = *p;
-            if !(d2r_D > 0.0) {
+            let EstmPrintedParams { d2r_D: _d2r_D, .. } = *self;
+            if !(_d2r_D > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2r_D",
-                    value: p.d2r_D,
+                    value: self.d2r_D,
                     condition: "d2r_D > 0",
                     reason: "Magic Formula damper: force scale D must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d2r_C, .. } = *p;
-            if !(d2r_C > 0.0) {
+            let EstmPrintedParams { d2r_C: _d2r_C, .. } = *self;
+            if !(_d2r_C > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2r_C",
-                    value: p.d2r_C,
+                    value: self.d2r_C,
                     condition: "d2r_C > 0",
                     reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d2r_C, .. } = *p;
-            if !(d2r_C <= 1.0) {
+            let EstmPrintedParams { d2r_C: _d2r_C, .. } = *self;
+            if !(_d2r_C <= 1.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2r_C",
-                    value: p.d2r_C,
+                    value: self.d2r_C,
                     condition: "d2r_C <= 1",
                     reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d2r_R, .. } = *p;
-            if !(d2r_R <= 1.0) {
+            let EstmPrintedParams { d2r_R: _d2r_R, .. } = *self;
+            if !(_d2r_R <= 1.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2r_R",
-                    value: p.d2r_R,
+                    value: self.d2r_R,
                     condition: "d2r_R <= 1",
                     reason: "Magic Formula damper: curvature factor R must be at most 1 (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d2r_R, d2r_K, .. } = *p;
-            if !(d2r_R + d2r_K >= 0.0) {
+            let EstmPrintedParams {
+                d2r_R: _d2r_R,
+                d2r_K: _d2r_K,
+                ..
+            } = *self;
+            if !(_d2r_R + _d2r_K >= 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2r_R",
-                    value: p.d2r_R,
+                    value: self.d2r_R,
                     condition: "d2r_R + d2r_K >= 0",
                     reason: "Magic Formula damper: R + K must be non-negative (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d2r_G, .. } = *p;
-            if !(d2r_G >= 0.0) {
+            let EstmPrintedParams { d2r_G: _d2r_G, .. } = *self;
+            if !(_d2r_G >= 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2r_G",
-                    value: p.d2r_G,
+                    value: self.d2r_G,
                     condition: "d2r_G >= 0",
                     reason: "Magic Formula damper: blow-off factor G must be non-negative (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d2r_H, .. } = *p;
-            if !(d2r_H > 0.0) {
+            let EstmPrintedParams { d2r_H: _d2r_H, .. } = *self;
+            if !(_d2r_H > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2r_H",
-                    value: p.d2r_H,
+                    value: self.d2r_H,
                     condition: "d2r_H > 0",
                     reason: "Magic Formula damper: blow-off exponent H must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d2c_B, .. } = *p;
-            if !(d2c_B > 0.0) {
+            let EstmPrintedParams { d2c_B: _d2c_B, .. } = *self;
+            if !(_d2c_B > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2c_B",
-                    value: p.d2c_B,
+                    value: self.d2c_B,
                     condition: "d2c_B > 0",
                     reason: "Magic Formula damper: stiffness factor B must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d2c_D, .. } = *p;
-            if !(d2c_D > 0.0) {
+            let EstmPrintedParams { d2c_D: _d2c_D, .. } = *self;
+            if !(_d2c_D > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2c_D",
-                    value: p.d2c_D,
+                    value: self.d2c_D,
                     condition: "d2c_D > 0",
                     reason: "Magic Formula damper: force scale D must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d2c_C, .. } = *p;
-            if !(d2c_C > 0.0) {
+            let EstmPrintedParams { d2c_C: _d2c_C, .. } = *self;
+            if !(_d2c_C > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2c_C",
-                    value: p.d2c_C,
+                    value: self.d2c_C,
                     condition: "d2c_C > 0",
                     reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d2c_C, .. } = *p;
-            if !(d2c_C <= 1.0) {
+            let EstmPrintedParams { d2c_C: _d2c_C, .. } = *self;
+            if !(_d2c_C <= 1.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2c_C",
-                    value: p.d2c_C,
+                    value: self.d2c_C,
                     condition: "d2c_C <= 1",
                     reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d2c_R, .. } = *p;
-            if !(d2c_R <= 1.0) {
+            let EstmPrintedParams { d2c_R: _d2c_R, .. } = *self;
+            if !(_d2c_R <= 1.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2c_R",
-                    value: p.d2c_R,
+                    value: self.d2c_R,
                     condition: "d2c_R <= 1",
                     reason: "Magic Formula damper: curvature factor R must be at most 1 (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d2c_R, d2c_K, .. } = *p;
-            if !(d2c_R + d2c_K >= 0.0) {
+            let EstmPrintedParams {
+                d2c_R: _d2c_R,
+                d2c_K: _d2c_K,
+                ..
+            } = *self;
+            if !(_d2c_R + _d2c_K >= 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2c_R",
-                    value: p.d2c_R,
+                    value: self.d2c_R,
                     condition: "d2c_R + d2c_K >= 0",
                     reason: "Magic Formula damper: R + K must be non-negative (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d2c_G, .. } = *p;
-            if !(d2c_G >= 0.0) {
+            let EstmPrintedParams { d2c_G: _d2c_G, .. } = *self;
+            if !(_d2c_G >= 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2c_G",
-                    value: p.d2c_G,
+                    value: self.d2c_G,
                     condition: "d2c_G >= 0",
                     reason: "Magic Formula damper: blow-off factor G must be non-negative (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { d2c_H, .. } = *p;
-            if !(d2c_H > 0.0) {
+            let EstmPrintedParams { d2c_H: _d2c_H, .. } = *self;
+            if !(_d2c_H > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "d2c_H",
-                    value: p.d2c_H,
+                    value: self.d2c_H,
                     condition: "d2c_H > 0",
                     reason: "Magic Formula damper: blow-off exponent H must be positive (models.md §2)",
                 });
             }
         }
         {
-            let EstmPrintedParams { m1, .. } = *p;
-            if !(m1 > 0.0) {
+            let EstmPrintedParams { m1: _m1, .. } = *self;
+            if !(_m1 > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "m1",
-                    value: p.m1,
+                    value: self.m1,
                     condition: "m1 > 0",
                     reason: "masses must be positive",
                 });
             }
         }
         {
-            let EstmPrintedParams { m2, .. } = *p;
-            if !(m2 > 0.0) {
+            let EstmPrintedParams { m2: _m2, .. } = *self;
+            if !(_m2 > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "m2",
-                    value: p.m2,
+                    value: self.m2,
                     condition: "m2 > 0",
                     reason: "masses must be positive",
                 });
             }
         }
         {
-            let EstmPrintedParams { ms1, .. } = *p;
-            if !(ms1 > 0.0) {
+            let EstmPrintedParams { ms1: _ms1, .. } = *self;
+            if !(_ms1 > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "ms1",
-                    value: p.ms1,
+                    value: self.ms1,
                     condition: "ms1 > 0",
                     reason: "masses must be positive",
                 });
             }
         }
         {
-            let EstmPrintedParams { ms2, .. } = *p;
-            if !(ms2 > 0.0) {
+            let EstmPrintedParams { ms2: _ms2, .. } = *self;
+            if !(_ms2 > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "ms2",
-                    value: p.ms2,
+                    value: self.ms2,
                     condition: "ms2 > 0",
                     reason: "masses must be positive",
                 });
             }
         }
         {
-            let EstmPrintedParams { Iz1, .. } = *p;
-            if !(Iz1 > 0.0) {
+            let EstmPrintedParams { Iz1: _Iz1, .. } = *self;
+            if !(_Iz1 > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "Iz1",
-                    value: p.Iz1,
+                    value: self.Iz1,
                     condition: "Iz1 > 0",
                     reason: "inertias must be positive",
                 });
             }
         }
         {
-            let EstmPrintedParams { Iz2, .. } = *p;
-            if !(Iz2 > 0.0) {
+            let EstmPrintedParams { Iz2: _Iz2, .. } = *self;
+            if !(_Iz2 > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "Iz2",
-                    value: p.Iz2,
+                    value: self.Iz2,
                     condition: "Iz2 > 0",
                     reason: "inertias must be positive",
                 });
             }
         }
         {
-            let EstmPrintedParams { Ixs1, .. } = *p;
-            if !(Ixs1 > 0.0) {
+            let EstmPrintedParams { Ixs1: _Ixs1, .. } = *self;
+            if !(_Ixs1 > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "Ixs1",
-                    value: p.Ixs1,
+                    value: self.Ixs1,
                     condition: "Ixs1 > 0",
                     reason: "inertias must be positive",
                 });
             }
         }
         {
-            let EstmPrintedParams { Ixs2, .. } = *p;
-            if !(Ixs2 > 0.0) {
+            let EstmPrintedParams { Ixs2: _Ixs2, .. } = *self;
+            if !(_Ixs2 > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "Ixs2",
-                    value: p.Ixs2,
+                    value: self.Ixs2,
                     condition: "Ixs2 > 0",
                     reason: "inertias must be positive",
                 });
             }
         }
         {
-            let EstmPrintedParams { vx, .. } = *p;
-            if !(vx > 0.0) {
+            let EstmPrintedParams { vx: _vx, .. } = *self;
+            if !(_vx > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "vx",
-                    value: p.vx,
+                    value: self.vx,
                     condition: "vx > 0",
                     reason: "the forward speed must be positive (the slip angles divide by it)",
                 });
             }
         }
         {
-            let EstmPrintedParams { is, .. } = *p;
-            if !(is > 0.0) {
+            let EstmPrintedParams { is: _is, .. } = *self;
+            if !(_is > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "is",
-                    value: p.is,
+                    value: self.is,
                     condition: "is > 0",
                     reason: "the steering ratio must be positive",
                 });
@@ -1312,49 +1265,49 @@ impl EstmPrinted {
     /// The mass matrix `A(p)` of `A ẋ + B x = V(x, u)`: row `i` holds the coefficients of the derivatives in reduced equation `i`.
     pub fn mass_matrix(p: &EstmPrintedParams) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8> {
         let EstmPrintedParams {
-            m1,
-            m2,
-            ms1,
-            ms2,
-            Iz1,
-            Iz2,
-            Ixs1,
-            Ixs2,
-            Ixz1,
-            Ixz2,
-            lh1,
-            lh2,
-            h1,
-            h2,
+            m1: _m1,
+            m2: _m2,
+            ms1: _ms1,
+            ms2: _ms2,
+            Iz1: _Iz1,
+            Iz2: _Iz2,
+            Ixs1: _Ixs1,
+            Ixs2: _Ixs2,
+            Ixz1: _Ixz1,
+            Ixz2: _Ixz2,
+            lh1: _lh1,
+            lh2: _lh2,
+            h1: _h1,
+            h2: _h2,
             ..
         } = *p;
-        let _t0 = m1 - ms1;
-        let _t1 = lh1 + lh2;
-        let mut _m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 8>::zeros();
-        _m[(0, 2)] = 1.0;
-        _m[(1, 4)] = 1.0;
-        _m[(2, 6)] = 1.0;
-        _m[(3, 0)] = m1 * lh1;
-        _m[(3, 1)] = Iz1;
-        _m[(3, 5)] = -Ixz1 + lh1 * h1 * _t0;
-        _m[(4, 0)] = -ms1 * h1;
-        _m[(4, 1)] = -Ixz1;
-        _m[(4, 5)] = Ixs1;
-        _m[(5, 0)] = m1 + m2;
-        _m[(5, 1)] = -m2 * _t1;
-        _m[(5, 3)] = m2 * lh2;
-        _m[(5, 5)] = h1 * _t0;
-        _m[(5, 7)] = h2 * (m2 - ms2);
-        _m[(6, 0)] = m1 * lh2;
-        _m[(6, 1)] = Iz2;
-        _m[(6, 3)] = -Iz2;
-        _m[(6, 5)] = lh2 * h1 * _t0;
-        _m[(6, 7)] = -Ixz2;
-        _m[(7, 0)] = -ms2 * h2;
-        _m[(7, 1)] = -Ixz2 + ms2 * h2 * _t1;
-        _m[(7, 3)] = Ixz2 - ms2 * lh2 * h2;
-        _m[(7, 7)] = Ixs2;
-        _m
+        let __t0 = _m1 - _ms1;
+        let __t1 = _lh1 + _lh2;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 8>::zeros();
+        __m[(0, 2)] = 1.0;
+        __m[(1, 4)] = 1.0;
+        __m[(2, 6)] = 1.0;
+        __m[(3, 0)] = _m1 * _lh1;
+        __m[(3, 1)] = _Iz1;
+        __m[(3, 5)] = -_Ixz1 + _lh1 * _h1 * __t0;
+        __m[(4, 0)] = -_ms1 * _h1;
+        __m[(4, 1)] = -_Ixz1;
+        __m[(4, 5)] = _Ixs1;
+        __m[(5, 0)] = _m1 + _m2;
+        __m[(5, 1)] = -_m2 * __t1;
+        __m[(5, 3)] = _m2 * _lh2;
+        __m[(5, 5)] = _h1 * __t0;
+        __m[(5, 7)] = _h2 * (_m2 - _ms2);
+        __m[(6, 0)] = _m1 * _lh2;
+        __m[(6, 1)] = _Iz2;
+        __m[(6, 3)] = -_Iz2;
+        __m[(6, 5)] = _lh2 * _h1 * __t0;
+        __m[(6, 7)] = -_Ixz2;
+        __m[(7, 0)] = -_ms2 * _h2;
+        __m[(7, 1)] = -_Ixz2 + _ms2 * _h2 * __t1;
+        __m[(7, 3)] = _Ixz2 - _ms2 * _lh2 * _h2;
+        __m[(7, 7)] = _Ixs2;
+        __m
     }
     /// The mass matrix at a state: the same as [`Self::mass_matrix`] for this model,
     /// whose `A` depends on the parameters only.
@@ -1368,73 +1321,73 @@ impl EstmPrinted {
     /// The linear matrix `B(p)`: the coefficients of the states in the part of the equations that is linear in them.
     pub fn linear_matrix(p: &EstmPrintedParams) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8> {
         let EstmPrintedParams {
-            m1,
-            m2,
-            ms1,
-            ms2,
-            lf1,
-            lr1,
-            lh1,
-            lf2,
-            lr2,
-            lh2,
-            h1,
-            h2,
-            w1,
-            w2,
-            c1,
-            c2,
-            Cf1,
-            Cr1,
-            Cf2,
-            Cr2,
-            ef1,
-            er1,
-            ef2,
-            er2,
-            vx,
+            m1: _m1,
+            m2: _m2,
+            ms1: _ms1,
+            ms2: _ms2,
+            lf1: _lf1,
+            lr1: _lr1,
+            lh1: _lh1,
+            lf2: _lf2,
+            lr2: _lr2,
+            lh2: _lh2,
+            h1: _h1,
+            h2: _h2,
+            w1: _w1,
+            w2: _w2,
+            c1: _c1,
+            c2: _c2,
+            Cf1: _Cf1,
+            Cr1: _Cr1,
+            Cf2: _Cf2,
+            Cr2: _Cr2,
+            ef1: _ef1,
+            er1: _er1,
+            ef2: _ef2,
+            er2: _er2,
+            vx: _vx,
             ..
         } = *p;
-        let _t0 = 1.0 / vx;
-        let _t1 = lh1 + lh2;
-        let _t2 = -lr1 * Cr1 * _t0;
-        let _t3 = lf1 * Cf1 * _t0;
-        let _t4 = Cf1 * _t0;
-        let _t5 = Cr1 * _t0;
-        let _t6 = m1 * vx;
-        let _t7 = Cf1 * ef1 + Cr1 * er1;
-        let _t8 = _t4 + _t5;
-        let _t9 = _t2 + _t3 + _t6;
-        let _t10 = lh2 * _t0;
-        let _t11 = -_t0 * _t1 + lf2 * _t0;
-        let _t12 = _t10 - lf2 * _t0;
-        let _t13 = lr2 * _t0;
-        let _t14 = _t10 + _t13;
-        let _t15 = _t0 * _t1 + _t13;
-        let mut _m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 8>::zeros();
-        _m[(0, 3)] = -1.0;
-        _m[(1, 5)] = -1.0;
-        _m[(2, 7)] = -1.0;
-        _m[(3, 0)] = _t2 + _t3 + lh1 * _t8;
-        _m[(3, 1)] = Cr1 * _t0 * lr1.powi(2) + Cf1 * _t0 * lf1.powi(2) + lh1 * _t9;
-        _m[(3, 4)] = lr1 * Cr1 * er1 - lf1 * Cf1 * ef1 - lh1 * _t7;
-        _m[(4, 1)] = -ms1 * h1 * vx;
-        _m[(4, 4)] = c1 * w1.powi(2) - 9.81 * ms1 * h1;
-        _m[(5, 0)] = _t4 + _t5 + Cf2 * _t0 + Cr2 * _t0;
-        _m[(5, 1)] = _t2 + _t3 + _t6 + Cf2 * _t11 - Cr2 * _t15 + m2 * vx;
-        _m[(5, 2)] = Cf2 + Cr2;
-        _m[(5, 3)] = Cf2 * _t12 + Cr2 * _t14;
-        _m[(5, 4)] = -Cr1 * er1 - Cf1 * ef1;
-        _m[(5, 6)] = -Cf2 * ef2 - Cr2 * er2;
-        _m[(6, 0)] = -lr2 * Cr2 * _t0 + lf2 * Cf2 * _t0 + lh2 * _t8;
-        _m[(6, 1)] = lr2 * Cr2 * _t15 + lf2 * Cf2 * _t11 + lh2 * _t9;
-        _m[(6, 2)] = -lr2 * Cr2 + lf2 * Cf2;
-        _m[(6, 3)] = -lr2 * Cr2 * _t14 + lf2 * Cf2 * _t12;
-        _m[(6, 4)] = -lh2 * _t7;
-        _m[(6, 6)] = lr2 * Cr2 * er2 - lf2 * Cf2 * ef2;
-        _m[(7, 1)] = -ms2 * h2 * vx;
-        _m[(7, 6)] = c2 * w2.powi(2) - 9.81 * ms2 * h2;
-        _m
+        let __t0 = 1.0 / _vx;
+        let __t1 = _lh1 + _lh2;
+        let __t2 = -_lr1 * _Cr1 * __t0;
+        let __t3 = _lf1 * _Cf1 * __t0;
+        let __t4 = _Cf1 * __t0;
+        let __t5 = _Cr1 * __t0;
+        let __t6 = _m1 * _vx;
+        let __t7 = _Cf1 * _ef1 + _Cr1 * _er1;
+        let __t8 = __t4 + __t5;
+        let __t9 = __t2 + __t3 + __t6;
+        let __t10 = _lh2 * __t0;
+        let __t11 = -__t0 * __t1 + _lf2 * __t0;
+        let __t12 = __t10 - _lf2 * __t0;
+        let __t13 = _lr2 * __t0;
+        let __t14 = __t10 + __t13;
+        let __t15 = __t0 * __t1 + __t13;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 8>::zeros();
+        __m[(0, 3)] = -1.0;
+        __m[(1, 5)] = -1.0;
+        __m[(2, 7)] = -1.0;
+        __m[(3, 0)] = __t2 + __t3 + _lh1 * __t8;
+        __m[(3, 1)] = _Cr1 * __t0 * _lr1.powi(2) + _Cf1 * __t0 * _lf1.powi(2) + _lh1 * __t9;
+        __m[(3, 4)] = _lr1 * _Cr1 * _er1 - _lf1 * _Cf1 * _ef1 - _lh1 * __t7;
+        __m[(4, 1)] = -_ms1 * _h1 * _vx;
+        __m[(4, 4)] = _c1 * _w1.powi(2) - 9.81 * _ms1 * _h1;
+        __m[(5, 0)] = __t4 + __t5 + _Cf2 * __t0 + _Cr2 * __t0;
+        __m[(5, 1)] = __t2 + __t3 + __t6 + _Cf2 * __t11 - _Cr2 * __t15 + _m2 * _vx;
+        __m[(5, 2)] = _Cf2 + _Cr2;
+        __m[(5, 3)] = _Cf2 * __t12 + _Cr2 * __t14;
+        __m[(5, 4)] = -_Cr1 * _er1 - _Cf1 * _ef1;
+        __m[(5, 6)] = -_Cf2 * _ef2 - _Cr2 * _er2;
+        __m[(6, 0)] = -_lr2 * _Cr2 * __t0 + _lf2 * _Cf2 * __t0 + _lh2 * __t8;
+        __m[(6, 1)] = _lr2 * _Cr2 * __t15 + _lf2 * _Cf2 * __t11 + _lh2 * __t9;
+        __m[(6, 2)] = -_lr2 * _Cr2 + _lf2 * _Cf2;
+        __m[(6, 3)] = -_lr2 * _Cr2 * __t14 + _lf2 * _Cf2 * __t12;
+        __m[(6, 4)] = -_lh2 * __t7;
+        __m[(6, 6)] = _lr2 * _Cr2 * _er2 - _lf2 * _Cf2 * _ef2;
+        __m[(7, 1)] = -_ms2 * _h2 * _vx;
+        __m[(7, 6)] = _c2 * _w2.powi(2) - 9.81 * _ms2 * _h2;
+        __m
     }
     /// The remainder `V(x, u; p)`: inputs and nonlinear terms, moved to the right.
     pub fn nonlinear(
@@ -1444,111 +1397,113 @@ impl EstmPrinted {
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 8> {
         let (
             EstmPrintedParams {
-                lf1,
-                lh1,
-                lh2,
-                w1,
-                w2,
-                Cf1,
-                is,
-                d1r_B,
-                d1r_C,
-                d1r_D,
-                d1r_R,
-                d1r_K,
-                d1r_G,
-                d1r_H,
-                d1c_B,
-                d1c_C,
-                d1c_D,
-                d1c_R,
-                d1c_K,
-                d1c_G,
-                d1c_H,
-                d2r_B,
-                d2r_C,
-                d2r_D,
-                d2r_R,
-                d2r_K,
-                d2r_G,
-                d2r_H,
-                d2c_B,
-                d2c_C,
-                d2c_D,
-                d2c_R,
-                d2c_K,
-                d2c_G,
-                d2c_H,
+                lf1: _lf1,
+                lh1: _lh1,
+                lh2: _lh2,
+                w1: _w1,
+                w2: _w2,
+                Cf1: _Cf1,
+                is: _is,
+                d1r_B: _d1r_B,
+                d1r_C: _d1r_C,
+                d1r_D: _d1r_D,
+                d1r_R: _d1r_R,
+                d1r_K: _d1r_K,
+                d1r_G: _d1r_G,
+                d1r_H: _d1r_H,
+                d1c_B: _d1c_B,
+                d1c_C: _d1c_C,
+                d1c_D: _d1c_D,
+                d1c_R: _d1c_R,
+                d1c_K: _d1c_K,
+                d1c_G: _d1c_G,
+                d1c_H: _d1c_H,
+                d2r_B: _d2r_B,
+                d2r_C: _d2r_C,
+                d2r_D: _d2r_D,
+                d2r_R: _d2r_R,
+                d2r_K: _d2r_K,
+                d2r_G: _d2r_G,
+                d2r_H: _d2r_H,
+                d2c_B: _d2c_B,
+                d2c_C: _d2c_C,
+                d2c_D: _d2c_D,
+                d2c_R: _d2c_R,
+                d2c_K: _d2c_K,
+                d2c_G: _d2c_G,
+                d2c_H: _d2c_H,
                 ..
             },
-            [_, _, _, _, _, dphi1, _, dphi2],
-            [delta_H],
+            [_, _, _, _, _, _dphi1, _, _dphi2],
+            [_delta_H],
         ) = (*p, <[f64; 8]>::from(*x), <[f64; 1]>::from(*u));
-        let _t0 = 1.0 / is;
-        let _t1 = w1 * dphi1;
-        let _t2 = w1 * d1r_B * dphi1;
-        let _t3 = _t2.atan();
-        let _t4 = _t2 - _t3;
-        let _t5 = d1r_D * (d1r_C * (_t2 - d1r_R * _t4 + d1r_K * _t3).atan()).sin()
-            + d1r_D * d1r_G * ::ctc_runtime::sign(_t4) * _t4.abs().powf(d1r_H);
-        let _t6 = w1 * d1c_B * dphi1;
-        let _t7 = _t6.atan();
-        let _t8 = _t6 - _t7;
-        let _t9 = -w1 * dphi1;
-        let _t10 = -w1 * d1r_B * dphi1;
-        let _t11 = _t10.atan();
-        let _t12 = _t10 - _t11;
-        let _t13 = d1r_D * (d1r_C * (_t10 + d1r_R * (_t2 + _t11) + d1r_K * _t11).atan()).sin()
-            + d1r_D * d1r_G * ::ctc_runtime::sign(_t12) * _t12.abs().powf(d1r_H);
-        let _t14 = -w1 * d1c_B * dphi1;
-        let _t15 = _t14.atan();
-        let _t16 = _t14 - _t15;
-        let _t17 = w2 * dphi2;
-        let _t18 = w2 * d2r_B * dphi2;
-        let _t19 = _t18.atan();
-        let _t20 = _t18 - _t19;
-        let _t21 = d2r_D * (d2r_C * (_t18 - d2r_R * _t20 + d2r_K * _t19).atan()).sin()
-            + d2r_D * d2r_G * ::ctc_runtime::sign(_t20) * _t20.abs().powf(d2r_H);
-        let _t22 = w2 * d2c_B * dphi2;
-        let _t23 = _t22.atan();
-        let _t24 = _t22 - _t23;
-        let _t25 = -w2 * dphi2;
-        let _t26 = -w2 * d2r_B * dphi2;
-        let _t27 = _t26.atan();
-        let _t28 = _t26 - _t27;
-        let _t29 = d2r_D * (d2r_C * (_t26 + d2r_R * (_t18 + _t27) + d2r_K * _t27).atan()).sin()
-            + d2r_D * d2r_G * ::ctc_runtime::sign(_t28) * _t28.abs().powf(d2r_H);
-        let _t30 = -w2 * d2c_B * dphi2;
-        let _t31 = _t30.atan();
-        let _t32 = _t30 - _t31;
+        let __t0 = 1.0 / _is;
+        let __t1 = _w1 * _dphi1;
+        let __t2 = _w1 * _d1r_B * _dphi1;
+        let __t3 = __t2.atan();
+        let __t4 = __t2 - __t3;
+        let __t5 = _d1r_D * (_d1r_C * (__t2 - _d1r_R * __t4 + _d1r_K * __t3).atan()).sin()
+            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t4) * __t4.abs().powf(_d1r_H);
+        let __t6 = _w1 * _d1c_B * _dphi1;
+        let __t7 = __t6.atan();
+        let __t8 = __t6 - __t7;
+        let __t9 = -_w1 * _dphi1;
+        let __t10 = -_w1 * _d1r_B * _dphi1;
+        let __t11 = __t10.atan();
+        let __t12 = __t10 - __t11;
+        let __t13 = _d1r_D
+            * (_d1r_C * (__t10 + _d1r_R * (__t2 + __t11) + _d1r_K * __t11).atan()).sin()
+            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t12) * __t12.abs().powf(_d1r_H);
+        let __t14 = -_w1 * _d1c_B * _dphi1;
+        let __t15 = __t14.atan();
+        let __t16 = __t14 - __t15;
+        let __t17 = _w2 * _dphi2;
+        let __t18 = _w2 * _d2r_B * _dphi2;
+        let __t19 = __t18.atan();
+        let __t20 = __t18 - __t19;
+        let __t21 = _d2r_D * (_d2r_C * (__t18 - _d2r_R * __t20 + _d2r_K * __t19).atan()).sin()
+            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t20) * __t20.abs().powf(_d2r_H);
+        let __t22 = _w2 * _d2c_B * _dphi2;
+        let __t23 = __t22.atan();
+        let __t24 = __t22 - __t23;
+        let __t25 = -_w2 * _dphi2;
+        let __t26 = -_w2 * _d2r_B * _dphi2;
+        let __t27 = __t26.atan();
+        let __t28 = __t26 - __t27;
+        let __t29 = _d2r_D
+            * (_d2r_C * (__t26 + _d2r_R * (__t18 + __t27) + _d2r_K * __t27).atan()).sin()
+            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t28) * __t28.abs().powf(_d2r_H);
+        let __t30 = -_w2 * _d2c_B * _dphi2;
+        let __t31 = __t30.atan();
+        let __t32 = __t30 - __t31;
         ::ctc_runtime::nalgebra::SVector::<f64, 8>::from([
             0.0,
             0.0,
             0.0,
-            lf1 * Cf1 * _t0 * delta_H + lh1 * Cf1 * _t0 * delta_H,
-            -w1 * ((if _t1 >= 0.0 {
-                _t5
+            _lf1 * _Cf1 * __t0 * _delta_H + _lh1 * _Cf1 * __t0 * _delta_H,
+            -_w1 * ((if __t1 >= 0.0 {
+                __t5
             } else {
-                d1c_D * (d1c_C * (_t6 - d1c_R * _t8 + d1c_K * _t7).atan()).sin()
-                    + d1c_D * d1c_G * ::ctc_runtime::sign(_t8) * _t8.abs().powf(d1c_H)
-            }) - (if _t9 >= 0.0 {
-                _t13
+                _d1c_D * (_d1c_C * (__t6 - _d1c_R * __t8 + _d1c_K * __t7).atan()).sin()
+                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t8) * __t8.abs().powf(_d1c_H)
+            }) - (if __t9 >= 0.0 {
+                __t13
             } else {
-                d1c_D * (d1c_C * (_t14 + d1c_R * (_t6 + _t15) + d1c_K * _t15).atan()).sin()
-                    + d1c_D * d1c_G * ::ctc_runtime::sign(_t16) * _t16.abs().powf(d1c_H)
+                _d1c_D * (_d1c_C * (__t14 + _d1c_R * (__t6 + __t15) + _d1c_K * __t15).atan()).sin()
+                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t16) * __t16.abs().powf(_d1c_H)
             })),
-            Cf1 * _t0 * delta_H,
-            lh2 * Cf1 * _t0 * delta_H,
-            -w2 * ((if _t17 >= 0.0 {
-                _t21
+            _Cf1 * __t0 * _delta_H,
+            _lh2 * _Cf1 * __t0 * _delta_H,
+            -_w2 * ((if __t17 >= 0.0 {
+                __t21
             } else {
-                d2c_D * (d2c_C * (_t22 - d2c_R * _t24 + d2c_K * _t23).atan()).sin()
-                    + d2c_D * d2c_G * ::ctc_runtime::sign(_t24) * _t24.abs().powf(d2c_H)
-            }) - (if _t25 >= 0.0 {
-                _t29
+                _d2c_D * (_d2c_C * (__t22 - _d2c_R * __t24 + _d2c_K * __t23).atan()).sin()
+                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t24) * __t24.abs().powf(_d2c_H)
+            }) - (if __t25 >= 0.0 {
+                __t29
             } else {
-                d2c_D * (d2c_C * (_t30 + d2c_R * (_t22 + _t31) + d2c_K * _t31).atan()).sin()
-                    + d2c_D * d2c_G * ::ctc_runtime::sign(_t32) * _t32.abs().powf(d2c_H)
+                _d2c_D * (_d2c_C * (__t30 + _d2c_R * (__t22 + __t31) + _d2c_K * __t31).atan()).sin()
+                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t32) * __t32.abs().powf(_d2c_H)
             })),
         ])
     }
@@ -1560,144 +1515,168 @@ impl EstmPrinted {
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 8> {
         let (
             EstmPrintedParams {
-                m1,
-                m2,
-                ms1,
-                ms2,
-                lf1,
-                lr1,
-                lh1,
-                lf2,
-                lr2,
-                lh2,
-                h1,
-                h2,
-                w1,
-                w2,
-                c1,
-                c2,
-                Cf1,
-                Cr1,
-                Cf2,
-                Cr2,
-                ef1,
-                er1,
-                ef2,
-                er2,
-                is,
-                vx,
-                d1r_B,
-                d1r_C,
-                d1r_D,
-                d1r_R,
-                d1r_K,
-                d1r_G,
-                d1r_H,
-                d1c_B,
-                d1c_C,
-                d1c_D,
-                d1c_R,
-                d1c_K,
-                d1c_G,
-                d1c_H,
-                d2r_B,
-                d2r_C,
-                d2r_D,
-                d2r_R,
-                d2r_K,
-                d2r_G,
-                d2r_H,
-                d2c_B,
-                d2c_C,
-                d2c_D,
-                d2c_R,
-                d2c_K,
-                d2c_G,
-                d2c_H,
+                m1: _m1,
+                m2: _m2,
+                ms1: _ms1,
+                ms2: _ms2,
+                lf1: _lf1,
+                lr1: _lr1,
+                lh1: _lh1,
+                lf2: _lf2,
+                lr2: _lr2,
+                lh2: _lh2,
+                h1: _h1,
+                h2: _h2,
+                w1: _w1,
+                w2: _w2,
+                c1: _c1,
+                c2: _c2,
+                Cf1: _Cf1,
+                Cr1: _Cr1,
+                Cf2: _Cf2,
+                Cr2: _Cr2,
+                ef1: _ef1,
+                er1: _er1,
+                ef2: _ef2,
+                er2: _er2,
+                is: _is,
+                vx: _vx,
+                d1r_B: _d1r_B,
+                d1r_C: _d1r_C,
+                d1r_D: _d1r_D,
+                d1r_R: _d1r_R,
+                d1r_K: _d1r_K,
+                d1r_G: _d1r_G,
+                d1r_H: _d1r_H,
+                d1c_B: _d1c_B,
+                d1c_C: _d1c_C,
+                d1c_D: _d1c_D,
+                d1c_R: _d1c_R,
+                d1c_K: _d1c_K,
+                d1c_G: _d1c_G,
+                d1c_H: _d1c_H,
+                d2r_B: _d2r_B,
+                d2r_C: _d2r_C,
+                d2r_D: _d2r_D,
+                d2r_R: _d2r_R,
+                d2r_K: _d2r_K,
+                d2r_G: _d2r_G,
+                d2r_H: _d2r_H,
+                d2c_B: _d2c_B,
+                d2c_C: _d2c_C,
+                d2c_D: _d2c_D,
+                d2c_R: _d2c_R,
+                d2c_K: _d2c_K,
+                d2c_G: _d2c_G,
+                d2c_H: _d2c_H,
                 ..
             },
-            [vy1, r1, theta_h, dtheta_h, phi1, dphi1, phi2, dphi2],
-            [delta_H],
+            [_vy1, _r1, _theta_h, _dtheta_h, _phi1, _dphi1, _phi2, _dphi2],
+            [_delta_H],
         ) = (*p, <[f64; 8]>::from(*x), <[f64; 1]>::from(*u));
-        let _t0 = 1.0 / vx;
-        let _t1 = delta_H / is - _t0 * vy1 - lf1 * _t0 * r1 + ef1 * phi1;
-        let _t2 = _t0 * vy1 - lr1 * _t0 * r1 - er1 * phi1;
-        let _t3 = w1 * dphi1;
-        let _t4 = w1 * d1r_B * dphi1;
-        let _t5 = _t4.atan();
-        let _t6 = _t4 - _t5;
-        let _t7 = d1r_D * (d1r_C * (_t4 - d1r_R * _t6 + d1r_K * _t5).atan()).sin()
-            + d1r_D * d1r_G * ::ctc_runtime::sign(_t6) * _t6.abs().powf(d1r_H);
-        let _t8 = w1 * d1c_B * dphi1;
-        let _t9 = _t8.atan();
-        let _t10 = _t8 - _t9;
-        let _t11 = -w1 * dphi1;
-        let _t12 = -w1 * d1r_B * dphi1;
-        let _t13 = _t12.atan();
-        let _t14 = _t12 - _t13;
-        let _t15 = d1r_D * (d1r_C * (_t12 + d1r_R * (_t4 + _t13) + d1r_K * _t13).atan()).sin()
-            + d1r_D * d1r_G * ::ctc_runtime::sign(_t14) * _t14.abs().powf(d1r_H);
-        let _t16 = -w1 * d1c_B * dphi1;
-        let _t17 = _t16.atan();
-        let _t18 = _t16 - _t17;
-        let _t19 = dtheta_h - r1;
-        let _t20 = _t0 * (vy1 - lh1 * r1 + lh2 * _t19);
-        let _t21 = theta_h + _t20 - lf2 * _t0 * _t19 - ef2 * phi2;
-        let _t22 = theta_h + _t20 + lr2 * _t0 * _t19 - er2 * phi2;
-        let _t23 = w2 * dphi2;
-        let _t24 = w2 * d2r_B * dphi2;
-        let _t25 = _t24.atan();
-        let _t26 = _t24 - _t25;
-        let _t27 = d2r_D * (d2r_C * (_t24 - d2r_R * _t26 + d2r_K * _t25).atan()).sin()
-            + d2r_D * d2r_G * ::ctc_runtime::sign(_t26) * _t26.abs().powf(d2r_H);
-        let _t28 = w2 * d2c_B * dphi2;
-        let _t29 = _t28.atan();
-        let _t30 = _t28 - _t29;
-        let _t31 = -w2 * dphi2;
-        let _t32 = -w2 * d2r_B * dphi2;
-        let _t33 = _t32.atan();
-        let _t34 = _t32 - _t33;
-        let _t35 = d2r_D * (d2r_C * (_t32 + d2r_R * (_t24 + _t33) + d2r_K * _t33).atan()).sin()
-            + d2r_D * d2r_G * ::ctc_runtime::sign(_t34) * _t34.abs().powf(d2r_H);
-        let _t36 = -w2 * d2c_B * dphi2;
-        let _t37 = _t36.atan();
-        let _t38 = _t36 - _t37;
-        let _t39 = Cf1 * _t1 - Cr1 * _t2 - m1 * vx * r1;
+        let __t0 = 1.0 / _vx;
+        let __t1 = _delta_H / _is - __t0 * _vy1 - _lf1 * __t0 * _r1 + _ef1 * _phi1;
+        let __t2 = __t0 * _vy1 - _lr1 * __t0 * _r1 - _er1 * _phi1;
+        let __t3 = _w1 * _dphi1;
+        let __t4 = _w1 * _d1r_B * _dphi1;
+        let __t5 = __t4.atan();
+        let __t6 = __t4 - __t5;
+        let __t7 = _d1r_D * (_d1r_C * (__t4 - _d1r_R * __t6 + _d1r_K * __t5).atan()).sin()
+            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t6) * __t6.abs().powf(_d1r_H);
+        let __t8 = _w1 * _d1c_B * _dphi1;
+        let __t9 = __t8.atan();
+        let __t10 = __t8 - __t9;
+        let __t11 = -_w1 * _dphi1;
+        let __t12 = -_w1 * _d1r_B * _dphi1;
+        let __t13 = __t12.atan();
+        let __t14 = __t12 - __t13;
+        let __t15 = _d1r_D
+            * (_d1r_C * (__t12 + _d1r_R * (__t4 + __t13) + _d1r_K * __t13).atan()).sin()
+            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t14) * __t14.abs().powf(_d1r_H);
+        let __t16 = -_w1 * _d1c_B * _dphi1;
+        let __t17 = __t16.atan();
+        let __t18 = __t16 - __t17;
+        let __t19 = _dtheta_h - _r1;
+        let __t20 = __t0 * (_vy1 - _lh1 * _r1 + _lh2 * __t19);
+        let __t21 = _theta_h + __t20 - _lf2 * __t0 * __t19 - _ef2 * _phi2;
+        let __t22 = _theta_h + __t20 + _lr2 * __t0 * __t19 - _er2 * _phi2;
+        let __t23 = _w2 * _dphi2;
+        let __t24 = _w2 * _d2r_B * _dphi2;
+        let __t25 = __t24.atan();
+        let __t26 = __t24 - __t25;
+        let __t27 = _d2r_D * (_d2r_C * (__t24 - _d2r_R * __t26 + _d2r_K * __t25).atan()).sin()
+            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t26) * __t26.abs().powf(_d2r_H);
+        let __t28 = _w2 * _d2c_B * _dphi2;
+        let __t29 = __t28.atan();
+        let __t30 = __t28 - __t29;
+        let __t31 = -_w2 * _dphi2;
+        let __t32 = -_w2 * _d2r_B * _dphi2;
+        let __t33 = __t32.atan();
+        let __t34 = __t32 - __t33;
+        let __t35 = _d2r_D
+            * (_d2r_C * (__t32 + _d2r_R * (__t24 + __t33) + _d2r_K * __t33).atan()).sin()
+            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t34) * __t34.abs().powf(_d2r_H);
+        let __t36 = -_w2 * _d2c_B * _dphi2;
+        let __t37 = __t36.atan();
+        let __t38 = __t36 - __t37;
+        let __t39 = _Cf1 * __t1 - _Cr1 * __t2 - _m1 * _vx * _r1;
         ::ctc_runtime::nalgebra::SVector::<f64, 8>::from([
-            -dtheta_h,
-            -dphi1,
-            -dphi2,
-            -lr1 * Cr1 * _t2 - lf1 * Cf1 * _t1 - lh1 * _t39,
-            c1 * phi1 * w1.powi(2)
-                + w1 * ((if _t3 >= 0.0 {
-                    _t7
-                } else {
-                    d1c_D * (d1c_C * (_t8 - d1c_R * _t10 + d1c_K * _t9).atan()).sin()
-                        + d1c_D * d1c_G * ::ctc_runtime::sign(_t10) * _t10.abs().powf(d1c_H)
-                }) - (if _t11 >= 0.0 {
-                    _t15
-                } else {
-                    d1c_D * (d1c_C * (_t16 + d1c_R * (_t8 + _t17) + d1c_K * _t17).atan()).sin()
-                        + d1c_D * d1c_G * ::ctc_runtime::sign(_t18) * _t18.abs().powf(d1c_H)
-                }))
-                - 9.81 * ms1 * h1 * phi1
-                - ms1 * h1 * vx * r1,
-            Cr1 * _t2 - Cf1 * _t1 + Cf2 * _t21 + Cr2 * _t22 + m1 * vx * r1 + m2 * vx * r1,
-            -lr2 * Cr2 * _t22 + lf2 * Cf2 * _t21 - lh2 * _t39,
-            c2 * phi2 * w2.powi(2)
-                + w2 * ((if _t23 >= 0.0 {
-                    _t27
-                } else {
-                    d2c_D * (d2c_C * (_t28 - d2c_R * _t30 + d2c_K * _t29).atan()).sin()
-                        + d2c_D * d2c_G * ::ctc_runtime::sign(_t30) * _t30.abs().powf(d2c_H)
-                }) - (if _t31 >= 0.0 {
-                    _t35
-                } else {
-                    d2c_D * (d2c_C * (_t36 + d2c_R * (_t28 + _t37) + d2c_K * _t37).atan()).sin()
-                        + d2c_D * d2c_G * ::ctc_runtime::sign(_t38) * _t38.abs().powf(d2c_H)
-                }))
-                - 9.81 * ms2 * h2 * phi2
-                - ms2 * h2 * vx * r1,
+            -_dtheta_h,
+            -_dphi1,
+            -_dphi2,
+            -_lr1 * _Cr1 * __t2 - _lf1 * _Cf1 * __t1 - _lh1 * __t39,
+            _c1 * _phi1 * _w1.powi(2)
+                + _w1
+                    * ((if __t3 >= 0.0 {
+                        __t7
+                    } else {
+                        _d1c_D * (_d1c_C * (__t8 - _d1c_R * __t10 + _d1c_K * __t9).atan()).sin()
+                            + _d1c_D
+                                * _d1c_G
+                                * ::ctc_runtime::sign(__t10)
+                                * __t10.abs().powf(_d1c_H)
+                    }) - (if __t11 >= 0.0 {
+                        __t15
+                    } else {
+                        _d1c_D
+                            * (_d1c_C * (__t16 + _d1c_R * (__t8 + __t17) + _d1c_K * __t17).atan())
+                                .sin()
+                            + _d1c_D
+                                * _d1c_G
+                                * ::ctc_runtime::sign(__t18)
+                                * __t18.abs().powf(_d1c_H)
+                    }))
+                - 9.81 * _ms1 * _h1 * _phi1
+                - _ms1 * _h1 * _vx * _r1,
+            _Cr1 * __t2 - _Cf1 * __t1
+                + _Cf2 * __t21
+                + _Cr2 * __t22
+                + _m1 * _vx * _r1
+                + _m2 * _vx * _r1,
+            -_lr2 * _Cr2 * __t22 + _lf2 * _Cf2 * __t21 - _lh2 * __t39,
+            _c2 * _phi2 * _w2.powi(2)
+                + _w2
+                    * ((if __t23 >= 0.0 {
+                        __t27
+                    } else {
+                        _d2c_D * (_d2c_C * (__t28 - _d2c_R * __t30 + _d2c_K * __t29).atan()).sin()
+                            + _d2c_D
+                                * _d2c_G
+                                * ::ctc_runtime::sign(__t30)
+                                * __t30.abs().powf(_d2c_H)
+                    }) - (if __t31 >= 0.0 {
+                        __t35
+                    } else {
+                        _d2c_D
+                            * (_d2c_C * (__t36 + _d2c_R * (__t28 + __t37) + _d2c_K * __t37).atan())
+                                .sin()
+                            + _d2c_D
+                                * _d2c_G
+                                * ::ctc_runtime::sign(__t38)
+                                * __t38.abs().powf(_d2c_H)
+                    }))
+                - 9.81 * _ms2 * _h2 * _phi2
+                - _ms2 * _h2 * _vx * _r1,
         ])
     }
     /// The right-hand side `ẋ = f(x, u; p) = −A⁻¹ R(x, u; p)`; NaN if `A` is singular.
@@ -1706,10 +1685,10 @@ impl EstmPrinted {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmPrintedParams,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 8> {
-        let _r = -Self::residual(x, u, p);
+        let __r = -Self::residual(x, u, p);
         ::ctc_runtime::solve_mass::<8, 5, 1>(
             &Self::mass_matrix_at(x, u, p),
-            &_r,
+            &__r,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
@@ -1723,291 +1702,299 @@ impl EstmPrinted {
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8> {
         let (
             EstmPrintedParams {
-                m1,
-                m2,
-                ms1,
-                ms2,
-                lf1,
-                lr1,
-                lh1,
-                lf2,
-                lr2,
-                lh2,
-                h1,
-                h2,
-                w1,
-                w2,
-                c1,
-                c2,
-                Cf1,
-                Cr1,
-                Cf2,
-                Cr2,
-                ef1,
-                er1,
-                ef2,
-                er2,
-                vx,
-                d1r_B,
-                d1r_C,
-                d1r_D,
-                d1r_R,
-                d1r_K,
-                d1r_G,
-                d1r_H,
-                d1c_B,
-                d1c_C,
-                d1c_D,
-                d1c_R,
-                d1c_K,
-                d1c_G,
-                d1c_H,
-                d2r_B,
-                d2r_C,
-                d2r_D,
-                d2r_R,
-                d2r_K,
-                d2r_G,
-                d2r_H,
-                d2c_B,
-                d2c_C,
-                d2c_D,
-                d2c_R,
-                d2c_K,
-                d2c_G,
-                d2c_H,
+                m1: _m1,
+                m2: _m2,
+                ms1: _ms1,
+                ms2: _ms2,
+                lf1: _lf1,
+                lr1: _lr1,
+                lh1: _lh1,
+                lf2: _lf2,
+                lr2: _lr2,
+                lh2: _lh2,
+                h1: _h1,
+                h2: _h2,
+                w1: _w1,
+                w2: _w2,
+                c1: _c1,
+                c2: _c2,
+                Cf1: _Cf1,
+                Cr1: _Cr1,
+                Cf2: _Cf2,
+                Cr2: _Cr2,
+                ef1: _ef1,
+                er1: _er1,
+                ef2: _ef2,
+                er2: _er2,
+                vx: _vx,
+                d1r_B: _d1r_B,
+                d1r_C: _d1r_C,
+                d1r_D: _d1r_D,
+                d1r_R: _d1r_R,
+                d1r_K: _d1r_K,
+                d1r_G: _d1r_G,
+                d1r_H: _d1r_H,
+                d1c_B: _d1c_B,
+                d1c_C: _d1c_C,
+                d1c_D: _d1c_D,
+                d1c_R: _d1c_R,
+                d1c_K: _d1c_K,
+                d1c_G: _d1c_G,
+                d1c_H: _d1c_H,
+                d2r_B: _d2r_B,
+                d2r_C: _d2r_C,
+                d2r_D: _d2r_D,
+                d2r_R: _d2r_R,
+                d2r_K: _d2r_K,
+                d2r_G: _d2r_G,
+                d2r_H: _d2r_H,
+                d2c_B: _d2c_B,
+                d2c_C: _d2c_C,
+                d2c_D: _d2c_D,
+                d2c_R: _d2c_R,
+                d2c_K: _d2c_K,
+                d2c_G: _d2c_G,
+                d2c_H: _d2c_H,
                 ..
             },
-            [_, _, _, _, _, dphi1, _, dphi2],
+            [_, _, _, _, _, _dphi1, _, _dphi2],
         ) = (*p, <[f64; 8]>::from(*x));
-        let _t0 = 1.0 / vx;
-        let _t1 = w1.powi(2);
-        let _t2 = w1 * dphi1;
-        let _t3 = w1 * d1r_B * dphi1;
-        let _t4 = _t3.atan();
-        let _t5 = _t3 - _t4;
-        let _t6 = _t3 - d1r_R * _t5 + d1r_K * _t4;
-        let _t7 = ::ctc_runtime::sign(_t5);
-        let _t8 = w1 * d1c_B * dphi1;
-        let _t9 = _t8.atan();
-        let _t10 = _t8 - _t9;
-        let _t11 = _t8 - d1c_R * _t10 + d1c_K * _t9;
-        let _t12 = ::ctc_runtime::sign(_t10);
-        let _t13 = -w1 * dphi1;
-        let _t14 = -w1 * d1r_B * dphi1;
-        let _t15 = _t14.atan();
-        let _t16 = _t14 - _t15;
-        let _t17 = _t14 + d1r_R * (_t3 + _t15) + d1r_K * _t15;
-        let _t18 = ::ctc_runtime::sign(_t16);
-        let _t19 = -w1 * d1c_B * dphi1;
-        let _t20 = _t19.atan();
-        let _t21 = _t19 - _t20;
-        let _t22 = _t19 + d1c_R * (_t8 + _t20) + d1c_K * _t20;
-        let _t23 = ::ctc_runtime::sign(_t21);
-        let _t24 = lh1 + lh2;
-        let _t25 = w2.powi(2);
-        let _t26 = w2 * dphi2;
-        let _t27 = w2 * d2r_B * dphi2;
-        let _t28 = _t27.atan();
-        let _t29 = _t27 - _t28;
-        let _t30 = _t27 - d2r_R * _t29 + d2r_K * _t28;
-        let _t31 = ::ctc_runtime::sign(_t29);
-        let _t32 = w2 * d2c_B * dphi2;
-        let _t33 = _t32.atan();
-        let _t34 = _t32 - _t33;
-        let _t35 = _t32 - d2c_R * _t34 + d2c_K * _t33;
-        let _t36 = ::ctc_runtime::sign(_t34);
-        let _t37 = -w2 * dphi2;
-        let _t38 = -w2 * d2r_B * dphi2;
-        let _t39 = _t38.atan();
-        let _t40 = _t38 - _t39;
-        let _t41 = _t38 + d2r_R * (_t27 + _t39) + d2r_K * _t39;
-        let _t42 = ::ctc_runtime::sign(_t40);
-        let _t43 = -w2 * d2c_B * dphi2;
-        let _t44 = _t43.atan();
-        let _t45 = _t43 - _t44;
-        let _t46 = _t43 + d2c_R * (_t32 + _t44) + d2c_K * _t44;
-        let _t47 = ::ctc_runtime::sign(_t45);
-        let _t48 = -lr1 * Cr1 * _t0;
-        let _t49 = lf1 * Cf1 * _t0;
-        let _t50 = Cf1 * _t0;
-        let _t51 = Cr1 * _t0;
-        let _t52 = m1 * vx;
-        let _t53 = Cf1 * ef1 + Cr1 * er1;
-        let _t54 = _t50 + _t51;
-        let _t55 = _t48 + _t49 + _t52;
-        let _t56 = lh2 * _t0;
-        let _t57 = -_t0 * _t24 + lf2 * _t0;
-        let _t58 = _t56 - lf2 * _t0;
-        let _t59 = lr2 * _t0;
-        let _t60 = _t56 + _t59;
-        let _t61 = _t0 * _t24 + _t59;
-        let _t62 = -1.0 + d1r_H;
-        let _t63 = _t5.abs().powf(_t62);
-        let _t64 = if _t5 > 0.0 {
-            _t63
-        } else if _t5 < 0.0 {
-            -_t63
+        let __t0 = 1.0 / _vx;
+        let __t1 = _w1.powi(2);
+        let __t2 = _w1 * _dphi1;
+        let __t3 = _w1 * _d1r_B * _dphi1;
+        let __t4 = __t3.atan();
+        let __t5 = __t3 - __t4;
+        let __t6 = __t3 - _d1r_R * __t5 + _d1r_K * __t4;
+        let __t7 = ::ctc_runtime::sign(__t5);
+        let __t8 = _w1 * _d1c_B * _dphi1;
+        let __t9 = __t8.atan();
+        let __t10 = __t8 - __t9;
+        let __t11 = __t8 - _d1c_R * __t10 + _d1c_K * __t9;
+        let __t12 = ::ctc_runtime::sign(__t10);
+        let __t13 = -_w1 * _dphi1;
+        let __t14 = -_w1 * _d1r_B * _dphi1;
+        let __t15 = __t14.atan();
+        let __t16 = __t14 - __t15;
+        let __t17 = __t14 + _d1r_R * (__t3 + __t15) + _d1r_K * __t15;
+        let __t18 = ::ctc_runtime::sign(__t16);
+        let __t19 = -_w1 * _d1c_B * _dphi1;
+        let __t20 = __t19.atan();
+        let __t21 = __t19 - __t20;
+        let __t22 = __t19 + _d1c_R * (__t8 + __t20) + _d1c_K * __t20;
+        let __t23 = ::ctc_runtime::sign(__t21);
+        let __t24 = _lh1 + _lh2;
+        let __t25 = _w2.powi(2);
+        let __t26 = _w2 * _dphi2;
+        let __t27 = _w2 * _d2r_B * _dphi2;
+        let __t28 = __t27.atan();
+        let __t29 = __t27 - __t28;
+        let __t30 = __t27 - _d2r_R * __t29 + _d2r_K * __t28;
+        let __t31 = ::ctc_runtime::sign(__t29);
+        let __t32 = _w2 * _d2c_B * _dphi2;
+        let __t33 = __t32.atan();
+        let __t34 = __t32 - __t33;
+        let __t35 = __t32 - _d2c_R * __t34 + _d2c_K * __t33;
+        let __t36 = ::ctc_runtime::sign(__t34);
+        let __t37 = -_w2 * _dphi2;
+        let __t38 = -_w2 * _d2r_B * _dphi2;
+        let __t39 = __t38.atan();
+        let __t40 = __t38 - __t39;
+        let __t41 = __t38 + _d2r_R * (__t27 + __t39) + _d2r_K * __t39;
+        let __t42 = ::ctc_runtime::sign(__t40);
+        let __t43 = -_w2 * _d2c_B * _dphi2;
+        let __t44 = __t43.atan();
+        let __t45 = __t43 - __t44;
+        let __t46 = __t43 + _d2c_R * (__t32 + __t44) + _d2c_K * __t44;
+        let __t47 = ::ctc_runtime::sign(__t45);
+        let __t48 = -_lr1 * _Cr1 * __t0;
+        let __t49 = _lf1 * _Cf1 * __t0;
+        let __t50 = _Cf1 * __t0;
+        let __t51 = _Cr1 * __t0;
+        let __t52 = _m1 * _vx;
+        let __t53 = _Cf1 * _ef1 + _Cr1 * _er1;
+        let __t54 = __t50 + __t51;
+        let __t55 = __t48 + __t49 + __t52;
+        let __t56 = _lh2 * __t0;
+        let __t57 = -__t0 * __t24 + _lf2 * __t0;
+        let __t58 = __t56 - _lf2 * __t0;
+        let __t59 = _lr2 * __t0;
+        let __t60 = __t56 + __t59;
+        let __t61 = __t0 * __t24 + __t59;
+        let __t62 = -1.0 + _d1r_H;
+        let __t63 = __t5.abs().powf(__t62);
+        let __t64 = if __t5 > 0.0 {
+            __t63
+        } else if __t5 < 0.0 {
+            -__t63
         } else {
             0.0
         };
-        let _t65 = -1.0 + d1c_H;
-        let _t66 = _t10.abs().powf(_t65);
-        let _t67 = if _t10 > 0.0 {
-            _t66
-        } else if _t10 < 0.0 {
-            -_t66
+        let __t65 = -1.0 + _d1c_H;
+        let __t66 = __t10.abs().powf(__t65);
+        let __t67 = if __t10 > 0.0 {
+            __t66
+        } else if __t10 < 0.0 {
+            -__t66
         } else {
             0.0
         };
-        let _t68 = _t16.abs().powf(_t62);
-        let _t69 = if _t16 > 0.0 {
-            _t68
-        } else if _t16 < 0.0 {
-            -_t68
+        let __t68 = __t16.abs().powf(__t62);
+        let __t69 = if __t16 > 0.0 {
+            __t68
+        } else if __t16 < 0.0 {
+            -__t68
         } else {
             0.0
         };
-        let _t70 = _t21.abs().powf(_t65);
-        let _t71 = if _t21 > 0.0 {
-            _t70
-        } else if _t21 < 0.0 {
-            -_t70
+        let __t70 = __t21.abs().powf(__t65);
+        let __t71 = if __t21 > 0.0 {
+            __t70
+        } else if __t21 < 0.0 {
+            -__t70
         } else {
             0.0
         };
-        let _t72 = -1.0 + d2r_H;
-        let _t73 = _t29.abs().powf(_t72);
-        let _t74 = if _t29 > 0.0 {
-            _t73
-        } else if _t29 < 0.0 {
-            -_t73
+        let __t72 = -1.0 + _d2r_H;
+        let __t73 = __t29.abs().powf(__t72);
+        let __t74 = if __t29 > 0.0 {
+            __t73
+        } else if __t29 < 0.0 {
+            -__t73
         } else {
             0.0
         };
-        let _t75 = -1.0 + d2c_H;
-        let _t76 = _t34.abs().powf(_t75);
-        let _t77 = if _t34 > 0.0 {
-            _t76
-        } else if _t34 < 0.0 {
-            -_t76
+        let __t75 = -1.0 + _d2c_H;
+        let __t76 = __t34.abs().powf(__t75);
+        let __t77 = if __t34 > 0.0 {
+            __t76
+        } else if __t34 < 0.0 {
+            -__t76
         } else {
             0.0
         };
-        let _t78 = _t40.abs().powf(_t72);
-        let _t79 = if _t40 > 0.0 {
-            _t78
-        } else if _t40 < 0.0 {
-            -_t78
+        let __t78 = __t40.abs().powf(__t72);
+        let __t79 = if __t40 > 0.0 {
+            __t78
+        } else if __t40 < 0.0 {
+            -__t78
         } else {
             0.0
         };
-        let _t80 = _t45.abs().powf(_t75);
-        let _t81 = if _t45 > 0.0 {
-            _t80
-        } else if _t45 < 0.0 {
-            -_t80
+        let __t80 = __t45.abs().powf(__t75);
+        let __t81 = if __t45 > 0.0 {
+            __t80
+        } else if __t45 < 0.0 {
+            -__t80
         } else {
             0.0
         };
-        let _t82 = w1 * d1r_B;
-        let _t83 = dphi1.powi(2);
-        let _t84 = 1.0 / (1.0 + _t1 * _t83 * d1r_B.powi(2));
-        let _t85 = _t82 - w1 * d1r_B * _t84;
-        let _t86 = _t82 - d1r_R * _t85 + w1 * d1r_B * d1r_K * _t84;
-        let _t87 = 1.0 / (1.0 + _t6.powi(2));
-        let _t88 = (d1r_C * _t6.atan()).cos();
-        let _t89 = w1 * d1c_B;
-        let _t90 = 1.0 / (1.0 + _t1 * _t83 * d1c_B.powi(2));
-        let _t91 = _t89 - w1 * d1c_B * _t90;
-        let _t92 = _t89 - d1c_R * _t91 + w1 * d1c_B * d1c_K * _t90;
-        let _t93 = 1.0 / (1.0 + _t11.powi(2));
-        let _t94 = (d1c_C * _t11.atan()).cos();
-        let _t95 = 1.0 / (1.0 + _t17.powi(2));
-        let _t96 = (d1r_C * _t17.atan()).cos();
-        let _t97 = 1.0 / (1.0 + _t22.powi(2));
-        let _t98 = (d1c_C * _t22.atan()).cos();
-        let _t99 = w2 * d2r_B;
-        let _t100 = dphi2.powi(2);
-        let _t101 = 1.0 / (1.0 + _t25 * _t100 * d2r_B.powi(2));
-        let _t102 = _t99 - w2 * d2r_B * _t101;
-        let _t103 = _t99 - d2r_R * _t102 + w2 * d2r_B * d2r_K * _t101;
-        let _t104 = 1.0 / (1.0 + _t30.powi(2));
-        let _t105 = (d2r_C * _t30.atan()).cos();
-        let _t106 = w2 * d2c_B;
-        let _t107 = 1.0 / (1.0 + _t25 * _t100 * d2c_B.powi(2));
-        let _t108 = _t106 - w2 * d2c_B * _t107;
-        let _t109 = _t106 - d2c_R * _t108 + w2 * d2c_B * d2c_K * _t107;
-        let _t110 = 1.0 / (1.0 + _t35.powi(2));
-        let _t111 = (d2c_C * _t35.atan()).cos();
-        let _t112 = 1.0 / (1.0 + _t41.powi(2));
-        let _t113 = (d2r_C * _t41.atan()).cos();
-        let _t114 = 1.0 / (1.0 + _t46.powi(2));
-        let _t115 = (d2c_C * _t46.atan()).cos();
-        let mut _m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 8>::zeros();
-        _m[(0, 3)] = -1.0;
-        _m[(1, 5)] = -1.0;
-        _m[(2, 7)] = -1.0;
-        _m[(3, 0)] = _t48 + _t49 + lh1 * _t54;
-        _m[(3, 1)] = Cr1 * _t0 * lr1.powi(2) + Cf1 * _t0 * lf1.powi(2) + lh1 * _t55;
-        _m[(3, 4)] = lr1 * Cr1 * er1 - lf1 * Cf1 * ef1 - lh1 * _t53;
-        _m[(4, 1)] = -ms1 * h1 * vx;
-        _m[(4, 4)] = c1 * _t1 - 9.81 * ms1 * h1;
-        _m[(4, 5)] = w1
-            * ((if _t2 > 0.0 {
-                d1r_C * d1r_D * _t86 * _t88 * _t87 + d1r_D * d1r_G * d1r_H * _t7 * _t64 * _t85
-            } else if _t2 < 0.0 {
-                d1c_C * d1c_D * _t92 * _t94 * _t93 + d1c_D * d1c_G * d1c_H * _t12 * _t67 * _t91
+        let __t82 = _w1 * _d1r_B;
+        let __t83 = _dphi1.powi(2);
+        let __t84 = 1.0 / (1.0 + __t1 * __t83 * _d1r_B.powi(2));
+        let __t85 = __t82 - _w1 * _d1r_B * __t84;
+        let __t86 = __t82 - _d1r_R * __t85 + _w1 * _d1r_B * _d1r_K * __t84;
+        let __t87 = 1.0 / (1.0 + __t6.powi(2));
+        let __t88 = (_d1r_C * __t6.atan()).cos();
+        let __t89 = _w1 * _d1c_B;
+        let __t90 = 1.0 / (1.0 + __t1 * __t83 * _d1c_B.powi(2));
+        let __t91 = __t89 - _w1 * _d1c_B * __t90;
+        let __t92 = __t89 - _d1c_R * __t91 + _w1 * _d1c_B * _d1c_K * __t90;
+        let __t93 = 1.0 / (1.0 + __t11.powi(2));
+        let __t94 = (_d1c_C * __t11.atan()).cos();
+        let __t95 = 1.0 / (1.0 + __t17.powi(2));
+        let __t96 = (_d1r_C * __t17.atan()).cos();
+        let __t97 = 1.0 / (1.0 + __t22.powi(2));
+        let __t98 = (_d1c_C * __t22.atan()).cos();
+        let __t99 = _w2 * _d2r_B;
+        let __t100 = _dphi2.powi(2);
+        let __t101 = 1.0 / (1.0 + __t25 * __t100 * _d2r_B.powi(2));
+        let __t102 = __t99 - _w2 * _d2r_B * __t101;
+        let __t103 = __t99 - _d2r_R * __t102 + _w2 * _d2r_B * _d2r_K * __t101;
+        let __t104 = 1.0 / (1.0 + __t30.powi(2));
+        let __t105 = (_d2r_C * __t30.atan()).cos();
+        let __t106 = _w2 * _d2c_B;
+        let __t107 = 1.0 / (1.0 + __t25 * __t100 * _d2c_B.powi(2));
+        let __t108 = __t106 - _w2 * _d2c_B * __t107;
+        let __t109 = __t106 - _d2c_R * __t108 + _w2 * _d2c_B * _d2c_K * __t107;
+        let __t110 = 1.0 / (1.0 + __t35.powi(2));
+        let __t111 = (_d2c_C * __t35.atan()).cos();
+        let __t112 = 1.0 / (1.0 + __t41.powi(2));
+        let __t113 = (_d2r_C * __t41.atan()).cos();
+        let __t114 = 1.0 / (1.0 + __t46.powi(2));
+        let __t115 = (_d2c_C * __t46.atan()).cos();
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 8>::zeros();
+        __m[(0, 3)] = -1.0;
+        __m[(1, 5)] = -1.0;
+        __m[(2, 7)] = -1.0;
+        __m[(3, 0)] = __t48 + __t49 + _lh1 * __t54;
+        __m[(3, 1)] = _Cr1 * __t0 * _lr1.powi(2) + _Cf1 * __t0 * _lf1.powi(2) + _lh1 * __t55;
+        __m[(3, 4)] = _lr1 * _Cr1 * _er1 - _lf1 * _Cf1 * _ef1 - _lh1 * __t53;
+        __m[(4, 1)] = -_ms1 * _h1 * _vx;
+        __m[(4, 4)] = _c1 * __t1 - 9.81 * _ms1 * _h1;
+        __m[(4, 5)] = _w1
+            * ((if __t2 > 0.0 {
+                _d1r_C * _d1r_D * __t86 * __t88 * __t87
+                    + _d1r_D * _d1r_G * _d1r_H * __t7 * __t64 * __t85
+            } else if __t2 < 0.0 {
+                _d1c_C * _d1c_D * __t92 * __t94 * __t93
+                    + _d1c_D * _d1c_G * _d1c_H * __t12 * __t67 * __t91
             } else {
-                0.5 * d1r_C * d1r_D * _t86 * _t88 * _t87
-                    + 0.5 * d1r_D * d1r_G * d1r_H * _t7 * _t64 * _t85
-                    + 0.5 * d1c_C * d1c_D * _t92 * _t94 * _t93
-                    + 0.5 * d1c_D * d1c_G * d1c_H * _t12 * _t67 * _t91
-            }) - (if _t13 > 0.0 {
-                -d1r_C * d1r_D * _t86 * _t96 * _t95 - d1r_D * d1r_G * d1r_H * _t18 * _t69 * _t85
-            } else if _t13 < 0.0 {
-                -d1c_C * d1c_D * _t92 * _t98 * _t97 - d1c_D * d1c_G * d1c_H * _t23 * _t71 * _t91
+                0.5 * _d1r_C * _d1r_D * __t86 * __t88 * __t87
+                    + 0.5 * _d1r_D * _d1r_G * _d1r_H * __t7 * __t64 * __t85
+                    + 0.5 * _d1c_C * _d1c_D * __t92 * __t94 * __t93
+                    + 0.5 * _d1c_D * _d1c_G * _d1c_H * __t12 * __t67 * __t91
+            }) - (if __t13 > 0.0 {
+                -_d1r_C * _d1r_D * __t86 * __t96 * __t95
+                    - _d1r_D * _d1r_G * _d1r_H * __t18 * __t69 * __t85
+            } else if __t13 < 0.0 {
+                -_d1c_C * _d1c_D * __t92 * __t98 * __t97
+                    - _d1c_D * _d1c_G * _d1c_H * __t23 * __t71 * __t91
             } else {
-                -0.5 * d1r_C * d1r_D * _t86 * _t96 * _t95
-                    - 0.5 * d1r_D * d1r_G * d1r_H * _t18 * _t69 * _t85
-                    - 0.5 * d1c_C * d1c_D * _t92 * _t98 * _t97
-                    - 0.5 * d1c_D * d1c_G * d1c_H * _t23 * _t71 * _t91
+                -0.5 * _d1r_C * _d1r_D * __t86 * __t96 * __t95
+                    - 0.5 * _d1r_D * _d1r_G * _d1r_H * __t18 * __t69 * __t85
+                    - 0.5 * _d1c_C * _d1c_D * __t92 * __t98 * __t97
+                    - 0.5 * _d1c_D * _d1c_G * _d1c_H * __t23 * __t71 * __t91
             }));
-        _m[(5, 0)] = _t50 + _t51 + Cf2 * _t0 + Cr2 * _t0;
-        _m[(5, 1)] = _t48 + _t49 + _t52 + Cf2 * _t57 - Cr2 * _t61 + m2 * vx;
-        _m[(5, 2)] = Cf2 + Cr2;
-        _m[(5, 3)] = Cf2 * _t58 + Cr2 * _t60;
-        _m[(5, 4)] = -Cr1 * er1 - Cf1 * ef1;
-        _m[(5, 6)] = -Cf2 * ef2 - Cr2 * er2;
-        _m[(6, 0)] = -lr2 * Cr2 * _t0 + lf2 * Cf2 * _t0 + lh2 * _t54;
-        _m[(6, 1)] = lr2 * Cr2 * _t61 + lf2 * Cf2 * _t57 + lh2 * _t55;
-        _m[(6, 2)] = -lr2 * Cr2 + lf2 * Cf2;
-        _m[(6, 3)] = -lr2 * Cr2 * _t60 + lf2 * Cf2 * _t58;
-        _m[(6, 4)] = -lh2 * _t53;
-        _m[(6, 6)] = lr2 * Cr2 * er2 - lf2 * Cf2 * ef2;
-        _m[(7, 1)] = -ms2 * h2 * vx;
-        _m[(7, 6)] = c2 * _t25 - 9.81 * ms2 * h2;
-        _m[(7, 7)] = w2
-            * ((if _t26 > 0.0 {
-                d2r_C * d2r_D * _t103 * _t105 * _t104 + d2r_D * d2r_G * d2r_H * _t31 * _t74 * _t102
-            } else if _t26 < 0.0 {
-                d2c_C * d2c_D * _t109 * _t111 * _t110 + d2c_D * d2c_G * d2c_H * _t36 * _t77 * _t108
+        __m[(5, 0)] = __t50 + __t51 + _Cf2 * __t0 + _Cr2 * __t0;
+        __m[(5, 1)] = __t48 + __t49 + __t52 + _Cf2 * __t57 - _Cr2 * __t61 + _m2 * _vx;
+        __m[(5, 2)] = _Cf2 + _Cr2;
+        __m[(5, 3)] = _Cf2 * __t58 + _Cr2 * __t60;
+        __m[(5, 4)] = -_Cr1 * _er1 - _Cf1 * _ef1;
+        __m[(5, 6)] = -_Cf2 * _ef2 - _Cr2 * _er2;
+        __m[(6, 0)] = -_lr2 * _Cr2 * __t0 + _lf2 * _Cf2 * __t0 + _lh2 * __t54;
+        __m[(6, 1)] = _lr2 * _Cr2 * __t61 + _lf2 * _Cf2 * __t57 + _lh2 * __t55;
+        __m[(6, 2)] = -_lr2 * _Cr2 + _lf2 * _Cf2;
+        __m[(6, 3)] = -_lr2 * _Cr2 * __t60 + _lf2 * _Cf2 * __t58;
+        __m[(6, 4)] = -_lh2 * __t53;
+        __m[(6, 6)] = _lr2 * _Cr2 * _er2 - _lf2 * _Cf2 * _ef2;
+        __m[(7, 1)] = -_ms2 * _h2 * _vx;
+        __m[(7, 6)] = _c2 * __t25 - 9.81 * _ms2 * _h2;
+        __m[(7, 7)] = _w2
+            * ((if __t26 > 0.0 {
+                _d2r_C * _d2r_D * __t103 * __t105 * __t104
+                    + _d2r_D * _d2r_G * _d2r_H * __t31 * __t74 * __t102
+            } else if __t26 < 0.0 {
+                _d2c_C * _d2c_D * __t109 * __t111 * __t110
+                    + _d2c_D * _d2c_G * _d2c_H * __t36 * __t77 * __t108
             } else {
-                0.5 * d2r_C * d2r_D * _t103 * _t105 * _t104
-                    + 0.5 * d2r_D * d2r_G * d2r_H * _t31 * _t74 * _t102
-                    + 0.5 * d2c_C * d2c_D * _t109 * _t111 * _t110
-                    + 0.5 * d2c_D * d2c_G * d2c_H * _t36 * _t77 * _t108
-            }) - (if _t37 > 0.0 {
-                -d2r_C * d2r_D * _t103 * _t113 * _t112 - d2r_D * d2r_G * d2r_H * _t42 * _t79 * _t102
-            } else if _t37 < 0.0 {
-                -d2c_C * d2c_D * _t109 * _t115 * _t114 - d2c_D * d2c_G * d2c_H * _t47 * _t81 * _t108
+                0.5 * _d2r_C * _d2r_D * __t103 * __t105 * __t104
+                    + 0.5 * _d2r_D * _d2r_G * _d2r_H * __t31 * __t74 * __t102
+                    + 0.5 * _d2c_C * _d2c_D * __t109 * __t111 * __t110
+                    + 0.5 * _d2c_D * _d2c_G * _d2c_H * __t36 * __t77 * __t108
+            }) - (if __t37 > 0.0 {
+                -_d2r_C * _d2r_D * __t103 * __t113 * __t112
+                    - _d2r_D * _d2r_G * _d2r_H * __t42 * __t79 * __t102
+            } else if __t37 < 0.0 {
+                -_d2c_C * _d2c_D * __t109 * __t115 * __t114
+                    - _d2c_D * _d2c_G * _d2c_H * __t47 * __t81 * __t108
             } else {
-                -0.5 * d2r_C * d2r_D * _t103 * _t113 * _t112
-                    - 0.5 * d2r_D * d2r_G * d2r_H * _t42 * _t79 * _t102
-                    - 0.5 * d2c_C * d2c_D * _t109 * _t115 * _t114
-                    - 0.5 * d2c_D * d2c_G * d2c_H * _t47 * _t81 * _t108
+                -0.5 * _d2r_C * _d2r_D * __t103 * __t113 * __t112
+                    - 0.5 * _d2r_D * _d2r_G * _d2r_H * __t42 * __t79 * __t102
+                    - 0.5 * _d2c_C * _d2c_D * __t109 * __t115 * __t114
+                    - 0.5 * _d2c_D * _d2c_G * _d2c_H * __t47 * __t81 * __t108
             }));
-        _m
+        __m
     }
     /// `∂F/∂u`, likewise.
     pub fn residual_input_jacobian(
@@ -2016,19 +2003,19 @@ impl EstmPrinted {
         p: &EstmPrintedParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 1> {
         let EstmPrintedParams {
-            lf1,
-            lh1,
-            lh2,
-            Cf1,
-            is,
+            lf1: _lf1,
+            lh1: _lh1,
+            lh2: _lh2,
+            Cf1: _Cf1,
+            is: _is,
             ..
         } = *p;
-        let _t0 = 1.0 / is;
-        let mut _m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 1>::zeros();
-        _m[(3, 0)] = -lf1 * Cf1 * _t0 - lh1 * Cf1 * _t0;
-        _m[(5, 0)] = -Cf1 * _t0;
-        _m[(6, 0)] = -lh2 * Cf1 * _t0;
-        _m
+        let __t0 = 1.0 / _is;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 1>::zeros();
+        __m[(3, 0)] = -_lf1 * _Cf1 * __t0 - _lh1 * _Cf1 * __t0;
+        __m[(5, 0)] = -_Cf1 * __t0;
+        __m[(6, 0)] = -_lh2 * _Cf1 * __t0;
+        __m
     }
     /// The Jacobian `∂f/∂x = −A⁻¹ ∂F/∂x` (`F = A ẋ + R`, `ẋ` held; `∂R/∂x` when `A` is constant); NaN if `A` is singular. At a switching point of a piecewise term it uses the mean of the one-sided derivatives.
     pub fn jacobian(
@@ -2036,10 +2023,10 @@ impl EstmPrinted {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmPrintedParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8> {
-        let _dr = -Self::residual_jacobian(x, u, p);
+        let __dr = -Self::residual_jacobian(x, u, p);
         ::ctc_runtime::solve_mass::<8, 5, 8>(
             &Self::mass_matrix_at(x, u, p),
-            &_dr,
+            &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
@@ -2051,10 +2038,10 @@ impl EstmPrinted {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmPrintedParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 1> {
-        let _dr = -Self::residual_input_jacobian(x, u, p);
+        let __dr = -Self::residual_input_jacobian(x, u, p);
         ::ctc_runtime::solve_mass::<8, 5, 1>(
             &Self::mass_matrix_at(x, u, p),
-            &_dr,
+            &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
@@ -2066,40 +2053,40 @@ impl EstmPrinted {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmPrintedParams,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 1> {
-        let _xd = Self::rhs(x, u, p);
+        let __xd = Self::rhs(x, u, p);
         let (
             EstmPrintedParams {
-                m1,
-                ms1,
-                lf1,
-                lr1,
-                h1,
-                Cf1,
-                Cr1,
-                ef1,
-                er1,
-                is,
-                vx,
+                m1: _m1,
+                ms1: _ms1,
+                lf1: _lf1,
+                lr1: _lr1,
+                h1: _h1,
+                Cf1: _Cf1,
+                Cr1: _Cr1,
+                ef1: _ef1,
+                er1: _er1,
+                is: _is,
+                vx: _vx,
                 ..
             },
-            [vy1, r1, _, _, phi1, _, _, _],
-            [delta_H],
-            [_d_vy1, _, _, _, _, _d_dphi1, _, _],
+            [_vy1, _r1, _, _, _phi1, _, _, _],
+            [_delta_H],
+            [__d_vy1, _, _, _, _, __d_dphi1, _, _],
         ) = (
             *p,
             <[f64; 8]>::from(*x),
             <[f64; 1]>::from(*u),
-            <[f64; 8]>::from(_xd),
+            <[f64; 8]>::from(__xd),
         );
-        let Fyh = {
-            let _t0 = 1.0 / vx;
-            Cf1 * (delta_H / is - _t0 * vy1 - lf1 * _t0 * r1 + ef1 * phi1)
-                - Cr1 * (_t0 * vy1 - lr1 * _t0 * r1 - er1 * phi1)
-                - h1 * _d_dphi1 * (m1 - ms1)
-                - m1 * vx * r1
-                - m1 * _d_vy1
+        let _Fyh = {
+            let __t0 = 1.0 / _vx;
+            _Cf1 * (_delta_H / _is - __t0 * _vy1 - _lf1 * __t0 * _r1 + _ef1 * _phi1)
+                - _Cr1 * (__t0 * _vy1 - _lr1 * __t0 * _r1 - _er1 * _phi1)
+                - _h1 * __d_dphi1 * (_m1 - _ms1)
+                - _m1 * _vx * _r1
+                - _m1 * __d_vy1
         };
-        ::ctc_runtime::nalgebra::SVector::<f64, 1>::from([Fyh])
+        ::ctc_runtime::nalgebra::SVector::<f64, 1>::from([_Fyh])
     }
 }
 impl ::ctc_runtime::Model for EstmPrinted {

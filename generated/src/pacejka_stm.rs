@@ -55,21 +55,20 @@ impl PacejkaStmParams {
     ];
     /// From values in declaration order.
     pub fn from_array(a: [f64; 13]) -> Self {
-        let [m, I, a, b, C1, C2, mc, Ic, h, f, g, C3, V] = a;
         Self {
-            m,
-            I,
-            a,
-            b,
-            C1,
-            C2,
-            mc,
-            Ic,
-            h,
-            f,
-            g,
-            C3,
-            V,
+            m: a[0],
+            I: a[1],
+            a: a[2],
+            b: a[3],
+            C1: a[4],
+            C2: a[5],
+            mc: a[6],
+            Ic: a[7],
+            h: a[8],
+            f: a[9],
+            g: a[10],
+            C3: a[11],
+            V: a[12],
         }
     }
     /// The values in declaration order.
@@ -199,90 +198,89 @@ impl PacejkaStmParams {
     /// Checks the model's `require` conditions; the first violated one is the error.
     /// Non-finite values fail every condition they enter.
     pub fn validate(&self) -> ::core::result::Result<(), ::ctc_runtime::ParamError> {
-        let p = self;
         {
-            let PacejkaStmParams { m, .. } = *p;
-            if !(m > 0.0) {
+            let PacejkaStmParams { m: _m, .. } = *self;
+            if !(_m > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "m",
-                    value: p.m,
+                    value: self.m,
                     condition: "m > 0",
                     reason: "the car mass must be positive",
                 });
             }
         }
         {
-            let PacejkaStmParams { I, .. } = *p;
-            if !(I > 0.0) {
+            let PacejkaStmParams { I: _I, .. } = *self;
+            if !(_I > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "I",
-                    value: p.I,
+                    value: self.I,
                     condition: "I > 0",
                     reason: "the car yaw inertia must be positive",
                 });
             }
         }
         {
-            let PacejkaStmParams { mc, .. } = *p;
-            if !(mc > 0.0) {
+            let PacejkaStmParams { mc: _mc, .. } = *self;
+            if !(_mc > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "mc",
-                    value: p.mc,
+                    value: self.mc,
                     condition: "mc > 0",
                     reason: "the caravan mass must be positive",
                 });
             }
         }
         {
-            let PacejkaStmParams { Ic, .. } = *p;
-            if !(Ic > 0.0) {
+            let PacejkaStmParams { Ic: _Ic, .. } = *self;
+            if !(_Ic > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "Ic",
-                    value: p.Ic,
+                    value: self.Ic,
                     condition: "Ic > 0",
                     reason: "the caravan yaw inertia must be positive",
                 });
             }
         }
         {
-            let PacejkaStmParams { V, .. } = *p;
-            if !(V > 0.0) {
+            let PacejkaStmParams { V: _V, .. } = *self;
+            if !(_V > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "V",
-                    value: p.V,
+                    value: self.V,
                     condition: "V > 0",
                     reason: "the forward speed must be positive (the tyre slip angles divide by it)",
                 });
             }
         }
         {
-            let PacejkaStmParams { C1, .. } = *p;
-            if !(C1 >= 0.0) {
+            let PacejkaStmParams { C1: _C1, .. } = *self;
+            if !(_C1 >= 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "C1",
-                    value: p.C1,
+                    value: self.C1,
                     condition: "C1 >= 0",
                     reason: "cornering stiffnesses are non-negative",
                 });
             }
         }
         {
-            let PacejkaStmParams { C2, .. } = *p;
-            if !(C2 >= 0.0) {
+            let PacejkaStmParams { C2: _C2, .. } = *self;
+            if !(_C2 >= 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "C2",
-                    value: p.C2,
+                    value: self.C2,
                     condition: "C2 >= 0",
                     reason: "cornering stiffnesses are non-negative",
                 });
             }
         }
         {
-            let PacejkaStmParams { C3, .. } = *p;
-            if !(C3 >= 0.0) {
+            let PacejkaStmParams { C3: _C3, .. } = *self;
+            if !(_C3 >= 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "C3",
-                    value: p.C3,
+                    value: self.C3,
                     condition: "C3 >= 0",
                     reason: "cornering stiffnesses are non-negative",
                 });
@@ -392,24 +390,30 @@ impl PacejkaStm {
     /// The mass matrix `A(p)` of `A ẋ + B x = V(x, u)`: row `i` holds the coefficients of the derivatives in reduced equation `i`.
     pub fn mass_matrix(p: &PacejkaStmParams) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
         let PacejkaStmParams {
-            m, I, mc, Ic, h, f, ..
+            m: _m,
+            I: _I,
+            mc: _mc,
+            Ic: _Ic,
+            h: _h,
+            f: _f,
+            ..
         } = *p;
-        let _t0 = h + f;
-        let _t1 = f.powi(2);
-        let _t2 = mc * f;
-        let _t3 = -mc * h * f;
-        let mut _m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
-        _m[(0, 2)] = 1.0;
-        _m[(1, 0)] = m + mc;
-        _m[(1, 1)] = -mc * _t0;
-        _m[(1, 3)] = _t2;
-        _m[(2, 0)] = -mc * h;
-        _m[(2, 1)] = I + mc * h * _t0;
-        _m[(2, 3)] = _t3;
-        _m[(3, 0)] = _t2;
-        _m[(3, 1)] = _t3 - Ic - mc * _t1;
-        _m[(3, 3)] = Ic + mc * _t1;
-        _m
+        let __t0 = _h + _f;
+        let __t1 = _f.powi(2);
+        let __t2 = _mc * _f;
+        let __t3 = -_mc * _h * _f;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
+        __m[(0, 2)] = 1.0;
+        __m[(1, 0)] = _m + _mc;
+        __m[(1, 1)] = -_mc * __t0;
+        __m[(1, 3)] = __t2;
+        __m[(2, 0)] = -_mc * _h;
+        __m[(2, 1)] = _I + _mc * _h * __t0;
+        __m[(2, 3)] = __t3;
+        __m[(3, 0)] = __t2;
+        __m[(3, 1)] = __t3 - _Ic - _mc * __t1;
+        __m[(3, 3)] = _Ic + _mc * __t1;
+        __m
     }
     /// The mass matrix at a state: the same as [`Self::mass_matrix`] for this model,
     /// whose `A` depends on the parameters only.
@@ -423,39 +427,40 @@ impl PacejkaStm {
     /// The linear matrix `B(p)`: the coefficients of the states in the part of the equations that is linear in them.
     pub fn linear_matrix(p: &PacejkaStmParams) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
         let PacejkaStmParams {
-            m,
-            a,
-            b,
-            C1,
-            C2,
-            mc,
-            h,
-            f,
-            g,
-            C3,
-            V,
+            m: _m,
+            a: _a,
+            b: _b,
+            C1: _C1,
+            C2: _C2,
+            mc: _mc,
+            h: _h,
+            f: _f,
+            g: _g,
+            C3: _C3,
+            V: _V,
             ..
         } = *p;
-        let _t0 = 1.0 / V;
-        let _t1 = a * C1 * _t0;
-        let _t2 = -b * C2 * _t0;
-        let _t3 = h + g;
-        let _t4 = g * C3 * _t0;
-        let mut _m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
-        _m[(0, 3)] = -1.0;
-        _m[(1, 0)] = C1 * _t0 + C2 * _t0 + C3 * _t0;
-        _m[(1, 1)] = _t1 + _t2 - C3 * _t0 * _t3 + V * (m + mc);
-        _m[(1, 2)] = C3;
-        _m[(1, 3)] = _t4;
-        _m[(2, 0)] = _t1 + _t2 - h * C3 * _t0;
-        _m[(2, 1)] = C2 * _t0 * b.powi(2) + C1 * _t0 * a.powi(2) + h * C3 * _t0 * _t3 - mc * h * V;
-        _m[(2, 2)] = -h * C3;
-        _m[(2, 3)] = -h * g * C3 * _t0;
-        _m[(3, 0)] = _t4;
-        _m[(3, 1)] = -g * C3 * _t0 * _t3 + mc * f * V;
-        _m[(3, 2)] = g * C3;
-        _m[(3, 3)] = C3 * _t0 * g.powi(2);
-        _m
+        let __t0 = 1.0 / _V;
+        let __t1 = _a * _C1 * __t0;
+        let __t2 = -_b * _C2 * __t0;
+        let __t3 = _h + _g;
+        let __t4 = _g * _C3 * __t0;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
+        __m[(0, 3)] = -1.0;
+        __m[(1, 0)] = _C1 * __t0 + _C2 * __t0 + _C3 * __t0;
+        __m[(1, 1)] = __t1 + __t2 - _C3 * __t0 * __t3 + _V * (_m + _mc);
+        __m[(1, 2)] = _C3;
+        __m[(1, 3)] = __t4;
+        __m[(2, 0)] = __t1 + __t2 - _h * _C3 * __t0;
+        __m[(2, 1)] = _C2 * __t0 * _b.powi(2) + _C1 * __t0 * _a.powi(2) + _h * _C3 * __t0 * __t3
+            - _mc * _h * _V;
+        __m[(2, 2)] = -_h * _C3;
+        __m[(2, 3)] = -_h * _g * _C3 * __t0;
+        __m[(3, 0)] = __t4;
+        __m[(3, 1)] = -_g * _C3 * __t0 * __t3 + _mc * _f * _V;
+        __m[(3, 2)] = _g * _C3;
+        __m[(3, 3)] = _C3 * __t0 * _g.powi(2);
+        __m
     }
     /// The remainder `V(x, u; p)`: inputs and nonlinear terms, moved to the right.
     pub fn nonlinear(
@@ -473,30 +478,30 @@ impl PacejkaStm {
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
         let (
             PacejkaStmParams {
-                m,
-                a,
-                b,
-                C1,
-                C2,
-                mc,
-                h,
-                f,
-                g,
-                C3,
-                V,
+                m: _m,
+                a: _a,
+                b: _b,
+                C1: _C1,
+                C2: _C2,
+                mc: _mc,
+                h: _h,
+                f: _f,
+                g: _g,
+                C3: _C3,
+                V: _V,
                 ..
             },
-            [v, r, n, n_dot],
+            [_v, _r, _n, _n_dot],
         ) = (*p, <[f64; 4]>::from(*x));
-        let _t0 = v + a * r;
-        let _t1 = 1.0 / V;
-        let _t2 = v - b * r;
-        let _t3 = n + _t1 * (v - h * r + g * (n_dot - r));
+        let __t0 = _v + _a * _r;
+        let __t1 = 1.0 / _V;
+        let __t2 = _v - _b * _r;
+        let __t3 = _n + __t1 * (_v - _h * _r + _g * (_n_dot - _r));
         ::ctc_runtime::nalgebra::SVector::<f64, 4>::from([
-            -n_dot,
-            C1 * _t1 * _t0 + C2 * _t1 * _t2 + C3 * _t3 + V * r * (m + mc),
-            -b * C2 * _t1 * _t2 + a * C1 * _t1 * _t0 - h * C3 * _t3 - mc * h * V * r,
-            g * C3 * _t3 + mc * f * V * r,
+            -_n_dot,
+            _C1 * __t1 * __t0 + _C2 * __t1 * __t2 + _C3 * __t3 + _V * _r * (_m + _mc),
+            -_b * _C2 * __t1 * __t2 + _a * _C1 * __t1 * __t0 - _h * _C3 * __t3 - _mc * _h * _V * _r,
+            _g * _C3 * __t3 + _mc * _f * _V * _r,
         ])
     }
     /// The right-hand side `ẋ = f(x, u; p) = −A⁻¹ R(x, u; p)`; NaN if `A` is singular.
@@ -505,10 +510,10 @@ impl PacejkaStm {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &PacejkaStmParams,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
-        let _r = -Self::residual(x, u, p);
+        let __r = -Self::residual(x, u, p);
         ::ctc_runtime::solve_mass::<4, 3, 1>(
             &Self::mass_matrix_at(x, u, p),
-            &_r,
+            &__r,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
@@ -521,39 +526,40 @@ impl PacejkaStm {
         p: &PacejkaStmParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
         let PacejkaStmParams {
-            m,
-            a,
-            b,
-            C1,
-            C2,
-            mc,
-            h,
-            f,
-            g,
-            C3,
-            V,
+            m: _m,
+            a: _a,
+            b: _b,
+            C1: _C1,
+            C2: _C2,
+            mc: _mc,
+            h: _h,
+            f: _f,
+            g: _g,
+            C3: _C3,
+            V: _V,
             ..
         } = *p;
-        let _t0 = 1.0 / V;
-        let _t1 = a * C1 * _t0;
-        let _t2 = -b * C2 * _t0;
-        let _t3 = h + g;
-        let _t4 = g * C3 * _t0;
-        let mut _m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
-        _m[(0, 3)] = -1.0;
-        _m[(1, 0)] = C1 * _t0 + C2 * _t0 + C3 * _t0;
-        _m[(1, 1)] = _t1 + _t2 - C3 * _t0 * _t3 + V * (m + mc);
-        _m[(1, 2)] = C3;
-        _m[(1, 3)] = _t4;
-        _m[(2, 0)] = _t1 + _t2 - h * C3 * _t0;
-        _m[(2, 1)] = C2 * _t0 * b.powi(2) + C1 * _t0 * a.powi(2) + h * C3 * _t0 * _t3 - mc * h * V;
-        _m[(2, 2)] = -h * C3;
-        _m[(2, 3)] = -h * g * C3 * _t0;
-        _m[(3, 0)] = _t4;
-        _m[(3, 1)] = -g * C3 * _t0 * _t3 + mc * f * V;
-        _m[(3, 2)] = g * C3;
-        _m[(3, 3)] = C3 * _t0 * g.powi(2);
-        _m
+        let __t0 = 1.0 / _V;
+        let __t1 = _a * _C1 * __t0;
+        let __t2 = -_b * _C2 * __t0;
+        let __t3 = _h + _g;
+        let __t4 = _g * _C3 * __t0;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
+        __m[(0, 3)] = -1.0;
+        __m[(1, 0)] = _C1 * __t0 + _C2 * __t0 + _C3 * __t0;
+        __m[(1, 1)] = __t1 + __t2 - _C3 * __t0 * __t3 + _V * (_m + _mc);
+        __m[(1, 2)] = _C3;
+        __m[(1, 3)] = __t4;
+        __m[(2, 0)] = __t1 + __t2 - _h * _C3 * __t0;
+        __m[(2, 1)] = _C2 * __t0 * _b.powi(2) + _C1 * __t0 * _a.powi(2) + _h * _C3 * __t0 * __t3
+            - _mc * _h * _V;
+        __m[(2, 2)] = -_h * _C3;
+        __m[(2, 3)] = -_h * _g * _C3 * __t0;
+        __m[(3, 0)] = __t4;
+        __m[(3, 1)] = -_g * _C3 * __t0 * __t3 + _mc * _f * _V;
+        __m[(3, 2)] = _g * _C3;
+        __m[(3, 3)] = _C3 * __t0 * _g.powi(2);
+        __m
     }
     /// `∂F/∂u`, likewise.
     pub fn residual_input_jacobian(
@@ -561,8 +567,8 @@ impl PacejkaStm {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &PacejkaStmParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 0> {
-        let _m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 0>::zeros();
-        _m
+        let __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 0>::zeros();
+        __m
     }
     /// The Jacobian `∂f/∂x = −A⁻¹ ∂F/∂x` (`F = A ẋ + R`, `ẋ` held; `∂R/∂x` when `A` is constant); NaN if `A` is singular. At a switching point of a piecewise term it uses the mean of the one-sided derivatives.
     pub fn jacobian(
@@ -570,10 +576,10 @@ impl PacejkaStm {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &PacejkaStmParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
-        let _dr = -Self::residual_jacobian(x, u, p);
+        let __dr = -Self::residual_jacobian(x, u, p);
         ::ctc_runtime::solve_mass::<4, 3, 4>(
             &Self::mass_matrix_at(x, u, p),
-            &_dr,
+            &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
@@ -585,10 +591,10 @@ impl PacejkaStm {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &PacejkaStmParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 0> {
-        let _dr = -Self::residual_input_jacobian(x, u, p);
+        let __dr = -Self::residual_input_jacobian(x, u, p);
         ::ctc_runtime::solve_mass::<4, 3, 0>(
             &Self::mass_matrix_at(x, u, p),
-            &_dr,
+            &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,

@@ -47,17 +47,16 @@ impl TrailerEx14Params {
     pub const NAMES: [&'static str; 9] = ["m", "I", "f", "g", "C", "cy", "cpsi", "kpsi", "V"];
     /// From values in declaration order.
     pub fn from_array(a: [f64; 9]) -> Self {
-        let [m, I, f, g, C, cy, cpsi, kpsi, V] = a;
         Self {
-            m,
-            I,
-            f,
-            g,
-            C,
-            cy,
-            cpsi,
-            kpsi,
-            V,
+            m: a[0],
+            I: a[1],
+            f: a[2],
+            g: a[3],
+            C: a[4],
+            cy: a[5],
+            cpsi: a[6],
+            kpsi: a[7],
+            V: a[8],
         }
     }
     /// The values in declaration order.
@@ -174,46 +173,45 @@ impl TrailerEx14Params {
     /// Checks the model's `require` conditions; the first violated one is the error.
     /// Non-finite values fail every condition they enter.
     pub fn validate(&self) -> ::core::result::Result<(), ::ctc_runtime::ParamError> {
-        let p = self;
         {
-            let TrailerEx14Params { m, .. } = *p;
-            if !(m > 0.0) {
+            let TrailerEx14Params { m: _m, .. } = *self;
+            if !(_m > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "m",
-                    value: p.m,
+                    value: self.m,
                     condition: "m > 0",
                     reason: "trailer mass must be positive",
                 });
             }
         }
         {
-            let TrailerEx14Params { I, .. } = *p;
-            if !(I > 0.0) {
+            let TrailerEx14Params { I: _I, .. } = *self;
+            if !(_I > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "I",
-                    value: p.I,
+                    value: self.I,
                     condition: "I > 0",
                     reason: "trailer yaw inertia must be positive",
                 });
             }
         }
         {
-            let TrailerEx14Params { V, .. } = *p;
-            if !(V > 0.0) {
+            let TrailerEx14Params { V: _V, .. } = *self;
+            if !(_V > 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "V",
-                    value: p.V,
+                    value: self.V,
                     condition: "V > 0",
                     reason: "the tyre slip angle divides by the forward speed",
                 });
             }
         }
         {
-            let TrailerEx14Params { C, .. } = *p;
-            if !(C >= 0.0) {
+            let TrailerEx14Params { C: _C, .. } = *self;
+            if !(_C >= 0.0) {
                 return ::core::result::Result::Err(::ctc_runtime::ParamError {
                     param: "C",
-                    value: p.C,
+                    value: self.C,
                     condition: "C >= 0",
                     reason: "a cornering stiffness cannot be negative",
                 });
@@ -297,16 +295,21 @@ impl TrailerEx14 {
     const OTHER_COLS: [usize; 2] = [1, 3];
     /// The mass matrix `A(p)` of `A ẋ + B x = V(x, u)`: row `i` holds the coefficients of the derivatives in reduced equation `i`.
     pub fn mass_matrix(p: &TrailerEx14Params) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
-        let TrailerEx14Params { m, I, f, .. } = *p;
-        let _t0 = -m * f;
-        let mut _m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
-        _m[(0, 0)] = 1.0;
-        _m[(1, 2)] = 1.0;
-        _m[(2, 1)] = m;
-        _m[(2, 3)] = _t0;
-        _m[(3, 1)] = _t0;
-        _m[(3, 3)] = I + m * f.powi(2);
-        _m
+        let TrailerEx14Params {
+            m: _m,
+            I: _I,
+            f: _f,
+            ..
+        } = *p;
+        let __t0 = -_m * _f;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
+        __m[(0, 0)] = 1.0;
+        __m[(1, 2)] = 1.0;
+        __m[(2, 1)] = _m;
+        __m[(2, 3)] = __t0;
+        __m[(3, 1)] = __t0;
+        __m[(3, 3)] = _I + _m * _f.powi(2);
+        __m
     }
     /// The mass matrix at a state: the same as [`Self::mass_matrix`] for this model,
     /// whose `A` depends on the parameters only.
@@ -320,27 +323,27 @@ impl TrailerEx14 {
     /// The linear matrix `B(p)`: the coefficients of the states in the part of the equations that is linear in them.
     pub fn linear_matrix(p: &TrailerEx14Params) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
         let TrailerEx14Params {
-            g,
-            C,
-            cy,
-            cpsi,
-            kpsi,
-            V,
+            g: _g,
+            C: _C,
+            cy: _cy,
+            cpsi: _cpsi,
+            kpsi: _kpsi,
+            V: _V,
             ..
         } = *p;
-        let _t0 = 1.0 / V;
-        let _t1 = -g * C * _t0;
-        let mut _m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
-        _m[(0, 1)] = -1.0;
-        _m[(1, 3)] = -1.0;
-        _m[(2, 0)] = cy;
-        _m[(2, 1)] = C * _t0;
-        _m[(2, 2)] = -C;
-        _m[(2, 3)] = _t1;
-        _m[(3, 1)] = _t1;
-        _m[(3, 2)] = cpsi + g * C;
-        _m[(3, 3)] = kpsi + C * _t0 * g.powi(2);
-        _m
+        let __t0 = 1.0 / _V;
+        let __t1 = -_g * _C * __t0;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
+        __m[(0, 1)] = -1.0;
+        __m[(1, 3)] = -1.0;
+        __m[(2, 0)] = _cy;
+        __m[(2, 1)] = _C * __t0;
+        __m[(2, 2)] = -_C;
+        __m[(2, 3)] = __t1;
+        __m[(3, 1)] = __t1;
+        __m[(3, 2)] = _cpsi + _g * _C;
+        __m[(3, 3)] = _kpsi + _C * __t0 * _g.powi(2);
+        __m
     }
     /// The remainder `V(x, u; p)`: inputs and nonlinear terms, moved to the right.
     pub fn nonlinear(
@@ -358,22 +361,22 @@ impl TrailerEx14 {
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
         let (
             TrailerEx14Params {
-                g,
-                C,
-                cy,
-                cpsi,
-                kpsi,
-                V,
+                g: _g,
+                C: _C,
+                cy: _cy,
+                cpsi: _cpsi,
+                kpsi: _kpsi,
+                V: _V,
                 ..
             },
-            [y, yd, psi, psid],
+            [_y, _yd, _psi, _psid],
         ) = (*p, <[f64; 4]>::from(*x));
-        let _t0 = psi - (yd - g * psid) / V;
+        let __t0 = _psi - (_yd - _g * _psid) / _V;
         ::ctc_runtime::nalgebra::SVector::<f64, 4>::from([
-            -yd,
-            -psid,
-            cy * y - C * _t0,
-            kpsi * psid + cpsi * psi + g * C * _t0,
+            -_yd,
+            -_psid,
+            _cy * _y - _C * __t0,
+            _kpsi * _psid + _cpsi * _psi + _g * _C * __t0,
         ])
     }
     /// The right-hand side `ẋ = f(x, u; p) = −A⁻¹ R(x, u; p)`; NaN if `A` is singular.
@@ -382,10 +385,10 @@ impl TrailerEx14 {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &TrailerEx14Params,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
-        let _r = -Self::residual(x, u, p);
+        let __r = -Self::residual(x, u, p);
         ::ctc_runtime::solve_mass::<4, 2, 1>(
             &Self::mass_matrix_at(x, u, p),
-            &_r,
+            &__r,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
@@ -398,27 +401,27 @@ impl TrailerEx14 {
         p: &TrailerEx14Params,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
         let TrailerEx14Params {
-            g,
-            C,
-            cy,
-            cpsi,
-            kpsi,
-            V,
+            g: _g,
+            C: _C,
+            cy: _cy,
+            cpsi: _cpsi,
+            kpsi: _kpsi,
+            V: _V,
             ..
         } = *p;
-        let _t0 = 1.0 / V;
-        let _t1 = -g * C * _t0;
-        let mut _m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
-        _m[(0, 1)] = -1.0;
-        _m[(1, 3)] = -1.0;
-        _m[(2, 0)] = cy;
-        _m[(2, 1)] = C * _t0;
-        _m[(2, 2)] = -C;
-        _m[(2, 3)] = _t1;
-        _m[(3, 1)] = _t1;
-        _m[(3, 2)] = cpsi + g * C;
-        _m[(3, 3)] = kpsi + C * _t0 * g.powi(2);
-        _m
+        let __t0 = 1.0 / _V;
+        let __t1 = -_g * _C * __t0;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
+        __m[(0, 1)] = -1.0;
+        __m[(1, 3)] = -1.0;
+        __m[(2, 0)] = _cy;
+        __m[(2, 1)] = _C * __t0;
+        __m[(2, 2)] = -_C;
+        __m[(2, 3)] = __t1;
+        __m[(3, 1)] = __t1;
+        __m[(3, 2)] = _cpsi + _g * _C;
+        __m[(3, 3)] = _kpsi + _C * __t0 * _g.powi(2);
+        __m
     }
     /// `∂F/∂u`, likewise.
     pub fn residual_input_jacobian(
@@ -426,8 +429,8 @@ impl TrailerEx14 {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &TrailerEx14Params,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 0> {
-        let _m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 0>::zeros();
-        _m
+        let __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 0>::zeros();
+        __m
     }
     /// The Jacobian `∂f/∂x = −A⁻¹ ∂F/∂x` (`F = A ẋ + R`, `ẋ` held; `∂R/∂x` when `A` is constant); NaN if `A` is singular. At a switching point of a piecewise term it uses the mean of the one-sided derivatives.
     pub fn jacobian(
@@ -435,10 +438,10 @@ impl TrailerEx14 {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &TrailerEx14Params,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
-        let _dr = -Self::residual_jacobian(x, u, p);
+        let __dr = -Self::residual_jacobian(x, u, p);
         ::ctc_runtime::solve_mass::<4, 2, 4>(
             &Self::mass_matrix_at(x, u, p),
-            &_dr,
+            &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
@@ -450,10 +453,10 @@ impl TrailerEx14 {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &TrailerEx14Params,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 0> {
-        let _dr = -Self::residual_input_jacobian(x, u, p);
+        let __dr = -Self::residual_input_jacobian(x, u, p);
         ::ctc_runtime::solve_mass::<4, 2, 0>(
             &Self::mass_matrix_at(x, u, p),
-            &_dr,
+            &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
