@@ -1,7 +1,7 @@
 //! The linear analysis on the shipped, generated models: ESTM (models/estm.toml) and Pacejka's
 //! car–caravan model (models/pacejka_stm*.toml). Checks by identities and independent
 //! computations (J v = λ v, Hurwitz determinants bracketing the refined speeds, the hand-written
-//! Pacejka transcription), and the qualitative claims of the sources (models.md §3, §4).
+//! Pacejka transcription), and the qualitative claims of the sources (docs/models.md §3, §4).
 
 mod linear_common;
 
@@ -66,7 +66,7 @@ fn estm_critical_speed_is_the_papers() {
     assert!(all.divergent.is_empty());
 }
 
-/// models.md §3: four pairs in the ESTM, two yaw (snaking) modes and two roll modes; the
+/// docs/models.md §3: four pairs in the ESTM, two yaw (snaking) modes and two roll modes; the
 /// returned eigenpairs satisfy J v = λ v; Routh–Hurwitz agrees with the eigenvalues.
 #[test]
 fn estm_modes_are_two_yaw_and_two_roll_pairs() {
@@ -188,7 +188,7 @@ fn generated_pacejka_matches_the_hand_transcription() {
     }
 }
 
-/// Pacejka Fig. 1.30 (models.md §4) on the generated model with the shipped parameter files:
+/// Pacejka Fig. 1.30 (docs/models.md §4) on the generated model with the shipped parameter files:
 /// a lower C3 lowers the oscillatory critical speed, a smaller f raises it, a heavier caravan
 /// lowers it, a longer drawbar g raises it; the divergent boundary does not depend on C3
 /// (vertical in the C3–V map) and appears only with nose load (f < g).

@@ -198,7 +198,7 @@ fn map_errors_and_progress() {
     assert_eq!(rows.load(Ordering::Relaxed), 4);
 }
 
-/// Pacejka Fig. 1.30 trends on the hand-written car–caravan model (models.md §4): a lower C3
+/// Pacejka Fig. 1.30 trends on the hand-written car–caravan model (docs/models.md §4): a lower C3
 /// lowers the oscillatory critical speed, a smaller f raises it, a heavier caravan lowers it, a
 /// longer drawbar g raises it; the divergent boundary does not depend on C3 and exists only
 /// with nose load (f < g).

@@ -6,7 +6,7 @@
 //! differentiated branch by branch, and at its switching point (`c = 0`) the derivative is the
 //! mean of the two one-sided derivatives: `d/dx Switch(c; p, z, n) = Switch(c; p', (p' + n')/2, n')`.
 //! That is the rule the damper moment `w (F(w ω) − F(−w ω))` of an asymmetric damper needs at
-//! ω = 0 (models.md §2).
+//! ω = 0 (docs/models.md §2).
 
 use crate::expr::{ExprId, Func, Graph, Node, SymId};
 use std::collections::HashMap;

@@ -2,7 +2,7 @@
 
 /// Zhang et al. 2017, "Analysis of Dynamic Stability of Car-trailer Combinations with Nonlinear
 /// Damper Properties" (Procedia IUTAM 22), extended single-track model, with the corrected
-/// lateral equations (1') and (6') and the left/right roll damper moment of models.md §1.
+/// lateral equations (1') and (6') and the left/right roll damper moment of docs/models.md §1.
 #[derive(
     ::core::clone::Clone,
     ::core::marker::Copy,
@@ -498,7 +498,7 @@ impl EstmParams {
                     param: "d1r_B",
                     value: self.d1r_B,
                     condition: "d1r_B > 0",
-                    reason: "Magic Formula damper: stiffness factor B must be positive (models.md §2)",
+                    reason: "Magic Formula damper: stiffness factor B must be positive (docs/models.md §2)",
                 });
             }
         }
@@ -509,7 +509,7 @@ impl EstmParams {
                     param: "d1r_D",
                     value: self.d1r_D,
                     condition: "d1r_D > 0",
-                    reason: "Magic Formula damper: force scale D must be positive (models.md §2)",
+                    reason: "Magic Formula damper: force scale D must be positive (docs/models.md §2)",
                 });
             }
         }
@@ -520,7 +520,7 @@ impl EstmParams {
                     param: "d1r_C",
                     value: self.d1r_C,
                     condition: "d1r_C > 0",
-                    reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
+                    reason: "Magic Formula damper: shape factor C must be in (0, 1] (docs/models.md §2)",
                 });
             }
         }
@@ -531,7 +531,7 @@ impl EstmParams {
                     param: "d1r_C",
                     value: self.d1r_C,
                     condition: "d1r_C <= 1",
-                    reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
+                    reason: "Magic Formula damper: shape factor C must be in (0, 1] (docs/models.md §2)",
                 });
             }
         }
@@ -542,7 +542,7 @@ impl EstmParams {
                     param: "d1r_R",
                     value: self.d1r_R,
                     condition: "d1r_R <= 1",
-                    reason: "Magic Formula damper: curvature factor R must be at most 1 (models.md §2)",
+                    reason: "Magic Formula damper: curvature factor R must be at most 1 (docs/models.md §2)",
                 });
             }
         }
@@ -557,7 +557,7 @@ impl EstmParams {
                     param: "d1r_R",
                     value: self.d1r_R,
                     condition: "d1r_R + d1r_K >= 0",
-                    reason: "Magic Formula damper: R + K must be non-negative (models.md §2)",
+                    reason: "Magic Formula damper: R + K must be non-negative (docs/models.md §2)",
                 });
             }
         }
@@ -568,7 +568,7 @@ impl EstmParams {
                     param: "d1r_G",
                     value: self.d1r_G,
                     condition: "d1r_G >= 0",
-                    reason: "Magic Formula damper: blow-off factor G must be non-negative (models.md §2)",
+                    reason: "Magic Formula damper: blow-off factor G must be non-negative (docs/models.md §2)",
                 });
             }
         }
@@ -579,7 +579,7 @@ impl EstmParams {
                     param: "d1r_H",
                     value: self.d1r_H,
                     condition: "d1r_H > 0",
-                    reason: "Magic Formula damper: blow-off exponent H must be positive (models.md §2)",
+                    reason: "Magic Formula damper: blow-off exponent H must be positive (docs/models.md §2)",
                 });
             }
         }
@@ -590,7 +590,7 @@ impl EstmParams {
                     param: "d1c_B",
                     value: self.d1c_B,
                     condition: "d1c_B > 0",
-                    reason: "Magic Formula damper: stiffness factor B must be positive (models.md §2)",
+                    reason: "Magic Formula damper: stiffness factor B must be positive (docs/models.md §2)",
                 });
             }
         }
@@ -601,7 +601,7 @@ impl EstmParams {
                     param: "d1c_D",
                     value: self.d1c_D,
                     condition: "d1c_D > 0",
-                    reason: "Magic Formula damper: force scale D must be positive (models.md §2)",
+                    reason: "Magic Formula damper: force scale D must be positive (docs/models.md §2)",
                 });
             }
         }
@@ -612,7 +612,7 @@ impl EstmParams {
                     param: "d1c_C",
                     value: self.d1c_C,
                     condition: "d1c_C > 0",
-                    reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
+                    reason: "Magic Formula damper: shape factor C must be in (0, 1] (docs/models.md §2)",
                 });
             }
         }
@@ -623,7 +623,7 @@ impl EstmParams {
                     param: "d1c_C",
                     value: self.d1c_C,
                     condition: "d1c_C <= 1",
-                    reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
+                    reason: "Magic Formula damper: shape factor C must be in (0, 1] (docs/models.md §2)",
                 });
             }
         }
@@ -634,7 +634,7 @@ impl EstmParams {
                     param: "d1c_R",
                     value: self.d1c_R,
                     condition: "d1c_R <= 1",
-                    reason: "Magic Formula damper: curvature factor R must be at most 1 (models.md §2)",
+                    reason: "Magic Formula damper: curvature factor R must be at most 1 (docs/models.md §2)",
                 });
             }
         }
@@ -649,7 +649,7 @@ impl EstmParams {
                     param: "d1c_R",
                     value: self.d1c_R,
                     condition: "d1c_R + d1c_K >= 0",
-                    reason: "Magic Formula damper: R + K must be non-negative (models.md §2)",
+                    reason: "Magic Formula damper: R + K must be non-negative (docs/models.md §2)",
                 });
             }
         }
@@ -660,7 +660,7 @@ impl EstmParams {
                     param: "d1c_G",
                     value: self.d1c_G,
                     condition: "d1c_G >= 0",
-                    reason: "Magic Formula damper: blow-off factor G must be non-negative (models.md §2)",
+                    reason: "Magic Formula damper: blow-off factor G must be non-negative (docs/models.md §2)",
                 });
             }
         }
@@ -671,7 +671,7 @@ impl EstmParams {
                     param: "d1c_H",
                     value: self.d1c_H,
                     condition: "d1c_H > 0",
-                    reason: "Magic Formula damper: blow-off exponent H must be positive (models.md §2)",
+                    reason: "Magic Formula damper: blow-off exponent H must be positive (docs/models.md §2)",
                 });
             }
         }
@@ -682,7 +682,7 @@ impl EstmParams {
                     param: "d2r_B",
                     value: self.d2r_B,
                     condition: "d2r_B > 0",
-                    reason: "Magic Formula damper: stiffness factor B must be positive (models.md §2)",
+                    reason: "Magic Formula damper: stiffness factor B must be positive (docs/models.md §2)",
                 });
             }
         }
@@ -693,7 +693,7 @@ impl EstmParams {
                     param: "d2r_D",
                     value: self.d2r_D,
                     condition: "d2r_D > 0",
-                    reason: "Magic Formula damper: force scale D must be positive (models.md §2)",
+                    reason: "Magic Formula damper: force scale D must be positive (docs/models.md §2)",
                 });
             }
         }
@@ -704,7 +704,7 @@ impl EstmParams {
                     param: "d2r_C",
                     value: self.d2r_C,
                     condition: "d2r_C > 0",
-                    reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
+                    reason: "Magic Formula damper: shape factor C must be in (0, 1] (docs/models.md §2)",
                 });
             }
         }
@@ -715,7 +715,7 @@ impl EstmParams {
                     param: "d2r_C",
                     value: self.d2r_C,
                     condition: "d2r_C <= 1",
-                    reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
+                    reason: "Magic Formula damper: shape factor C must be in (0, 1] (docs/models.md §2)",
                 });
             }
         }
@@ -726,7 +726,7 @@ impl EstmParams {
                     param: "d2r_R",
                     value: self.d2r_R,
                     condition: "d2r_R <= 1",
-                    reason: "Magic Formula damper: curvature factor R must be at most 1 (models.md §2)",
+                    reason: "Magic Formula damper: curvature factor R must be at most 1 (docs/models.md §2)",
                 });
             }
         }
@@ -741,7 +741,7 @@ impl EstmParams {
                     param: "d2r_R",
                     value: self.d2r_R,
                     condition: "d2r_R + d2r_K >= 0",
-                    reason: "Magic Formula damper: R + K must be non-negative (models.md §2)",
+                    reason: "Magic Formula damper: R + K must be non-negative (docs/models.md §2)",
                 });
             }
         }
@@ -752,7 +752,7 @@ impl EstmParams {
                     param: "d2r_G",
                     value: self.d2r_G,
                     condition: "d2r_G >= 0",
-                    reason: "Magic Formula damper: blow-off factor G must be non-negative (models.md §2)",
+                    reason: "Magic Formula damper: blow-off factor G must be non-negative (docs/models.md §2)",
                 });
             }
         }
@@ -763,7 +763,7 @@ impl EstmParams {
                     param: "d2r_H",
                     value: self.d2r_H,
                     condition: "d2r_H > 0",
-                    reason: "Magic Formula damper: blow-off exponent H must be positive (models.md §2)",
+                    reason: "Magic Formula damper: blow-off exponent H must be positive (docs/models.md §2)",
                 });
             }
         }
@@ -774,7 +774,7 @@ impl EstmParams {
                     param: "d2c_B",
                     value: self.d2c_B,
                     condition: "d2c_B > 0",
-                    reason: "Magic Formula damper: stiffness factor B must be positive (models.md §2)",
+                    reason: "Magic Formula damper: stiffness factor B must be positive (docs/models.md §2)",
                 });
             }
         }
@@ -785,7 +785,7 @@ impl EstmParams {
                     param: "d2c_D",
                     value: self.d2c_D,
                     condition: "d2c_D > 0",
-                    reason: "Magic Formula damper: force scale D must be positive (models.md §2)",
+                    reason: "Magic Formula damper: force scale D must be positive (docs/models.md §2)",
                 });
             }
         }
@@ -796,7 +796,7 @@ impl EstmParams {
                     param: "d2c_C",
                     value: self.d2c_C,
                     condition: "d2c_C > 0",
-                    reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
+                    reason: "Magic Formula damper: shape factor C must be in (0, 1] (docs/models.md §2)",
                 });
             }
         }
@@ -807,7 +807,7 @@ impl EstmParams {
                     param: "d2c_C",
                     value: self.d2c_C,
                     condition: "d2c_C <= 1",
-                    reason: "Magic Formula damper: shape factor C must be in (0, 1] (models.md §2)",
+                    reason: "Magic Formula damper: shape factor C must be in (0, 1] (docs/models.md §2)",
                 });
             }
         }
@@ -818,7 +818,7 @@ impl EstmParams {
                     param: "d2c_R",
                     value: self.d2c_R,
                     condition: "d2c_R <= 1",
-                    reason: "Magic Formula damper: curvature factor R must be at most 1 (models.md §2)",
+                    reason: "Magic Formula damper: curvature factor R must be at most 1 (docs/models.md §2)",
                 });
             }
         }
@@ -833,7 +833,7 @@ impl EstmParams {
                     param: "d2c_R",
                     value: self.d2c_R,
                     condition: "d2c_R + d2c_K >= 0",
-                    reason: "Magic Formula damper: R + K must be non-negative (models.md §2)",
+                    reason: "Magic Formula damper: R + K must be non-negative (docs/models.md §2)",
                 });
             }
         }
@@ -844,7 +844,7 @@ impl EstmParams {
                     param: "d2c_G",
                     value: self.d2c_G,
                     condition: "d2c_G >= 0",
-                    reason: "Magic Formula damper: blow-off factor G must be non-negative (models.md §2)",
+                    reason: "Magic Formula damper: blow-off factor G must be non-negative (docs/models.md §2)",
                 });
             }
         }
@@ -855,7 +855,7 @@ impl EstmParams {
                     param: "d2c_H",
                     value: self.d2c_H,
                     condition: "d2c_H > 0",
-                    reason: "Magic Formula damper: blow-off exponent H must be positive (models.md §2)",
+                    reason: "Magic Formula damper: blow-off exponent H must be positive (docs/models.md §2)",
                 });
             }
         }
@@ -995,7 +995,7 @@ impl Estm {
     /// Names and metadata.
     pub const INFO: ::ctc_runtime::ModelInfo = ::ctc_runtime::ModelInfo {
         name: ::core::stringify!(Estm),
-        doc: " Zhang et al. 2017, \"Analysis of Dynamic Stability of Car-trailer Combinations with Nonlinear\n Damper Properties\" (Procedia IUTAM 22), extended single-track model, with the corrected\n lateral equations (1') and (6') and the left/right roll damper moment of models.md §1.",
+        doc: " Zhang et al. 2017, \"Analysis of Dynamic Stability of Car-trailer Combinations with Nonlinear\n Damper Properties\" (Procedia IUTAM 22), extended single-track model, with the corrected\n lateral equations (1') and (6') and the left/right roll damper moment of docs/models.md §1.",
         states: &[
             "vy1", "r1", "theta_h", "dtheta_h", "phi1", "dphi1", "phi2", "dphi2",
         ],

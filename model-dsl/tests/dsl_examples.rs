@@ -1,4 +1,4 @@
-//! The two examples of the DSL docs (`shared/spec/dsl.md`), compiled verbatim, and the
+//! The two examples of the DSL docs (the DSL's original specification, summarised in `docs/dsl.md`), compiled verbatim, and the
 //! matrices of PacejkaStm checked against (1.113)-(1.116) read off by hand.
 
 #![allow(non_snake_case)] // the paper's symbols: I, C1, V, ...

@@ -170,7 +170,7 @@ proptest! {
     }
 }
 
-/// Guards the switching-point rule (models.md §2): at dphi = 0 the roll-damper slope is
+/// Guards the switching-point rule (docs/models.md §2): at dphi = 0 the roll-damper slope is
 /// w² (F'reb(0) + F'comp(0)), the mean of the one-sided derivatives, not the rebound slope.
 #[test]
 fn damper_moment_slope_at_zero_uses_both_branches() {

@@ -312,7 +312,7 @@ pub fn collision() -> MatrixModel {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Pacejka's car–caravan model, transcribed independently from models.md §4 (1.113)–(1.116):
+// Pacejka's car–caravan model, transcribed independently from docs/models.md §4 (1.113)–(1.116):
 // M ẋ = K x, x = [v, r, n, n_dot].
 
 static PACEJKA_INFO: ModelInfo = info(
@@ -407,7 +407,7 @@ pub fn pacejka() -> MatrixModel {
     }
 }
 
-/// The spec's default Pacejka parameters (models.md §5): f = 1.7, mc = 1200, C3 = 60000.
+/// The spec's default Pacejka parameters (docs/models.md §5): f = 1.7, mc = 1200, C3 = 60000.
 pub fn pacejka_params() -> Vec<f64> {
     vec![
         1500.0, 2250.0, 1.2, 1.4, 80000.0, 80000.0, 1200.0, 2700.0, 2.0, 1.7, 2.0, 60000.0, 20.0,

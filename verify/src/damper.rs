@@ -1,4 +1,4 @@
-//! The Magic Formula damper of `shared/spec/models.md` §2 (Zhang et al. eq. 20, after
+//! The Magic Formula damper of `docs/models.md` §2 (Zhang et al. eq. 20, after
 //! van Kasteel), its asymmetric (rebound/compression) form, the axle roll moment, and the
 //! admissible-region check.
 //!

@@ -1,5 +1,5 @@
 //! The extended single-track model (ESTM) of Zhang et al. 2017, 8 states, written directly from
-//! `shared/spec/models.md` §1: the shipped corrected form ((1'), (6'), asymmetric damper moment)
+//! `docs/models.md` §1: the shipped corrected form ((1'), (6'), asymmetric damper moment)
 //! and the printed form ((1), (6) with `mus = m − ms`).
 //!
 //! State `x = [vy1, r1, theta_h, dtheta_h, phi1, dphi1, phi2, dphi2]`, input `u = delta_H`.

@@ -1,6 +1,6 @@
 //! The correctness audit: independent, hand-coded references for the shipped models.
 //!
-//! Everything here is written directly from `shared/spec/models.md` (and, for the trailer of
+//! Everything here is written directly from `docs/models.md` (and, for the trailer of
 //! Pacejka's Exercise 1.4, from the derivation in `docs/trailer_ex14.md`) in plain Rust: no DSL,
 //! no code generation, no use of the analysis library. The audit tests in `tests/` compare the
 //! generated models (`ctc-models`) against these references, and check the references against

@@ -1,4 +1,4 @@
-//! The ESTM → single-track reduction of `shared/spec/models.md` §1 ("Check that must hold").
+//! The ESTM → single-track reduction of `docs/models.md` §1 ("Check that must hold").
 //!
 //! With `h1 = h2 = 0`, `Ixz1 = Ixz2 = 0` and every roll-steer coefficient `e = 0`, the roll
 //! rows of the ESTM decouple from the yaw/lateral rows, and with `Cf2 = 0`, `lf2 = 0` the yaw

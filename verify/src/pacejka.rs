@@ -55,7 +55,7 @@ param_struct! {
 }
 
 impl StmParams {
-    /// The default set of `shared/spec/models.md` §5 (also `models/pacejka_stm.toml`).
+    /// The default set of `docs/models.md` §5 (also `models/pacejka_stm.toml`).
     pub fn spec_default() -> Self {
         Self {
             m: 1500.0,

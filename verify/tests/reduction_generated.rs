@@ -1,4 +1,4 @@
-//! The ESTM → single-track reduction (models.md §1, "Check that must hold") on the generated
+//! The ESTM → single-track reduction (docs/models.md §1, "Check that must hold") on the generated
 //! models themselves: with h1 = h2 = 0, Ixz = 0, no roll steer, Cf2 = 0 and lf2 = 0, the
 //! generated `estm`'s yaw block decouples from roll and its eigenvalues equal those of the
 //! generated `pacejka_stm` under the mapping (1e-10 relative to the spectral radius).
