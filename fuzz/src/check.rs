@@ -50,6 +50,8 @@ pub enum Failure {
     Compile(String),
     /// The compiled `rhs` differs from the engine's own evaluation, or panics.
     Mismatch(String),
+    /// An accepted model whose mass matrix is infinite or singular at a random point.
+    SingularMass(String),
 }
 
 impl Failure {
@@ -65,6 +67,7 @@ impl Failure {
             Failure::Crash(_) => "no-crash",
             Failure::Compile(_) => "compiles",
             Failure::Mismatch(_) => "rhs-matches-engine",
+            Failure::SingularMass(_) => "mass-matrix-regular",
         }
     }
 
@@ -76,7 +79,8 @@ impl Failure {
             | Failure::FallbackDoesNotParse(s)
             | Failure::Crash(s)
             | Failure::Compile(s)
-            | Failure::Mismatch(s) => s.clone(),
+            | Failure::Mismatch(s)
+            | Failure::SingularMass(s) => s.clone(),
             Failure::StackOverflow => "thread overflowed its 8 MiB stack".into(),
             Failure::Timeout(d) => format!("still running after {:.1} s", d.as_secs_f64()),
             Failure::Memory(kb) => format!("peak RSS {} MiB", kb / 1024),

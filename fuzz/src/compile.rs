@@ -8,7 +8,6 @@ use crate::mutate::{Corpus, abbreviate};
 use codegen::EmitOptions;
 use nalgebra::DMatrix;
 use proc_macro2::TokenStream;
-use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::{BTreeMap, HashMap};
@@ -24,6 +23,10 @@ pub const TOLERANCE: f64 = 1e-10;
 /// Above this condition number of `A` the reference solve is not trusted to [`TOLERANCE`].
 pub const MAX_CONDITION: f64 = 1e4;
 
+/// Above this condition number an accepted model's `A` counts as singular (random points are
+/// never on a singular set of a regular model).
+pub const SINGULAR_CONDITION: f64 = 1e12;
+
 /// What the sample did.
 #[derive(Clone, Debug, Default)]
 pub struct CompileReport {
@@ -37,14 +40,20 @@ pub struct CompileReport {
     pub failures: Vec<(u64, Failure)>,
 }
 
-/// `k` indices out of `ok`, chosen by `seed`, in increasing order.
+/// `k` indices out of `ok`, chosen by `seed`, in increasing order: those with the smallest
+/// seeded key, so whether a case is sampled depends on that case alone (not on which other
+/// cases happened to be `Ok`).
 pub fn choose(seed: u64, ok: &[u64], k: usize) -> Vec<u64> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xC0FF_EE00_C0FF_EE00);
-    let mut v = ok.to_vec();
-    v.shuffle(&mut rng);
-    v.truncate(k);
+    let key = |i: u64| {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xC0FF_EE00_C0FF_EE00);
+        rng.set_stream(i);
+        rng.random::<u64>()
+    };
+    let mut v: Vec<(u64, u64)> = ok.iter().map(|&i| (key(i), i)).collect();
     v.sort_unstable();
-    v
+    let mut out: Vec<u64> = v.into_iter().take(k).map(|(_, i)| i).collect();
+    out.sort_unstable();
+    out
 }
 
 struct Prepared {
@@ -57,6 +66,7 @@ struct Prepared {
     u: Vec<f64>,
     p: Vec<f64>,
     reference: Option<Vec<f64>>,
+    singular: Option<String>,
 }
 
 /// The evaluation point of case `index`: states and inputs in [−1, 1], parameters in [0.5, 2].
@@ -98,6 +108,16 @@ fn prepare(corpus: &Corpus, seed: u64, index: u64) -> Result<Prepared, String> {
     let a = DMatrix::from_row_slice(n, n, &vals[..n * n]);
     let r = nalgebra::DVector::from_column_slice(&vals[n * n..]);
     let reference = reference_rhs(&a, &r);
+    let at = format!("x = {x:?}, u = {u:?}, p = {p:?}");
+    let singular = if a.iter().any(|v| v.is_infinite()) {
+        Some(format!("A = {a:?} has an infinite entry at {at}"))
+    } else if n > 0 && a.iter().all(|v| v.is_finite()) {
+        let sv = a.clone().singular_values();
+        (!(sv.min() > 0.0 && sv.max() / sv.min() < SINGULAR_CONDITION))
+            .then(|| format!("A = {a:?} is singular at {at} (singular values {sv:?})"))
+    } else {
+        None
+    };
     Ok(Prepared {
         index,
         file: prettyplease::unparse(&file),
@@ -108,6 +128,7 @@ fn prepare(corpus: &Corpus, seed: u64, index: u64) -> Result<Prepared, String> {
         u,
         p,
         reference,
+        singular,
     })
 }
 
@@ -226,6 +247,12 @@ pub fn compile_and_compare(
                 i,
                 Failure::Panic("re-deriving the case for the sample panicked".into()),
             )),
+        }
+    }
+    for p in &preps {
+        if let Some(s) = &p.singular {
+            rep.failures
+                .push((p.index, Failure::SingularMass(s.clone())));
         }
     }
     if preps.is_empty() {

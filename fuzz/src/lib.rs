@@ -29,7 +29,7 @@ pub struct Config {
     pub cases: u64,
     /// Bounds and parallelism.
     pub limits: supervise::Limits,
-    /// How many `Ok` cases to compile and compare.
+    /// How many `Ok` mutants to compile and compare (every `Ok` verbatim base is, too).
     pub compile: usize,
     /// The corpus directories (default: `models/` and `fuzz/corpus/`).
     pub dirs: Vec<PathBuf>,
@@ -131,6 +131,8 @@ pub struct Report {
     pub compile_failures: u64,
     /// Sample cases whose `rhs` differs or panics.
     pub mismatches: u64,
+    /// Sample cases accepted with an infinite or singular mass matrix.
+    pub singular: u64,
     /// Slowest finished case (ms).
     pub slowest_ms: u64,
     /// Summed time of the finished cases (ms).
@@ -149,7 +151,7 @@ impl fmt::Display for Report {
             f,
             "cases {}: Ok {}, Err {}, unlexable {}, panics {}, overflows {}, timeouts {}, \
              over memory {}, unparsable {}, crashes {}; compile-checked {} (compared {}, \
-             no reference {}), compile failures {}, rhs mismatches {}; slowest case {} ms, \
+             no reference {}), compile failures {}, rhs mismatches {}, singular A {}; slowest case {} ms, \
              finished cases {:.1} s in all, sample {:.1} s, peak RSS {} MiB; failures {}",
             self.cases,
             self.ok,
@@ -166,6 +168,7 @@ impl fmt::Display for Report {
             self.not_comparable,
             self.compile_failures,
             self.mismatches,
+            self.singular,
             self.slowest_ms,
             self.total_ms as f64 / 1e3,
             self.compile_ms as f64 / 1e3,
@@ -227,7 +230,12 @@ pub fn run(cfg: &Config, exe: &Path, target_dir: &Path) -> Result<Report, String
     }
     if cfg.compile > 0 && !ok.is_empty() {
         let t0 = std::time::Instant::now();
-        let sample = compile::choose(cfg.seed, &ok, cfg.compile);
+        // Every verbatim base that expands is compiled (the corpus's wrong-number cases), plus
+        // a seeded sample of the mutants.
+        let nb = corpus.bases.len() as u64;
+        let mutants: Vec<u64> = ok.iter().copied().filter(|&i| i >= nb).collect();
+        let mut sample: Vec<u64> = ok.iter().copied().filter(|&i| i < nb).collect();
+        sample.extend(compile::choose(cfg.seed, &mutants, cfg.compile));
         let c = compile::compile_and_compare(&corpus, cfg.seed, &sample, target_dir);
         rep.compile_ms = t0.elapsed().as_millis() as u64;
         rep.compiled = c.compiled as u64;
@@ -236,6 +244,7 @@ pub fn run(cfg: &Config, exe: &Path, target_dir: &Path) -> Result<Report, String
         for (i, f) in c.failures {
             match f {
                 Failure::Compile(_) => rep.compile_failures += 1,
+                Failure::SingularMass(_) => rep.singular += 1,
                 _ => rep.mismatches += 1,
             }
             rep.failures.push(reported(&corpus, cfg.seed, i, f));
