@@ -259,6 +259,7 @@ pub fn compile_and_compare(
         return rep;
     }
     let dir = std::env::temp_dir().join(format!("ctc-fuzz-compiled-{}", std::process::id()));
+    let _cleanup = RemoveOnDrop(dir.clone());
     let mut live: Vec<&Prepared> = preps.iter().collect();
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let (mut checked, mut built) = (false, false);
@@ -389,8 +390,16 @@ pub fn compile_and_compare(
             Err(f) => rep.failures.push((p.index, f)),
         }
     }
-    let _ = std::fs::remove_dir_all(&dir);
     rep
+}
+
+/// Removes the sample crate's sources however the run ends.
+struct RemoveOnDrop(PathBuf);
+
+impl Drop for RemoveOnDrop {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
 }
 
 /// `Ok(true)` compared and equal, `Ok(false)` no reference, `Err` a mismatch.
