@@ -162,7 +162,8 @@ pub enum Divergence {
 
 /// A time response: the trajectory sampled on the grid `t = 0, dt, 2dt, …` (plus `t_end` if
 /// it is not on the grid), stopped before the first sample past a divergence, so every row is
-/// finite and within the bounds.
+/// finite and within the bounds. The first row is always the initial state at `t = 0`; when
+/// that is itself beyond the bounds, the run diverged at `t = 0` and that row is its only one.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Simulation {
     /// The model's snake-case name.
@@ -227,8 +228,8 @@ impl Simulation {
         self.t.len()
     }
 
-    /// Whether there are no samples (never the case for a successful run: `t = 0` is always
-    /// there).
+    /// Whether there are no samples (never the case for a result of [`simulate`]: the
+    /// initial state at `t = 0` is always there, also when the run diverged at once).
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
     }
@@ -460,7 +461,15 @@ where
         steps: 0,
         stopped: None,
     };
-    let mut next = 0; // next grid index to sample
+    // The initial state is the first sample (finite, checked by `simulate`); beyond the
+    // bounds, the run diverged at t = 0 and nothing is integrated.
+    run.t.push(grid[0]);
+    run.x.extend_from_slice(x0);
+    if !within(x0, bounds) {
+        run.stopped = Some((0.0, Some(x0.to_vec()), None));
+        return run;
+    }
+    let mut next = 1; // next grid index to sample
     let mut t0 = 0.0;
     let mut xs = to_ovector(d, x0);
     for &t1 in &cuts {
@@ -504,9 +513,7 @@ where
             if run.stopped.is_some() && t >= valid_until {
                 break;
             }
-            let x = if next == 0 {
-                Some(to_ovector(d, x0))
-            } else if t >= t1 {
+            let x = if t >= t1 {
                 seg.x.last().cloned()
             } else {
                 seg.dense.evaluate(t)
@@ -538,4 +545,79 @@ where
         t0 = t1;
     }
     run
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::registry::Registry;
+
+    #[test]
+    fn initial_state_beyond_the_bounds_is_a_run_diverged_at_t0() {
+        // Guards issue 9 item 9: `--x0 vy1=1e5` gave a run with no samples, and the CLI
+        // panicked on the last sample (exit 101) or reported `"samples": 0` with exit 0.
+        for entry in Registry::shipped().entries() {
+            let p = entry.params(None, &[]).unwrap();
+            let info = entry.model.info();
+            let mut x0 = vec![0.0; info.n()];
+            x0[0] = 1e5;
+            let sim = simulate(
+                entry.model,
+                p.values(),
+                &x0,
+                Input::None,
+                &SimSettings::default(),
+            )
+            .unwrap();
+            assert_eq!(sim.status, Status::Diverged, "{}", entry.name);
+            assert_eq!(sim.diverged_at, Some(0.0), "{}", entry.name);
+            assert_eq!(
+                (sim.len(), sim.state_row(0)),
+                (1, &x0[..]),
+                "{}",
+                entry.name
+            );
+            assert_eq!(sim.max_abs[0], 1e5);
+            assert!(
+                matches!(&sim.divergence, Some(Divergence::Bound { state, value, .. })
+                    if *state == info.states[0] && *value == 1e5),
+                "{}: {:?}",
+                entry.name,
+                sim.divergence
+            );
+            assert!(sim.y.iter().all(|v| v.is_finite()));
+        }
+    }
+
+    #[test]
+    fn integrator_failing_at_t0_keeps_the_initial_sample() {
+        // Guards issue 9 item 9: at `--speed 1e308` the integrator fails in its first step,
+        // and the run had no sample at all; the initial state is always the first.
+        for entry in Registry::shipped().entries() {
+            let info = entry.model.info();
+            let Some(speed) = info.speed else { continue };
+            let mut p = entry.params(None, &[]).unwrap();
+            p.set(speed, 1e308).unwrap();
+            let x0 = vec![0.0; info.n()];
+            let sim = simulate(
+                entry.model,
+                p.values(),
+                &x0,
+                Input::None,
+                &SimSettings::default(),
+            )
+            .unwrap();
+            assert!(!sim.is_empty(), "{}", entry.name);
+            assert_eq!(
+                (sim.t[0], sim.state_row(0)),
+                (0.0, &x0[..]),
+                "{}",
+                entry.name
+            );
+            assert!(sim.x.iter().chain(&sim.y).all(|v| v.is_finite()));
+            if let Some(t) = sim.diverged_at {
+                assert!(t.is_finite() && t >= 0.0, "{}: {t}", entry.name);
+            }
+        }
+    }
 }
