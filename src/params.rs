@@ -56,6 +56,27 @@ pub enum ParamsError {
         /// The I/O error.
         source: std::io::Error,
     },
+    /// The path is not a regular file (a directory, a device such as `/dev/zero`, a FIFO, a
+    /// socket): such a "file" may never end, or block.
+    #[error(
+        "parameter file `{}` is not a regular file ({kind}); give the path of a TOML file",
+        path.display()
+    )]
+    NotAFile {
+        /// The path given.
+        path: PathBuf,
+        /// What it is instead: "a directory", "a device", ...
+        kind: &'static str,
+    },
+    /// The file is larger than [`MAX_PARAMS_FILE`].
+    #[error(
+        "parameter file `{}` is larger than 1 MiB, the most a parameter file may have; give a flat TOML file of `name = value` lines",
+        path.display()
+    )]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+    },
     /// The file is not valid TOML.
     #[error(
         "{origin}, line {line}: TOML syntax error: {message}; write one `name = value` per line"
@@ -146,6 +167,73 @@ pub enum ParamsError {
         /// The model's error.
         error: ParamError,
     },
+}
+
+/// The largest parameter file [`ParamSet::load`] reads: 1 MiB, a thousand times the size of the
+/// largest shipped one.
+pub const MAX_PARAMS_FILE: u64 = 1024 * 1024;
+
+/// The text of the regular file at `path`, at most [`MAX_PARAMS_FILE`] bytes.
+fn read_bounded(path: &Path) -> Result<String, ParamsError> {
+    use std::io::Read as _;
+    let read_error = |source| ParamsError::Read {
+        path: path.to_owned(),
+        source,
+    };
+    let meta = std::fs::metadata(path).map_err(read_error)?;
+    if !meta.is_file() {
+        return Err(ParamsError::NotAFile {
+            path: path.to_owned(),
+            kind: file_kind(&meta),
+        });
+    }
+    if meta.len() > MAX_PARAMS_FILE {
+        return Err(ParamsError::TooLarge {
+            path: path.to_owned(),
+        });
+    }
+    let file = std::fs::File::open(path).map_err(read_error)?;
+    // The file may have grown (or been replaced) since the check: read one byte past the cap.
+    let mut bytes = Vec::new();
+    file.take(MAX_PARAMS_FILE + 1)
+        .read_to_end(&mut bytes)
+        .map_err(read_error)?;
+    if bytes.len() as u64 > MAX_PARAMS_FILE {
+        return Err(ParamsError::TooLarge {
+            path: path.to_owned(),
+        });
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        read_error(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!(
+                "not UTF-8 text (invalid byte at offset {})",
+                e.utf8_error().valid_up_to()
+            ),
+        ))
+    })
+}
+
+/// What a non-regular file is, for [`ParamsError::NotAFile`].
+fn file_kind(meta: &std::fs::Metadata) -> &'static str {
+    let t = meta.file_type();
+    if t.is_dir() {
+        return "a directory";
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt as _;
+        if t.is_char_device() || t.is_block_device() {
+            return "a device";
+        }
+        if t.is_fifo() {
+            return "a FIFO";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    "not a file"
 }
 
 /// An optional 1-based line number, displayed as `", line N"` or nothing.
@@ -252,12 +340,11 @@ impl<'m> ParamSet<'m> {
         })
     }
 
-    /// Reads and parses the parameter file at `path` (see [`ParamSet::parse`]).
+    /// Reads and parses the parameter file at `path` (see [`ParamSet::parse`]). The path must
+    /// be a regular file (checked before it is opened, so a FIFO cannot block) of at most
+    /// [`MAX_PARAMS_FILE`] bytes.
     pub fn load(model: &'m dyn Model, model_name: &str, path: &Path) -> Result<Self, ParamsError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ParamsError::Read {
-            path: path.to_owned(),
-            source,
-        })?;
+        let text = read_bounded(path)?;
         Self::parse(model, model_name, &text, Origin::File(path.to_owned()))
     }
 
