@@ -621,7 +621,8 @@ fn wrap(s: &str, width: usize) -> Vec<String> {
 }
 
 /// `[lo, hi]` of the finite values, widened by `pad` of the span on each side, and made
-/// non-degenerate (a single value `v` gets `v ± max(|v|/10, 1)`). `None` if nothing is finite.
+/// non-degenerate (a single value `v` gets `v ± max(|v|/10, 1)`), its ends finite also for
+/// values near ±f64::MAX. `None` if nothing is finite.
 fn range(values: impl IntoIterator<Item = f64>, pad: f64) -> Option<(f64, f64)> {
     let (lo, hi) = values
         .into_iter()
@@ -632,12 +633,35 @@ fn range(values: impl IntoIterator<Item = f64>, pad: f64) -> Option<(f64, f64)> 
     if lo > hi {
         return None;
     }
-    if hi - lo <= f64::EPSILON * hi.abs().max(lo.abs()).max(f64::MIN_POSITIVE) {
-        let d = (hi.abs() / 10.0).max(1.0);
-        return Some((lo - d, hi + d));
+    let degenerate = hi - lo <= f64::EPSILON * hi.abs().max(lo.abs()).max(f64::MIN_POSITIVE);
+    let d = if degenerate {
+        (hi.abs() / 10.0).max(1.0)
+    } else {
+        pad * (hi - lo)
+    };
+    let (a, b) = (lo - d, hi + d);
+    if a.is_finite() && b.is_finite() && (b - a).is_finite() {
+        return Some((a, b));
     }
-    let d = pad * (hi - lo);
-    Some((lo - d, hi + d))
+    Some(finite_axis(lo, hi, if degenerate { 0.1 } else { pad }))
+}
+
+/// An axis around `[lo, hi]` for values near ±f64::MAX, where the span or the padding of
+/// [`range`] overflows (plotters never finishes an axis to infinity): padded by `pad` of the
+/// span in half-span arithmetic (`pad` of |value| for a single value), clamped to the finite
+/// range, and halved if even its length overflows (the outermost values are then clipped).
+pub(crate) fn finite_axis(lo: f64, hi: f64, pad: f64) -> (f64, f64) {
+    let d = if hi > lo {
+        2.0 * pad * (hi / 2.0 - lo / 2.0)
+    } else {
+        pad * hi.abs()
+    };
+    let (a, b) = ((lo - d).max(f64::MIN), (hi + d).min(f64::MAX));
+    if (b - a).is_finite() {
+        (a, b)
+    } else {
+        (a / 2.0, b / 2.0)
+    }
 }
 
 /// A tick label on an axis spanning `span`: at most 6 decimals, trailing zeros dropped, never
@@ -905,6 +929,16 @@ mod tests {
         assert_eq!(range([1.0, 3.0, f64::NAN], 0.0), Some((1.0, 3.0)));
         assert_eq!(range([2.0, 2.0], 0.1), Some((1.0, 3.0)));
         assert_eq!(range([f64::NAN], 0.1), None);
+        // Guards the fuzzer's find: a span beyond f64 gave an infinite axis, and plotters
+        // never finished drawing it.
+        for values in [
+            [-f64::MAX, f64::MAX],
+            [f64::MAX, f64::MAX],
+            [-f64::MAX, 0.0],
+        ] {
+            let (lo, hi) = range(values, 0.05).unwrap();
+            assert!(lo < hi && (hi - lo).is_finite(), "{values:?}: {lo} {hi}");
+        }
         assert_eq!(edges(&[0.0, 1.0, 3.0]), vec![-0.5, 0.5, 2.0, 4.0]);
         assert_eq!(tick(-0.0, 1.0), "0");
         assert_eq!(tick(-5.55e-17, 0.5), "0");

@@ -40,7 +40,7 @@ fn draw_err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> NonlinearError +
     }
 }
 
-/// A padded `(lo, hi)` range of the finite values, never empty.
+/// A padded `(lo, hi)` range of the finite values, never empty, with finite ends.
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for v in values.filter(|v| v.is_finite()) {
@@ -55,7 +55,11 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     } else {
         0.5 * lo.abs().max(1e-9)
     };
-    (lo - pad, hi + pad)
+    let (a, b) = (lo - pad, hi + pad);
+    if a.is_finite() && b.is_finite() && (b - a).is_finite() {
+        return (a, b);
+    }
+    crate::plot::finite_axis(lo, hi, if hi > lo { 0.05 } else { 0.5 })
 }
 
 fn series_of(sim: &Simulation, name: &str) -> Result<Vec<f64>> {
