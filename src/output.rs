@@ -7,12 +7,19 @@
 //! replacing an older file of the same name). An [`OutDir`] dropped without a commit — an
 //! error anywhere in the run — removes its staging directory, so a failed run leaves no
 //! half-written output.
+//!
+//! Two things a drop cannot cover are handled too. Every live staging directory is listed in a
+//! process-wide registry, and [`remove_staging_dirs`] (called by the `ctc` binary's handler of
+//! SIGINT, SIGTERM and SIGHUP) removes them all and blocks further commits; and a staging
+//! directory left by a process that no longer exists (killed with SIGKILL, a power cut) is swept
+//! by the next [`OutDir::create`] in the same parent directory.
 
 use std::fmt::Write as _;
 use std::fs;
 use std::io::{self, Write as _};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Mutex, MutexGuard};
 
 /// Why an output directory could not be prepared or written.
 #[derive(Debug, thiserror::Error)]
@@ -76,9 +83,77 @@ pub struct OutDir {
 
 static COUNTER: AtomicUsize = AtomicUsize::new(0);
 
+/// The staging directories of this process that are not committed or removed yet; `None` once
+/// [`remove_staging_dirs`] has run (the process is about to exit: nothing may be created or
+/// committed any more).
+static LIVE: Mutex<Option<Vec<PathBuf>>> = Mutex::new(Some(Vec::new()));
+
+/// The registry, also when a thread panicked while holding it (the list stays consistent: each
+/// operation is a single push or retain).
+fn live() -> MutexGuard<'static, Option<Vec<PathBuf>>> {
+    LIVE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Removes every staging directory of this process that is not committed yet, and makes every
+/// later [`OutDir::create`] and [`OutDir::commit`] fail (they wait while this runs, so a commit
+/// is either complete before it or never happens). For a signal handler that then exits the
+/// process; returns how many directories were removed.
+pub fn remove_staging_dirs() -> usize {
+    let mut live = live();
+    let dirs = live.take().unwrap_or_default();
+    for dir in &dirs {
+        let _ = fs::remove_dir_all(dir);
+    }
+    dirs.len()
+}
+
+/// The process id in a staging directory name `.NAME.ctc-tmp-PID-K`, if `name` is one.
+fn staging_pid(name: &str) -> Option<u32> {
+    let rest = name.strip_prefix('.')?;
+    let (_, tail) = rest.rsplit_once(".ctc-tmp-")?;
+    let (pid, k) = tail.split_once('-')?;
+    if k.is_empty() || !k.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    pid.parse().ok()
+}
+
+/// Whether process `pid` may still be running: `false` only when it certainly is not (on Linux,
+/// no `/proc/PID` while `/proc/self` exists); elsewhere every process counts as alive, so nothing
+/// is swept.
+fn may_be_alive(pid: u32) -> bool {
+    if pid == std::process::id() {
+        return true;
+    }
+    if cfg!(target_os = "linux") && Path::new("/proc/self").exists() {
+        Path::new("/proc").join(pid.to_string()).exists()
+    } else {
+        true
+    }
+}
+
+/// Removes the staging directories in `parent` left by processes that no longer exist.
+/// Best effort: an entry that cannot be read or removed is left alone.
+fn sweep_stale(parent: &Path) {
+    let Ok(entries) = fs::read_dir(parent) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = name.to_str().and_then(staging_pid) else {
+            continue;
+        };
+        let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
+        if is_dir && !may_be_alive(pid) {
+            let _ = fs::remove_dir_all(entry.path());
+        }
+    }
+}
+
 impl OutDir {
     /// Prepares to write the directory `target`: checks that it is (or can become) a writable
-    /// directory and creates the staging directory beside it.
+    /// directory and creates the staging directory beside it (first removing staging
+    /// directories there whose process no longer exists).
     pub fn create(target: &Path) -> Result<Self, OutputError> {
         let target = if target.as_os_str().is_empty() {
             Path::new(".")
@@ -108,14 +183,21 @@ impl OutDir {
             }
             Err(_) => {}
         }
+        sweep_stale(&parent);
         let k = COUNTER.fetch_add(1, Ordering::Relaxed);
         let staging = parent.join(format!(".{name}.ctc-tmp-{}-{k}", std::process::id()));
+        let mut live = live();
+        let Some(list) = live.as_mut() else {
+            return Err(interrupted(target));
+        };
         // The staging directory lives in the parent; failing to create it means the target
         // cannot be written, which is what the user asked for and what the message names.
         fs::create_dir(&staging).map_err(|source| OutputError::Unwritable {
             path: target.to_owned(),
             source,
         })?;
+        list.push(staging.clone());
+        drop(live);
         Ok(Self {
             target: target.to_owned(),
             staging,
@@ -175,6 +257,12 @@ impl OutDir {
 
     /// Moves every written file into the target directory and returns their final paths.
     pub fn commit(mut self) -> Result<Vec<PathBuf>, OutputError> {
+        // Held to the end: a signal handler's `remove_staging_dirs` waits for the commit.
+        let mut live = live();
+        let Some(list) = live.as_mut() else {
+            return Err(interrupted(&self.target));
+        };
+        list.retain(|d| *d != self.staging);
         let finals: Vec<PathBuf> = self.files.iter().map(|f| self.target.join(f)).collect();
         if !self.target.exists() {
             fs::rename(&self.staging, &self.target).map_err(|source| OutputError::Unwritable {
@@ -205,9 +293,22 @@ impl OutDir {
 impl Drop for OutDir {
     fn drop(&mut self) {
         if !self.committed {
-            // Best effort: a staging directory we cannot remove is harmless (hidden name).
+            let mut live = live();
+            if let Some(list) = live.as_mut() {
+                list.retain(|d| *d != self.staging);
+            }
+            // Best effort: a staging directory we cannot remove is harmless (hidden name), and
+            // swept by a later run once this process has exited.
             let _ = fs::remove_dir_all(&self.staging);
         }
+    }
+}
+
+/// The error of a create or commit after [`remove_staging_dirs`].
+fn interrupted(target: &Path) -> OutputError {
+    OutputError::Unwritable {
+        path: target.to_owned(),
+        source: io::Error::new(io::ErrorKind::Interrupted, "the run was interrupted"),
     }
 }
 

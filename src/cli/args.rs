@@ -13,7 +13,14 @@ use clap::{Args, Parser, Subcommand};
 /// range, invalid value, unreadable parameter file, unwritable --out), 1 when an analysis fails
 /// numerically.
 #[derive(Debug, Parser)]
-#[command(name = "ctc", version, about, long_about, max_term_width = 100)]
+#[command(
+    name = "ctc",
+    version,
+    about,
+    long_about,
+    max_term_width = 100,
+    disable_help_subcommand = true
+)]
 pub struct LowArgs {
     /// What to do.
     #[command(subcommand)]
@@ -33,12 +40,23 @@ pub enum Command {
     Critical(CriticalArgs),
     /// Critical speed against one parameter.
     Sweep(SweepArgs),
-    /// Two-parameter stability map: stable, oscillatory or divergent in each grid cell.
+    /// Two-parameter stability map: stable, oscillatory or divergent in each grid cell (at most
+    /// 1,000,000 cells).
     Map(MapArgs),
     /// Time response of the full nonlinear model from an initial state, under a steering input.
     Simulate(SimulateArgs),
     /// The Hopf point and the branch of limit cycles born there (amplitude, period, stability).
     Cycles(CyclesArgs),
+    /// Print the help of ctc, or of one command (the same as `ctc COMMAND --help`).
+    Help(HelpArgs),
+}
+
+/// `ctc help` (clap's own help subcommand takes no `--help`; this one does).
+#[derive(Debug, Args)]
+pub struct HelpArgs {
+    /// The command whose help to print, e.g. `map`; default: the help of ctc.
+    #[arg(value_name = "COMMAND")]
+    pub command: Option<String>,
 }
 
 /// `ctc models`.
@@ -63,8 +81,8 @@ pub struct ModelArgs {
     /// The model (see `ctc models`).
     #[arg(value_name = "MODEL", default_value = ctc::registry::DEFAULT_MODEL)]
     pub model: String,
-    /// A complete parameter file (flat TOML `name = value`, SI units); default: the model's
-    /// shipped parameters (`ctc params MODEL`).
+    /// A complete parameter file (flat TOML `name = value`, SI units; a regular file of at most
+    /// 1 MiB); default: the model's shipped parameters (`ctc params MODEL`).
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
     /// Override one parameter, e.g. `--set m2=1500`; repeatable, applied in order.
@@ -118,7 +136,7 @@ pub struct SweepArgs {
     /// The parameter varied (not the speed), e.g. `lh2`.
     #[arg(long, value_name = "NAME")]
     pub param: String,
-    /// Its values: N equally spaced from FROM to TO, e.g. `3:7:41`.
+    /// Its values: N equally spaced from FROM to TO, e.g. `3:7:41` (N at most 10000).
     #[arg(long, value_name = "FROM:TO:N", allow_hyphen_values = true)]
     pub values: String,
     /// The speed range searched for each value [m/s], e.g. `1:100` (the default).
@@ -134,6 +152,8 @@ pub struct MapArgs {
     #[command(flatten)]
     pub model: ModelArgs,
     /// The horizontal axis: a parameter (or the speed) and N values, e.g. `C3:0:100000:51`.
+    /// The grid (N of --x times N of --y, times the number of maps with --variant) may have
+    /// at most 1,000,000 cells.
     #[arg(long, value_name = "NAME:FROM:TO:N", allow_hyphen_values = true)]
     pub x: String,
     /// The vertical axis, e.g. `V:1:50:50`.
@@ -165,7 +185,7 @@ pub struct SimulateArgs {
     /// End time [s] (default 10).
     #[arg(long = "t-end", value_name = "T", allow_hyphen_values = true)]
     pub t_end: Option<f64>,
-    /// Output sample interval [s] (default 0.01).
+    /// Output sample interval [s] (default 0.01); at most 1,000,000 samples (--t-end / --dt).
     #[arg(long, value_name = "DT", allow_hyphen_values = true)]
     pub dt: Option<f64>,
     #[command(flatten)]
@@ -183,7 +203,7 @@ pub struct CyclesArgs {
     /// The state whose amplitude is reported (default: the articulation angle).
     #[arg(long, value_name = "STATE")]
     pub state: Option<String>,
-    /// Stop after this many orbits (default 120).
+    /// Stop after this many orbits (default 120, at most 1000).
     #[arg(long, value_name = "N")]
     pub max_points: Option<usize>,
     /// Stop when the amplitude exceeds this (default 0.5, in the state's unit).

@@ -12,8 +12,15 @@ use serde::Serialize;
 
 use super::args::{CyclesArgs, OutArgs, SimulateArgs};
 use super::hi::{Setup, parse_range};
-use super::text::{Table, fixed, short};
+use super::text::{Table, fixed, num, short};
 use super::{CliError, print, print_json};
+
+/// The most samples `ctc simulate` writes (`--t-end / --dt + 1`): a million rows of the CSV,
+/// some 150 MB for the ESTM, so a slip of the `--dt` exponent cannot fill the disk.
+pub const MAX_SAMPLES: usize = 1_000_000;
+
+/// The most orbits `ctc cycles --max-points` may ask for (each is a shooting solve).
+pub const MAX_ORBITS: usize = 1_000;
 
 /// `ctc simulate --json` (and `simulation.json` in `--out`): the library's summary plus what
 /// was asked for.
@@ -37,7 +44,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
             )));
         }
         Some(v) => {
-            let spec = v.to_string();
+            let spec = num(v);
             setup.check_values(setup.speed, &[v], "--speed", &spec)?;
             v
         }
@@ -59,7 +66,8 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
         Some(t) if t.is_finite() && t > 0.0 => t,
         Some(t) => {
             return Err(CliError::Usage(format!(
-                "--t-end {t}: give a positive, finite end time in seconds"
+                "--t-end {}: give a positive, finite end time in seconds",
+                num(t)
             )));
         }
         None => SimSettings::default().t_end,
@@ -68,11 +76,22 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
         Some(dt) if dt.is_finite() && dt > 0.0 && dt <= t_end => dt,
         Some(dt) => {
             return Err(CliError::Usage(format!(
-                "--dt {dt}: give a positive sample interval no longer than --t-end ({t_end} s)"
+                "--dt {}: give a positive sample interval no longer than --t-end ({} s)",
+                num(dt),
+                num(t_end)
             )));
         }
         None => SimSettings::default().dt.min(t_end),
     };
+    // `t_end / dt` may overflow to inf, which fails this test too.
+    if t_end / dt >= MAX_SAMPLES as f64 {
+        return Err(CliError::Usage(format!(
+            "--t-end {} with --dt {} gives {} samples, more than the {MAX_SAMPLES} allowed; use a larger --dt or a shorter --t-end",
+            num(t_end),
+            num(dt),
+            num((t_end / dt).floor() + 1.0)
+        )));
+    }
     let settings = SimSettings {
         t_end,
         dt,
@@ -279,9 +298,9 @@ pub fn cycles(args: &CyclesArgs) -> Result<(), CliError> {
         settings.hopf.v_max = hi;
     }
     if let Some(n) = args.max_points {
-        if n < 2 {
+        if !(2..=MAX_ORBITS).contains(&n) {
             return Err(CliError::Usage(format!(
-                "--max-points {n}: give at least 2"
+                "--max-points {n}: give a number of orbits from 2 to {MAX_ORBITS}"
             )));
         }
         settings.max_points = n;
@@ -289,7 +308,8 @@ pub fn cycles(args: &CyclesArgs) -> Result<(), CliError> {
     if let Some(a) = args.max_amplitude {
         if !(a.is_finite() && a > 0.0) {
             return Err(CliError::Usage(format!(
-                "--max-amplitude {a}: give a positive number"
+                "--max-amplitude {}: give a positive number",
+                num(a)
             )));
         }
         settings.max_amplitude = a;

@@ -129,15 +129,21 @@ impl Grid {
         Ok(Self { lo, hi, n })
     }
 
-    /// The values, `lo` and `hi` included exactly.
+    /// The values, `lo` and `hi` included exactly, all between them (also when `hi - lo`
+    /// overflows, e.g. `-1e308:1e308`).
     pub fn values(&self) -> Vec<f64> {
-        let step = (self.hi - self.lo) / (self.n - 1) as f64;
+        let last = (self.n - 1) as f64;
+        let step = (self.hi - self.lo) / last;
         (0..self.n)
             .map(|i| {
                 if i + 1 == self.n {
                     self.hi
-                } else {
+                } else if step.is_finite() {
                     self.lo + step * i as f64
+                } else {
+                    // The span is beyond f64; a convex combination of the ends never is.
+                    let s = i as f64 / last;
+                    self.lo * (1.0 - s) + self.hi * s
                 }
             })
             .collect()
@@ -234,6 +240,19 @@ mod tests {
         assert_eq!(parse_range("--range", "1:100").unwrap(), (1.0, 100.0));
         let (name, g) = parse_axis("--x", "C3:0:1e5:51").unwrap();
         assert_eq!((name.as_str(), g.hi, g.n), ("C3", 1e5, 51));
+    }
+
+    #[test]
+    fn grid_spanning_beyond_f64_has_finite_values() {
+        // Guards issue 9 item 13: `-1e308:1e308:3` overflowed the step to inf, so the first
+        // value was inf·0 = NaN and the error named `V` = NaN instead of the value given.
+        let g = Grid::parse("--speeds", "-1e308:1e308:3").unwrap();
+        assert_eq!(g.values(), vec![-1e308, 0.0, 1e308]);
+        let v = Grid::parse("--speeds", "-1.7e308:1.7e308:1000")
+            .unwrap()
+            .values();
+        assert!(v.iter().all(|x| x.is_finite()) && v.windows(2).all(|w| w[0] < w[1]));
+        assert_eq!((v[0], v[999]), (-1.7e308, 1.7e308));
     }
 
     #[test]

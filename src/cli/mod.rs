@@ -4,7 +4,9 @@
 //! Errors are one line on stderr, `error: ...`, naming the input at fault; exit status 2 for
 //! bad input (including clap's usage errors), 1 when an analysis fails numerically, 0 on
 //! success. Nothing panics on bad input, and `--out` is written atomically
-//! ([`ctc::output::OutDir`]), so a failed run leaves no files.
+//! ([`ctc::output::OutDir`]), so a failed run leaves no files; an interrupted one (SIGINT,
+//! SIGTERM, SIGHUP) neither: the handler removes the staging directories and exits with status
+//! 128 + the signal's number.
 
 mod args;
 mod dynamics;
@@ -16,8 +18,8 @@ mod text;
 use std::io::{self, Write};
 use std::process::ExitCode;
 
-use clap::Parser;
 use clap::error::{ContextKind, ErrorKind};
+use clap::{CommandFactory, Parser};
 use ctc::linear::LinearError;
 use ctc::output::OutputError;
 use ctc::plot::PlotError;
@@ -77,6 +79,7 @@ impl CliError {
 
 /// Parses the command line, runs the command and reports errors; the process's exit status.
 pub fn main() -> ExitCode {
+    clean_up_on_signals();
     let args = match LowArgs::try_parse() {
         Ok(args) => args,
         Err(e) => return clap_error(e),
@@ -90,6 +93,7 @@ pub fn main() -> ExitCode {
         Command::Map(a) => stability::map(a),
         Command::Simulate(a) => dynamics::simulate(a),
         Command::Cycles(a) => dynamics::cycles(a),
+        Command::Help(a) => return help(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -101,6 +105,7 @@ pub fn main() -> ExitCode {
                 .split_whitespace()
                 .collect::<Vec<_>>()
                 .join(" ");
+            let line = text::compact_numbers(&line);
             let _ = writeln!(io::stderr().lock(), "error: {line}");
             ExitCode::from(e.exit_code())
         }
@@ -116,8 +121,8 @@ fn clap_error(e: clap::Error) -> ExitCode {
             ExitCode::SUCCESS
         }
         ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
-            // `ctc` alone: the help, on stderr since it is not what was asked for.
-            let _ = write!(io::stderr().lock(), "{}", e.render());
+            // `ctc` alone: a short usage on stderr (the full help is `ctc --help`).
+            let _ = write!(io::stderr().lock(), "{}", short_usage());
             ExitCode::from(2)
         }
         _ => {
@@ -148,6 +153,59 @@ fn clap_error(e: clap::Error) -> ExitCode {
         }
     }
 }
+
+/// `ctc help [COMMAND]`: exactly what `ctc [COMMAND] --help` prints (an unknown command is
+/// the same one-line error as `ctc COMMAND` gives).
+fn help(args: &args::HelpArgs) -> ExitCode {
+    let argv = std::iter::once("ctc")
+        .chain(args.command.as_deref())
+        .chain(["--help"]);
+    match LowArgs::try_parse_from(argv) {
+        Err(e) => clap_error(e),
+        // `--help` always ends the parse with DisplayHelp; nothing else can parse.
+        Ok(_) => ExitCode::SUCCESS,
+    }
+}
+
+/// The usage printed for `ctc` without a command: four lines, the commands named from the
+/// parser itself.
+fn short_usage() -> String {
+    let cmd = LowArgs::command();
+    let names: Vec<&str> = cmd
+        .get_subcommands()
+        .map(|c| c.get_name())
+        .filter(|n| *n != "help")
+        .collect();
+    format!(
+        "Usage: ctc <COMMAND> [OPTIONS]\n\
+         Stability analysis of car–trailer combinations.\n\
+         Commands: {}\n\
+         See `ctc --help` for all commands, `ctc help COMMAND` for one.\n",
+        names.join(", ")
+    )
+}
+
+/// On SIGINT, SIGTERM or SIGHUP: remove the staging directories of `--out` (nothing
+/// half-written stays behind) and exit with status 128 + the signal's number, as a shell
+/// reports a process killed by it.
+#[cfg(unix)]
+fn clean_up_on_signals() {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    // Without the handler (it cannot be installed) a signal kills the process as before; the
+    // next run sweeps what it leaves.
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
+        return;
+    };
+    std::thread::spawn(move || {
+        if let Some(signo) = signals.forever().next() {
+            ctc::output::remove_staging_dirs();
+            std::process::exit(128 + signo);
+        }
+    });
+}
+
+#[cfg(not(unix))]
+fn clean_up_on_signals() {}
 
 /// Writes `text` to stdout.
 pub(crate) fn print(text: &str) -> Result<(), CliError> {

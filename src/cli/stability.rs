@@ -18,6 +18,14 @@ use super::hi::{Grid, Setup, parse_axis, parse_range, parse_variant};
 use super::text::{Table, fixed, short, sig};
 use super::{CliError, print, print_json};
 
+/// The most grid cells `ctc map` evaluates, over the base map and its variants together (an
+/// eigenvalue problem each; 10,000 ESTM cells take about 3 s in a debug build).
+pub const MAX_MAP_CELLS: usize = 1_000_000;
+
+/// The most values `ctc sweep --values` may have: each is a whole critical-speed search (some
+/// hundred eigenvalue problems), so this is about the work of the largest map.
+pub const MAX_SWEEP_VALUES: usize = 10_000;
+
 /// The default critical-speed search range [m/s].
 const DEFAULT_RANGE: (f64, f64) = (1.0, 100.0);
 
@@ -593,7 +601,14 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
             "--param {param}: that is the speed parameter; a sweep gives the critical speed against another parameter (for quantities against speed use `ctc analyze --speeds`)"
         )));
     }
-    let values = Grid::parse("--values", &args.values)?.values();
+    let grid = Grid::parse("--values", &args.values)?;
+    if grid.n > MAX_SWEEP_VALUES {
+        return Err(CliError::Usage(format!(
+            "--values `{}`: {} values, more than the {MAX_SWEEP_VALUES} a sweep may have (each is a critical-speed search); use a smaller N",
+            args.values, grid.n
+        )));
+    }
+    let values = grid.values();
     setup.check_values(param, &values, "--values", &args.values)?;
     let (lo, hi) = resolve_range(&setup, args.range.as_deref())?;
     let out = open_out(&args.out)?;
@@ -772,6 +787,20 @@ pub fn map(args: &MapArgs) -> Result<(), CliError> {
         Ok(linear::Axis::new(name, values))
     };
     let (x, y) = (axis("--x", &args.x)?, axis("--y", &args.y)?);
+    let maps = 1 + args.variant.len();
+    let cells = x.values.len().saturating_mul(y.values.len());
+    let total = cells.saturating_mul(maps);
+    if total > MAX_MAP_CELLS {
+        let count = if maps > 1 {
+            format!("{cells} cells × {maps} maps (the base and each --variant) = {total} cells")
+        } else {
+            format!("{cells} cells")
+        };
+        return Err(CliError::Usage(format!(
+            "--x {} × --y {}: {count}, more than the {MAX_MAP_CELLS} a map may have; use fewer values in --x or --y",
+            args.x, args.y
+        )));
+    }
     if x.param == y.param {
         return Err(CliError::Usage(format!(
             "--x and --y both vary `{}`; choose two different parameters",
