@@ -112,7 +112,10 @@ pub struct Block {
 }
 
 /// An expression with the spans of its first and last tokens.
-#[derive(Clone, Debug)]
+///
+/// Cloned and dropped without deep recursion, so a tree nested thousands deep (a long chain
+/// of unary minus, `x^x^…`, a sum of thousands of terms) does not overflow the stack.
+#[derive(Debug)]
 pub struct Expr {
     /// What it is.
     pub kind: ExprKind,
@@ -120,6 +123,68 @@ pub struct Expr {
     pub span: Span,
     /// Where it ends (its last token), so a diagnostic can underline the whole expression.
     pub end: Span,
+}
+
+impl Expr {
+    /// Takes the kind out, leaving a childless placeholder (for [`Drop`]).
+    pub(crate) fn take_kind(&mut self) -> ExprKind {
+        std::mem::replace(&mut self.kind, ExprKind::Num(0.0))
+    }
+}
+
+impl Clone for Expr {
+    fn clone(&self) -> Self {
+        crate::grow(|| Expr {
+            kind: self.kind.clone(),
+            span: self.span,
+            end: self.end,
+        })
+    }
+}
+
+impl Drop for Expr {
+    fn drop(&mut self) {
+        // Children are detached onto a stack and dropped one level at a time.
+        let mut stack = vec![self.take_kind()];
+        while let Some(kind) = stack.pop() {
+            match kind {
+                ExprKind::Num(_) | ExprKind::Ident(_) => {}
+                ExprKind::Neg(mut a) => stack.push(a.take_kind()),
+                ExprKind::Bin(_, mut a, mut b) => {
+                    stack.push(a.take_kind());
+                    stack.push(b.take_kind());
+                }
+                ExprKind::Call(_, args) => {
+                    stack.extend(args.into_iter().map(|mut a| a.take_kind()));
+                }
+                ExprKind::If(c, t, f) => {
+                    let Cond {
+                        mut lhs, mut rhs, ..
+                    } = *c;
+                    stack.push(lhs.take_kind());
+                    stack.push(rhs.take_kind());
+                    for b in [t, f] {
+                        let Block {
+                            lets,
+                            requires,
+                            mut value,
+                        } = b;
+                        stack.push(value.take_kind());
+                        for mut l in lets {
+                            stack.push(l.value.take_kind());
+                        }
+                        for r in requires {
+                            let Cond {
+                                mut lhs, mut rhs, ..
+                            } = r.cond;
+                            stack.push(lhs.take_kind());
+                            stack.push(rhs.take_kind());
+                        }
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// Binary operators.

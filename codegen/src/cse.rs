@@ -5,8 +5,15 @@
 //! node is used by the roots and by other used nodes. A node used more than once (and every
 //! switching condition, which the emitted `if` chain tests twice) is bound once and referred
 //! to by name; a node used once is inlined. Bindings come in id order, which is topological.
+//! A node whose inlined expression would nest deeper than [`MAX_INLINE_DEPTH`] is bound as
+//! well, so that no emitted expression is deeply nested (`sin(sin(sin(…)))` 3,000 deep, or a
+//! chain of 7,000 `let`s): the emitter, `syn`, `prettyplease` and rustc then never recurse
+//! deeply, however the model nests.
 
 use crate::expr::{ExprId, Graph, Node};
+
+/// The deepest nesting of nodes written out inline in one emitted expression.
+pub const MAX_INLINE_DEPTH: u32 = 48;
 
 /// The nodes to bind, in emission order, and a lookup of which are bound.
 #[derive(Clone, Debug)]
@@ -54,11 +61,25 @@ pub fn plan(g: &Graph, roots: &[ExprId]) -> Plan {
     }
     let mut bound = Vec::new();
     let mut is_bound = vec![false; len];
+    // The nesting depth of each node as written out: 1 for a leaf or a bound node's name.
+    let mut depth = vec![1u32; len];
     for i in 0..len {
         if !reached[i] {
             continue;
         }
         let id = ExprId::from_index(i);
+        depth[i] = 1 + g
+            .children(id)
+            .iter()
+            .map(|c| {
+                if is_bound[c.index()] {
+                    1
+                } else {
+                    depth[c.index()]
+                }
+            })
+            .max()
+            .unwrap_or(0);
         // Leaves, and a negated symbol (as cheap to write out as to name), are never bound.
         let leaf = match g.node(id) {
             Node::Num(_) | Node::Sym(_) => true,
@@ -67,7 +88,7 @@ pub fn plan(g: &Graph, roots: &[ExprId]) -> Plan {
             }
             _ => false,
         };
-        if !leaf && (uses[i] >= 2 || force[i]) {
+        if !leaf && (uses[i] >= 2 || force[i] || depth[i] > MAX_INLINE_DEPTH) {
             bound.push(id);
             is_bound[i] = true;
         }

@@ -38,6 +38,74 @@ pub struct System {
     pub outputs: Vec<Eliminated>,
 }
 
+/// Points at which the coefficient matrix is tested for singularity.
+const SAMPLE_POINTS: u64 = 3;
+
+/// After equilibration (every row and column scaled to a largest entry of 1), a row whose
+/// remainder after elimination against the rows before it is below this is dependent on them.
+const DEPENDENT_TOLERANCE: f64 = 1e-10;
+
+/// The first equation whose row of the coefficient matrix `C` (of the derivatives and
+/// unknowns) is a linear combination of the rows before it, at every one of a few
+/// pseudo-random points for every symbol (parameters, states, inputs) — `C` is then singular
+/// for every parameter set, not just at a special point. `None` when `C` is regular at some
+/// point, or no point gives finite entries.
+pub fn dependent_equation(g: &crate::expr::Graph, rows: &Rows) -> Option<usize> {
+    let nrows = rows.coef.len();
+    let roots: Vec<ExprId> = rows.coef.iter().flatten().copied().collect();
+    let mut found = None;
+    for sample in 0..SAMPLE_POINTS {
+        // Values in [0.35, 1.35), different for every symbol and point: a cheap hash (splitmix).
+        let value = |s: SymId| {
+            let mut z = (u64::from(s.0) << 8 | sample).wrapping_add(0x9e37_79b9_7f4a_7c15);
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^= z >> 31;
+            0.35 + (z >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let vals = g.eval_many(&roots, &value);
+        if vals.iter().any(|v| !v.is_finite()) {
+            continue;
+        }
+        let ncols = vals.len().checked_div(nrows).unwrap_or(0);
+        let mut m: Vec<Vec<f64>> = vals.chunks(ncols.max(1)).map(<[f64]>::to_vec).collect();
+        for row in &mut m {
+            let s = row.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            if s > 0.0 {
+                row.iter_mut().for_each(|v| *v /= s);
+            }
+        }
+        for j in 0..ncols {
+            let s = m.iter().fold(0.0f64, |a, r| a.max(r[j].abs()));
+            if s > 0.0 {
+                m.iter_mut().for_each(|r| r[j] /= s);
+            }
+        }
+        let mut basis: Vec<(Vec<f64>, usize)> = Vec::new();
+        let mut dependent = None;
+        for (i, row) in m.into_iter().enumerate() {
+            let mut r = row;
+            for (b, p) in &basis {
+                let f = r[*p] / b[*p];
+                r.iter_mut().zip(b).for_each(|(x, y)| *x -= f * y);
+            }
+            let (p, big) = r.iter().enumerate().fold((0, 0.0f64), |(bp, bv), (k, v)| {
+                if v.abs() > bv { (k, v.abs()) } else { (bp, bv) }
+            });
+            if big <= DEPENDENT_TOLERANCE {
+                dependent = Some(i);
+                break;
+            }
+            basis.push((r, p));
+        }
+        match dependent {
+            None => return None,
+            Some(i) => found = Some(found.unwrap_or(i)),
+        }
+    }
+    found
+}
+
 /// Derives the system; `None` (with diagnostics) when the equations are structurally singular
 /// or not linear in the derivatives and unknowns. A mass matrix may depend on the states
 /// (large-angle models); then the emitted code evaluates `A(x, u; p)` where it solves.
@@ -106,6 +174,35 @@ pub fn derive(mut l: Lowered, diags: &mut Diagnostics) -> Option<System> {
                 ),
             );
         }
+        return None;
+    }
+    if let Some(i) = dependent_equation(g, &rows) {
+        let eq = &l.def.equations[i];
+        let names: Vec<String> = (0..n + nk)
+            .filter(|&j| !g.is_num(rows.coef[i][j], 0.0))
+            .map(|j| {
+                if j < n {
+                    format!("`der({})`", l.def.states[j].name)
+                } else {
+                    format!("`{}`", l.def.unknowns[j - n].name)
+                }
+            })
+            .collect();
+        diags.error_range(
+            eq.lhs.span,
+            eq.rhs.end,
+            format!(
+                "the equations do not determine the derivatives and unknowns: the coefficient \
+                 matrix is singular, because the coefficients of {} in this equation are a \
+                 combination of those in the equations before it (for every parameter value \
+                 tried); replace this equation by one that is independent of the others",
+                if names.is_empty() {
+                    "the derivatives and unknowns".to_string()
+                } else {
+                    names.join(", ")
+                }
+            ),
+        );
         return None;
     }
     let state_like: Vec<SymId> = l.states.iter().chain(&l.inputs).copied().collect();

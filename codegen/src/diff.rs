@@ -31,7 +31,13 @@ impl Differentiator {
         if let Some(&d) = self.memo.get(&e) {
             return d;
         }
-        let d = match g.node(e).clone() {
+        let d = crate::grow(|| self.diff_node(g, e));
+        self.memo.insert(e, d);
+        d
+    }
+
+    fn diff_node(&mut self, g: &mut Graph, e: ExprId) -> ExprId {
+        match g.node(e).clone() {
             Node::Num(_) => g.zero(),
             Node::Sym(s) => {
                 if s == self.var {
@@ -145,9 +151,7 @@ impl Differentiator {
                 let mean = g.mul(&[half, s]);
                 g.switch(c, dp, mean, dn)
             }
-        };
-        self.memo.insert(e, d);
-        d
+        }
     }
 }
 

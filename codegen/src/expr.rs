@@ -12,6 +12,10 @@
 //!   sum is distributed (`2 (x + y) → 2 x + 2 y`);
 //! - `x − y` is `x + (−1) y`, `x / y` is `x y^−1`, `sqrt(x)` is `x^0.5`;
 //! - numeric subexpressions are folded when the result is finite.
+//!
+//! **Invariant:** a [`Node::Num`] is finite. A fold that would overflow (or give NaN) is not
+//! done: the node is kept unfolded and [`Graph::take_overflow`] reports it, so the lowering
+//! can put a diagnostic on the user's expression; no constructor panics.
 
 use std::collections::{BTreeMap, HashMap};
 use std::fmt;
@@ -146,6 +150,9 @@ pub struct Graph {
     map: HashMap<Node, ExprId>,
     names: Vec<String>,
     sym_map: HashMap<String, SymId>,
+    /// Whether a fold was skipped because its result was not finite, since the last
+    /// [`Graph::take_overflow`].
+    overflow: bool,
 }
 
 impl Graph {
@@ -204,6 +211,12 @@ impl Graph {
         self.nodes.push(node.clone());
         self.map.insert(node, id);
         id
+    }
+
+    /// Whether a constructor kept a node unfolded because folding it would give a number that
+    /// is not finite (overflow, division by zero, NaN) since the last call; clears the flag.
+    pub fn take_overflow(&mut self) -> bool {
+        std::mem::take(&mut self.overflow)
     }
 
     /// The number `v`; `None` if `v` is not finite.
@@ -339,9 +352,24 @@ impl Graph {
 
     /// A sum whose folding overflowed: kept as written (sorted), so no infinity enters.
     fn add_unfolded(&mut self, terms: &[ExprId]) -> ExprId {
+        self.overflow = true;
         let mut ts = terms.to_vec();
         ts.sort();
+        if ts.len() == 1 {
+            return ts[0];
+        }
         self.intern(Node::Add(ts.into()))
+    }
+
+    /// A product whose folding overflowed: kept as written (sorted), so no infinity enters.
+    fn mul_unfolded(&mut self, factors: &[ExprId]) -> ExprId {
+        self.overflow = true;
+        let mut fs = factors.to_vec();
+        fs.sort();
+        if fs.len() == 1 {
+            return fs[0];
+        }
+        self.intern(Node::Mul(fs.into()))
     }
 
     /// `a − b`.
@@ -376,9 +404,7 @@ impl Graph {
             return self.zero();
         }
         if !coef.is_finite() {
-            let mut fs = factors.to_vec();
-            fs.sort();
-            return self.intern(Node::Mul(fs.into()));
+            return self.mul_unfolded(factors);
         }
         let mut rest = Vec::with_capacity(collected.len());
         for (b, e) in collected {
@@ -388,7 +414,9 @@ impl Graph {
             let p = if e == 1.0 {
                 b
             } else {
-                let en = self.num(e);
+                let Some(en) = self.try_num(e) else {
+                    return self.mul_unfolded(factors);
+                };
                 self.pow(b, en)
             };
             // A power may have folded to a number or produced a product (e.g. (2 x)^2).
@@ -407,6 +435,9 @@ impl Graph {
         }
         if coef == 0.0 {
             return self.zero();
+        }
+        if !coef.is_finite() {
+            return self.mul_unfolded(factors);
         }
         rest.sort();
         if rest.is_empty() {
@@ -437,6 +468,7 @@ impl Graph {
                     let mut monic = Vec::with_capacity(ts.len());
                     for &t in ts.iter() {
                         let (c, r) = self.split_coef(t);
+                        // Finite: checked by `sum_content`.
                         let q = self.num(c / k);
                         monic.push(match r {
                             Some(r) => self.mul(&[q, r]),
@@ -504,10 +536,11 @@ impl Graph {
         if e == Some(1.0) {
             return base;
         }
-        if let (Some(b), Some(e)) = (self.as_num(base), e)
-            && let Some(n) = self.try_num(b.powf(e))
-        {
-            return n;
+        if let (Some(b), Some(e)) = (self.as_num(base), e) {
+            match self.try_num(b.powf(e)) {
+                Some(n) => return n,
+                None => self.overflow = true,
+            }
         }
         if self.is_num(base, 1.0) {
             return base;
@@ -517,7 +550,10 @@ impl Graph {
                 // (x^a)^e = x^(a e) for integer e (safe for all real x).
                 Node::Pow(b, a) if e.fract() == 0.0 => {
                     if let Some(a) = self.as_num(a) {
-                        let ae = self.num(a * e);
+                        let Some(ae) = self.try_num(a * e) else {
+                            self.overflow = true;
+                            return self.intern(Node::Pow(base, exp));
+                        };
                         return self.pow(b, ae);
                     }
                     let ae = self.mul(&[a, exp]);
@@ -525,8 +561,15 @@ impl Graph {
                 }
                 // (c x y)^e = c^e x^e y^e for integer e.
                 Node::Mul(fs) if e.fract() == 0.0 => {
+                    let before = std::mem::take(&mut self.overflow);
                     let parts: Vec<ExprId> = fs.iter().map(|&f| self.pow(f, exp)).collect();
-                    return self.mul(&parts);
+                    let p = self.mul(&parts);
+                    if self.overflow {
+                        // Not distributed: a factor's power overflows, (c x)^e stays as written.
+                        return self.intern(Node::Pow(base, exp));
+                    }
+                    self.overflow = before;
+                    return p;
                 }
                 _ => {}
             }
@@ -536,10 +579,11 @@ impl Graph {
 
     /// `f(arg)`, folded when `arg` is a number.
     pub fn call(&mut self, f: Func, arg: ExprId) -> ExprId {
-        if let Some(a) = self.as_num(arg)
-            && let Some(n) = self.try_num(f.eval(a))
-        {
-            return n;
+        if let Some(a) = self.as_num(arg) {
+            match self.try_num(f.eval(a)) {
+                Some(n) => return n,
+                None => self.overflow = true,
+            }
         }
         match (f, self.node(arg).clone()) {
             (Func::Abs, Node::Call(Func::Abs, _)) => arg,
@@ -650,6 +694,15 @@ impl Graph {
         if let Some(&r) = memo.get(&id) {
             return r;
         }
+        crate::grow(|| self.subst_node(id, map, memo))
+    }
+
+    fn subst_node(
+        &mut self,
+        id: ExprId,
+        map: &dyn Fn(SymId) -> Option<ExprId>,
+        memo: &mut HashMap<ExprId, ExprId>,
+    ) -> ExprId {
         let out = match self.node(id).clone() {
             Node::Num(_) => id,
             Node::Sym(s) => map(s).unwrap_or(id),
@@ -776,6 +829,8 @@ pub fn pow_eval(a: f64, b: f64) -> f64 {
 #[derive(Clone, Debug)]
 pub struct DepCache {
     syms: Vec<bool>,
+    /// Whether every symbol counts, also those created after the cache.
+    all: bool,
     flags: Vec<bool>,
 }
 
@@ -785,6 +840,16 @@ impl DepCache {
         let syms = (0..g.names.len()).map(|i| pred(SymId(i as u32))).collect();
         Self {
             syms,
+            all: false,
+            flags: Vec::new(),
+        }
+    }
+
+    /// A cache for "depends on any symbol at all" (its negation: a constant expression).
+    pub fn any_symbol() -> Self {
+        Self {
+            syms: Vec::new(),
+            all: true,
             flags: Vec::new(),
         }
     }
@@ -795,7 +860,7 @@ impl DepCache {
             let i = self.flags.len();
             let f = match g.node(ExprId(i as u32)) {
                 Node::Num(_) => false,
-                Node::Sym(s) => self.syms.get(s.0 as usize).copied().unwrap_or(false),
+                Node::Sym(s) => self.all || self.syms.get(s.0 as usize).copied().unwrap_or(false),
                 _ => g
                     .children(ExprId(i as u32))
                     .iter()
@@ -830,6 +895,10 @@ fn fmt_num(v: f64) -> String {
 /// Writes `id` at precedence context `prec` (0 top, 1 sum operand, 2 product operand,
 /// 3 power base).
 fn write_expr(g: &Graph, id: ExprId, prec: u8, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+    crate::grow(|| write_node(g, id, prec, f))
+}
+
+fn write_node(g: &Graph, id: ExprId, prec: u8, f: &mut fmt::Formatter<'_>) -> fmt::Result {
     match g.node(id) {
         Node::Num(b) => {
             let v = f64::from_bits(*b);

@@ -80,6 +80,13 @@ pub fn derive_source(
     }
 }
 
+/// Runs `f` with enough stack for one more level of a recursive pass (parser, lowering,
+/// differentiation, splitting, display): when less than 128 KiB is left, a new 4 MiB segment
+/// is allocated, so deeply nested input never overflows the compiler's stack.
+pub(crate) fn grow<R>(f: impl FnOnce() -> R) -> R {
+    stacker::maybe_grow(128 * 1024, 4 * 1024 * 1024, f)
+}
+
 fn fallback(m: &ast::ModelDef) -> TokenStream {
     let name = &m.name;
     let params = quote::format_ident!("{}Params", name);

@@ -48,9 +48,15 @@ impl Splitter {
         if let Some(s) = self.memo.get(&e) {
             return s.clone();
         }
+        let s = crate::grow(|| self.split_node(g, e));
+        self.memo.insert(e, s.clone());
+        s
+    }
+
+    fn split_node(&mut self, g: &mut Graph, e: ExprId) -> Split {
         let n = self.vars.len();
         let zero = g.zero();
-        let s = if !self.dep.depends(g, e) {
+        if !self.dep.depends(g, e) {
             Split {
                 constant: e,
                 linear: vec![zero; n],
@@ -120,9 +126,7 @@ impl Splitter {
                     nonlinear: e,
                 },
             }
-        };
-        self.memo.insert(e, s.clone());
-        s
+        }
     }
 
     /// `(K1 + L1·v + N1)(K2 + L2·v + N2)`: `K = K1 K2`, `L = K1 L2 + K2 L1`, the rest in `N`.

@@ -4,7 +4,10 @@
 //! Every check reports on the user's token and the lowering goes on, so all errors of a model
 //! come out in one build: undefined or duplicate names, `der()` of an input, nonlinear use of a
 //! derivative or an unknown, wrong arity, unknown or recursive functions, a bad `speed`,
-//! equation count, unused unknowns, `require`s that involve states.
+//! equation count, unused unknowns, `require`s that involve states, division by zero,
+//! constants that are not finite numbers (`ln(0)`) and folds that overflow, duplicate function
+//! arguments. Long sums are collected at once, and a function called again with the same
+//! arguments is not inlined again, so the work stays near linear in the model's size.
 
 use crate::ast::*;
 use crate::diag::Diagnostics;
@@ -164,6 +167,18 @@ pub fn lower(src: &ModelSource, diags: &mut Diagnostics) -> Option<Lowered> {
             continue;
         }
         declare(&f.name, Role::Fn, diags);
+        for (i, a) in f.args.iter().enumerate() {
+            if f.args[..i].iter().any(|b| b == a) {
+                diags.error(
+                    a.span(),
+                    format!(
+                        "`{a}` is the name of two arguments of `{}`: give each argument a \
+                         distinct name",
+                        f.name
+                    ),
+                );
+            }
+        }
         if let std::collections::hash_map::Entry::Vacant(e) = fns.entry(f.name.to_string()) {
             fn_names.push(f.name.to_string());
             e.insert(f);
@@ -271,6 +286,8 @@ pub fn lower(src: &ModelSource, diags: &mut Diagnostics) -> Option<Lowered> {
         zdep: None,
         xdep: None,
         udep: None,
+        anysym: DepCache::any_symbol(),
+        inlined: HashMap::new(),
         requires: Vec::new(),
         all_names,
         fn_names,
@@ -297,9 +314,12 @@ pub fn lower(src: &ModelSource, diags: &mut Diagnostics) -> Option<Lowered> {
     for r in &m.requires {
         lw.require(r);
     }
-    // Lower every let, so errors in unused ones are reported too.
+    // Lower every let and const, so errors in unused ones are reported too.
     for i in 0..m.lets.len() {
         lw.let_value(i, m.lets[i].name.span());
+    }
+    for i in 0..m.consts.len() {
+        lw.const_value(i, m.consts[i].0.span());
     }
     // Likewise check the functions no equation calls, then forget what that added.
     lw.check_uncalled_fns();
@@ -420,6 +440,9 @@ fn plural(n: usize) -> &'static str {
     if n == 1 { "" } else { "s" }
 }
 
+/// Sums of at most this many terms are added up pairwise, as written; longer ones at once.
+const PAIRWISE_SUM_TERMS: usize = 32;
+
 /// Names the DSL reserves for built-ins.
 const BUILTINS: &[&str] = &["der", "sqrt"];
 
@@ -470,6 +493,12 @@ struct Lower<'a, 'd> {
     zdep: Option<DepCache>,
     xdep: Option<DepCache>,
     udep: Option<DepCache>,
+    /// Which nodes depend on any symbol (the others are constants).
+    anysym: DepCache,
+    /// Inlined calls: (function, argument values, outermost call site) → value, so a
+    /// function called again with the same arguments is not inlined again (a chain of
+    /// functions that each call the previous one twice stays linear, not exponential).
+    inlined: HashMap<(String, Vec<ExprId>, SpanKey), Option<ExprId>>,
     requires: Vec<Requirement>,
     /// Declared names, in declaration order (for "did you mean").
     all_names: Vec<String>,
@@ -521,6 +550,8 @@ impl Lower<'_, '_> {
         self.xdep = Some(DepCache::new(&self.g, move |s| xs.contains(&s)));
         let u = self.inputs.clone();
         self.udep = Some(DepCache::new(&self.g, move |s| u.contains(&s)));
+        self.anysym = DepCache::any_symbol();
+        self.inlined.clear();
     }
 
     fn z(&mut self, e: ExprId) -> bool {
@@ -591,6 +622,136 @@ impl Lower<'_, '_> {
     }
 
     fn expr(&mut self, e: &Expr) -> Option<ExprId> {
+        let v = crate::grow(|| self.expr_node(e))?;
+        self.check_finite(e, v)
+    }
+
+    /// `v`, the value of `e`, unless it is a constant that is not a finite number (`ln(0)`,
+    /// `1 / 0`, `sqrt(-1)`, `2^2^2^2^2`) or folding its numbers overflowed (`(1e200 * a)^2`):
+    /// then an error on `e`, the innermost expression where it happens.
+    fn check_finite(&mut self, e: &Expr, v: ExprId) -> Option<ExprId> {
+        let overflow = self.g.take_overflow();
+        if self.g.as_num(v).is_none() && !self.anysym.depends(&self.g, v) {
+            let val = self.g.eval(v, &|_| f64::NAN);
+            self.err_range(
+                e.span,
+                e.end,
+                format!(
+                    "this constant expression is not a finite number (it evaluates to {val}): \
+                     check for a division by zero, `ln` of a number that is not positive, \
+                     `sqrt` or a fractional power of a negative number, or a result beyond \
+                     ±1.8e308"
+                ),
+            );
+            return None;
+        }
+        if overflow {
+            self.err_range(
+                e.span,
+                e.end,
+                "the numbers in this expression overflow when multiplied out (a coefficient or \
+                 exponent beyond ±1.8e308): rescale the constants or parameters so that they \
+                 stay within the range of f64",
+            );
+            return None;
+        }
+        Some(v)
+    }
+
+    /// A sum or difference `a ± b ± c ...`: the left-nested chain is walked without
+    /// recursion. A long chain is lowered as one n-ary sum, its terms collected once (n log n;
+    /// adding n terms one at a time stores every partial sum, n² in all); a short one
+    /// (at most [`PAIRWISE_SUM_TERMS`] terms) is added up pairwise as written, the order the
+    /// shipped models' emitted code was generated in.
+    fn sum(&mut self, e: &Expr) -> Option<ExprId> {
+        let mut operands: Vec<(bool, &Expr)> = Vec::new();
+        let mut cur = e;
+        while let ExprKind::Bin(op @ (BinOp::Add | BinOp::Sub), a, b) = &cur.kind {
+            operands.push((*op == BinOp::Sub, b));
+            cur = a;
+        }
+        operands.push((false, cur));
+        operands.reverse();
+        if operands.len() <= PAIRWISE_SUM_TERMS {
+            let mut acc = self.expr(cur);
+            for &(negated, t) in &operands[1..] {
+                let y = self.expr(t);
+                acc = match (acc, y) {
+                    (Some(x), Some(y)) if negated => Some(self.g.sub(x, y)),
+                    (Some(x), Some(y)) => Some(self.g.add(&[x, y])),
+                    _ => None,
+                };
+            }
+            return acc;
+        }
+        let mut terms = Vec::with_capacity(operands.len());
+        let mut ok = true;
+        for (negated, t) in operands {
+            match self.expr(t) {
+                Some(v) if negated => terms.push(self.g.neg(v)),
+                Some(v) => terms.push(v),
+                None => ok = false,
+            }
+        }
+        if !ok {
+            return None;
+        }
+        Some(self.g.add(&terms))
+    }
+
+    /// A product or quotient `a * b / c ...`: the left-nested chain walked without recursion,
+    /// each factor checked and multiplied in as it comes (as written, left to right).
+    fn product(&mut self, e: &Expr) -> Option<ExprId> {
+        let mut operands: Vec<(BinOp, &Expr, &Expr)> = Vec::new();
+        let mut cur = e;
+        while let ExprKind::Bin(op @ (BinOp::Mul | BinOp::Div), a, b) = &cur.kind {
+            operands.push((*op, b, cur));
+            cur = a;
+        }
+        operands.reverse();
+        let first = self.expr(cur);
+        let mut acc = first;
+        for (op, b, whole) in operands {
+            let y = self.expr(b);
+            let (Some(x), Some(y)) = (acc, y) else {
+                acc = None;
+                continue;
+            };
+            let v = match op {
+                BinOp::Mul => {
+                    if self.z(x) && self.z(y) {
+                        let other = self.z_name(x);
+                        self.nonlinear(
+                            (whole.span, whole.end),
+                            y,
+                            &format!("is multiplied by `{other}`"),
+                        );
+                    }
+                    self.g.mul(&[x, y])
+                }
+                _ => {
+                    if self.z(y) {
+                        self.nonlinear((b.span, b.end), y, "is in a denominator");
+                    }
+                    if self.g.is_num(y, 0.0) {
+                        self.err_range(
+                            b.span,
+                            b.end,
+                            "division by zero: this denominator is 0; divide by an expression \
+                             that is not identically zero",
+                        );
+                        acc = None;
+                        continue;
+                    }
+                    self.g.div(x, y)
+                }
+            };
+            acc = self.check_finite(whole, v);
+        }
+        acc
+    }
+
+    fn expr_node(&mut self, e: &Expr) -> Option<ExprId> {
         match &e.kind {
             // A placeholder for what did not parse (already reported): no value.
             ExprKind::Num(_) if crate::parse::is_placeholder(e) => None,
@@ -600,39 +761,18 @@ impl Lower<'_, '_> {
                 let a = self.expr(a)?;
                 Some(self.g.neg(a))
             }
-            ExprKind::Bin(op, a, b) => {
+            ExprKind::Bin(BinOp::Add | BinOp::Sub, _, _) => self.sum(e),
+            ExprKind::Bin(BinOp::Mul | BinOp::Div, _, _) => self.product(e),
+            ExprKind::Bin(BinOp::Pow, a, b) => {
                 let x = self.expr(a);
                 let y = self.expr(b);
                 let (x, y) = (x?, y?);
-                Some(match op {
-                    BinOp::Add => self.g.add(&[x, y]),
-                    BinOp::Sub => self.g.sub(x, y),
-                    BinOp::Mul => {
-                        if self.z(x) && self.z(y) {
-                            let other = self.z_name(x);
-                            self.nonlinear(
-                                (e.span, e.end),
-                                y,
-                                &format!("is multiplied by `{other}`"),
-                            );
-                        }
-                        self.g.mul(&[x, y])
-                    }
-                    BinOp::Div => {
-                        if self.z(y) {
-                            self.nonlinear((b.span, b.end), y, "is in a denominator");
-                        }
-                        self.g.div(x, y)
-                    }
-                    BinOp::Pow => {
-                        if self.z(x) && !self.g.is_num(y, 1.0) {
-                            self.nonlinear((e.span, e.end), x, "is raised to a power");
-                        } else if self.z(y) {
-                            self.nonlinear((b.span, b.end), y, "is in an exponent");
-                        }
-                        self.g.pow(x, y)
-                    }
-                })
+                if self.z(x) && !self.g.is_num(y, 1.0) {
+                    self.nonlinear((e.span, e.end), x, "is raised to a power");
+                } else if self.z(y) {
+                    self.nonlinear((b.span, b.end), y, "is in an exponent");
+                }
+                Some(self.g.pow(x, y))
             }
             ExprKind::If(cond, then, els) => {
                 let (c, zero_is_pos) = self.cond(cond)?;
@@ -801,14 +941,8 @@ impl Lower<'_, '_> {
 
     fn first_param(&self, e: ExprId) -> Option<usize> {
         // Depth-first, left to right, so the first parameter as displayed is named.
-        match self.g.node(e) {
-            Node::Sym(s) => self.params.iter().position(|p| p == s),
-            _ => self
-                .g
-                .children(e)
-                .into_iter()
-                .find_map(|c| self.first_param(c)),
-        }
+        let name = self.first_sym_in(e, &self.params)?;
+        self.params.iter().position(|&p| self.g.sym_name(p) == name)
     }
 
     fn ident(&mut self, id: &Ident) -> Option<ExprId> {
@@ -1024,6 +1158,15 @@ impl Lower<'_, '_> {
         }
         let vals: Option<Vec<ExprId>> = vals.into_iter().collect();
         let vals = vals?;
+        // Errors in the body go to the outermost call, so that is part of the key.
+        let key = (
+            s.clone(),
+            vals.clone(),
+            span_key(self.call_sites.first().copied().unwrap_or(name.span())),
+        );
+        if let Some(&v) = self.inlined.get(&key) {
+            return v;
+        }
         let mut scope = HashMap::new();
         for (a, v) in f.args.iter().zip(vals) {
             scope.insert(a.to_string(), v);
@@ -1039,6 +1182,7 @@ impl Lower<'_, '_> {
         self.call_sites.pop();
         self.fn_stack.pop();
         self.scopes = saved;
+        self.inlined.insert(key, v);
         v
     }
 
@@ -1097,6 +1241,10 @@ impl Lower<'_, '_> {
 
 /// The span of the first use of the name `name` in `e` (not looking into `let`s or `fn`s).
 fn find_ident(e: &Expr, name: &str) -> Option<Span> {
+    crate::grow(|| find_ident_in(e, name))
+}
+
+fn find_ident_in(e: &Expr, name: &str) -> Option<Span> {
     match &e.kind {
         ExprKind::Ident(id) if id == name => Some(id.span()),
         ExprKind::Num(_) | ExprKind::Ident(_) => None,

@@ -24,6 +24,7 @@ pub fn parse_source(
     let mut fns = Vec::new();
     let mut includes = Vec::new();
     let mut model = None;
+    let mut stack = IncludeStack::default();
     parse_items(
         tokens,
         resolve,
@@ -31,7 +32,7 @@ pub fn parse_source(
         &mut fns,
         &mut includes,
         &mut model,
-        0,
+        &mut stack,
     );
     match model {
         Some(model) => Some(ModelSource {
@@ -51,6 +52,18 @@ pub fn parse_source(
     }
 }
 
+/// How deep includes may nest.
+const MAX_INCLUDE_DEPTH: usize = 8;
+
+/// The files being included, outermost first, and whether an include cycle (or too deep a
+/// nesting) was already reported: then no further include is read, so a file that includes
+/// itself costs one error and one read, not one per path through the cycle.
+#[derive(Default)]
+struct IncludeStack {
+    paths: Vec<String>,
+    stopped: bool,
+}
+
 fn parse_items(
     tokens: TokenStream,
     resolve: &mut Resolver<'_>,
@@ -58,7 +71,7 @@ fn parse_items(
     fns: &mut Vec<FnDef>,
     includes: &mut Vec<String>,
     model: &mut Option<ModelDef>,
-    depth: usize,
+    stack: &mut IncludeStack,
 ) {
     let mut c = Cursor::new(tokens);
     loop {
@@ -79,14 +92,42 @@ fn parse_items(
                         }
                     };
                     c.expect_semi(diags, "after `include \"...\"`");
-                    if depth > 8 {
-                        diags.error(span, "includes nested too deeply (an include cycle?)");
+                    if stack.stopped {
+                        continue;
+                    }
+                    if stack.paths.contains(&path) {
+                        let mut chain = stack.paths.clone();
+                        chain.push(path.clone());
+                        diags.error(
+                            l.span(),
+                            format!(
+                                "include cycle: `{}`; a file may not include itself, directly \
+                                 or through other files: remove this `include`",
+                                chain.join("` → `")
+                            ),
+                        );
+                        stack.stopped = true;
+                        continue;
+                    }
+                    if stack.paths.len() >= MAX_INCLUDE_DEPTH {
+                        diags.error(
+                            l.span(),
+                            format!(
+                                "includes nested more than {MAX_INCLUDE_DEPTH} deep (`{}` → \
+                                 `{path}`): is this an include cycle? Include the files from \
+                                 fewer levels",
+                                stack.paths.join("` → `")
+                            ),
+                        );
+                        stack.stopped = true;
                         continue;
                     }
                     match resolve(&path) {
                         Ok(ts) => {
-                            includes.push(path);
-                            parse_items(ts, resolve, diags, fns, includes, model, depth + 1);
+                            includes.push(path.clone());
+                            stack.paths.push(path);
+                            parse_items(ts, resolve, diags, fns, includes, model, stack);
+                            stack.paths.pop();
                         }
                         Err(e) => diags.error(l.span(), format!("cannot include `{path}`: {e}")),
                     }
@@ -231,7 +272,7 @@ fn parse_model_body(
             }
             continue;
         }
-        if c.peek_ident("require") {
+        if c.peek_require() {
             let span = c.span();
             c.next();
             if let Some(r) = parse_require(&mut c, diags, span) {
@@ -426,7 +467,7 @@ fn parse_block(ts: TokenStream, span: Span, diags: &mut Diagnostics) -> Option<B
             }
             continue;
         }
-        if c.peek_ident("require") {
+        if c.peek_require() {
             let s = c.span();
             c.next();
             if let Some(r) = parse_require(&mut c, diags, s) {
@@ -522,6 +563,10 @@ fn parse_expr(c: &mut Cursor, diags: &mut Diagnostics, min: u8) -> Option<Expr> 
 }
 
 fn parse_unary(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Expr> {
+    crate::grow(|| parse_unary_inner(c, diags))
+}
+
+fn parse_unary_inner(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Expr> {
     if c.peek_punct('-') {
         let span = c.span();
         c.next();
@@ -552,6 +597,10 @@ fn parse_pow(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Expr> {
 }
 
 fn parse_primary(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Expr> {
+    crate::grow(|| parse_primary_inner(c, diags))
+}
+
+fn parse_primary_inner(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Expr> {
     let span = c.span();
     if c.peek_punct(';') {
         // Not consumed: error recovery skips to this `;`, not past the next statement.
@@ -593,12 +642,12 @@ fn parse_primary(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Expr> {
             }
             let els = if c.peek_ident("if") {
                 let s = c.span();
-                let e = parse_primary(c, diags)?;
+                let mut e = parse_primary(c, diags)?;
                 Block {
                     lets: vec![],
                     requires: vec![],
                     value: Box::new(Expr {
-                        kind: e.kind,
+                        kind: e.take_kind(),
                         span: s,
                         end: e.end,
                     }),
@@ -645,14 +694,14 @@ fn parse_primary(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Expr> {
                 diags.error(g.span(), "empty parentheses");
                 return None;
             }
-            let e = parse_expr(&mut inner, diags, 0)?;
+            let mut e = parse_expr(&mut inner, diags, 0)?;
             if !inner.at_end() {
                 let s = inner.span();
                 diags.error(s, "unexpected token in parentheses (a missing operator?)");
                 return None;
             }
             Some(Expr {
-                kind: e.kind,
+                kind: e.take_kind(),
                 span: g.span_open(),
                 end: g.span_close(),
             })
@@ -812,6 +861,18 @@ impl Cursor {
 
     fn peek2_is_brace(&self) -> bool {
         matches!(self.toks.get(self.pos + 1), Some(TokenTree::Group(g)) if g.delimiter() == Delimiter::Brace)
+    }
+
+    /// Whether a `require` statement starts here: the word `require` not followed by an
+    /// operator, `=`, `,`, `;` or the end (then it is a name, e.g. a parameter `require`, in
+    /// an equation or a block's value).
+    fn peek_require(&self) -> bool {
+        self.peek_ident("require")
+            && match self.toks.get(self.pos + 1) {
+                None => false,
+                Some(TokenTree::Punct(p)) => p.as_char() == '-',
+                Some(_) => true,
+            }
     }
 
     fn peek2_is_ident(&self) -> bool {
