@@ -8,6 +8,11 @@
 //!   point), with the parameters of `models/estm.toml`; and, to split those figures, the
 //!   generated `residual` / `residual_jacobian` alone (without building `A` and solving).
 //!
+//! - `scale/polynomial_8000` and `scale/fn_chain_30`: `codegen::expand` of a model whose one
+//!   equation is a polynomial of 8,000 terms, and of one calling a chain of 30 functions that
+//!   each call the previous one twice (`f_k(x) = f_{k-1}(x) + f_{k-1}(x)`): work that must grow
+//!   as n log n and linearly in the DAG size (once quadratic and exponential).
+//!
 //! Run: `cargo bench -p codegen --bench expand -- --warm-up-time 1 --measurement-time 3`.
 
 use codegen::generate::{file_resolver, format_items, read_tokens, workspace_root};
@@ -91,5 +96,37 @@ fn bench_eval(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_expand, bench_eval);
+fn bench_scale(c: &mut Criterion) {
+    use std::str::FromStr;
+    let poly: Vec<String> = (0..8000)
+        .map(|i| format!("{}.25 * x^{}", i + 1, i + 2))
+        .collect();
+    let polynomial = format!(
+        "model Poly {{ params {{ a }} states {{ x, v }} der(x) == v; der(v) == -a * x + {}; }}",
+        poly.join(" + ")
+    );
+    let mut fns = String::from("fn f0(x) { sin(x) + x }");
+    for k in 1..=30 {
+        fns.push_str(&format!(" fn f{k}(x) {{ f{}(x) + f{}(x) }}", k - 1, k - 1));
+    }
+    let chain = format!("model Chain {{ {fns} states {{ x }} der(x) == -f30(x); }}");
+    let opts = EmitOptions::default();
+    let mut group = c.benchmark_group("scale");
+    group.sample_size(10);
+    for (name, src) in [("polynomial_8000", polynomial), ("fn_chain_30", chain)] {
+        let tokens = proc_macro2::TokenStream::from_str(&src).expect("tokenizes");
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let mut no_includes = |p: &str| Err(format!("no includes (asked for {p})"));
+                match codegen::expand(tokens.clone(), &mut no_includes, &opts) {
+                    Expansion::Ok(t) => black_box(t),
+                    Expansion::Err(d, _) => panic!("{name}:\n{d}"),
+                }
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_expand, bench_eval, bench_scale);
 criterion_main!(benches);
