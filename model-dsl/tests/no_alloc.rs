@@ -5,16 +5,27 @@ use ctc_models::estm::{Estm, EstmParams};
 use ctc_runtime::Model;
 use nalgebra::SVector;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // Allocations made by this thread. Only the measuring thread's own count is read: the test
+    // harness's other threads may allocate at any time (they did on a loaded machine, which
+    // made a process-wide counter flaky).
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+/// This thread's allocation count so far.
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
 
 // SAFETY: forwards to the system allocator unchanged; only counts calls.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        // `try_with`: the thread-local may already be gone while a thread shuts down.
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
@@ -47,7 +58,7 @@ fn evaluation_functions_do_not_allocate() {
     let mut out1 = vec![0.0; 1];
     let model: &dyn Model = &Estm;
 
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     let mut acc = 0.0;
     for _ in 0..100 {
         acc += Estm::mass_matrix(&p)[(0, 0)];
@@ -63,7 +74,7 @@ fn evaluation_functions_do_not_allocate() {
         model.mass_matrix(&ps, &mut out64);
         acc += out8[0] + out64[0] + out1[0];
     }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = allocations();
     assert!(acc.is_finite());
     assert_eq!(after - before, 0, "the evaluation functions allocated");
 }
