@@ -24,6 +24,7 @@ pub mod linear;
 pub mod lower;
 pub mod names;
 pub mod parse;
+pub mod tape;
 pub mod text;
 
 pub use diag::{Diagnostic, Diagnostics};
