@@ -39,6 +39,9 @@ use std::str::FromStr;
 /// A register index.
 type Reg = u32;
 
+/// The flag on an operand of [`Op::Sum`] that subtracts it.
+const SUB: u32 = 1 << 31;
+
 /// The comparison a conditional skip tests against zero.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Cond {
@@ -75,8 +78,15 @@ enum Op {
     /// `k * a`
     MulK { d: Reg, a: Reg, k: f64 },
     Neg { d: Reg, a: Reg },
-    /// `1 / a`
-    Recip { d: Reg, a: Reg },
+    /// `k / a`
+    KDiv { d: Reg, k: f64, a: Reg },
+    /// `k * r[args[at]] * r[args[at + 1]] * …` (`len` operands), left to right.
+    Prod { d: Reg, k: f64, at: u32, len: u32 },
+    /// `r[args[at]] ± r[args[at + 1]] ± …`, left to right; an operand with [`SUB`] set is
+    /// subtracted.
+    Sum { d: Reg, at: u32, len: u32 },
+    /// `k ± r[args[at]] ± …`, likewise.
+    SumK { d: Reg, k: f64, at: u32, len: u32 },
     /// `a.powi(2)`, which is `a * a` exactly.
     Sq { d: Reg, a: Reg },
     Powi { d: Reg, a: Reg, n: i32 },
@@ -97,6 +107,41 @@ enum Op {
     Jump { to: u32 },
 }
 
+impl Op {
+    /// The destination register, for the instructions that write one.
+    fn dst_mut(&mut self) -> Option<&mut Reg> {
+        match self {
+            Op::Const { d, .. }
+            | Op::Move { d, .. }
+            | Op::Add { d, .. }
+            | Op::Sub { d, .. }
+            | Op::Mul { d, .. }
+            | Op::Div { d, .. }
+            | Op::AddK { d, .. }
+            | Op::MulK { d, .. }
+            | Op::Neg { d, .. }
+            | Op::KDiv { d, .. }
+            | Op::Prod { d, .. }
+            | Op::Sum { d, .. }
+            | Op::SumK { d, .. }
+            | Op::Sq { d, .. }
+            | Op::Powi { d, .. }
+            | Op::Sqrt { d, .. }
+            | Op::Powf { d, .. }
+            | Op::PowfK { d, .. }
+            | Op::Sin { d, .. }
+            | Op::Cos { d, .. }
+            | Op::Tan { d, .. }
+            | Op::Atan { d, .. }
+            | Op::Exp { d, .. }
+            | Op::Ln { d, .. }
+            | Op::Abs { d, .. }
+            | Op::Sign { d, .. } => Some(d),
+            Op::SkipUnless { .. } | Op::Jump { .. } => None,
+        }
+    }
+}
+
 /// A compile-time value: a register or a folded constant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Val {
@@ -104,10 +149,22 @@ enum Val {
     K(f64),
 }
 
+/// `v + r[a]`, or `v − r[a & !SUB]` when `a` has the [`SUB`] flag.
+#[inline(always)]
+fn signed_add(v: f64, a: u32, r: &[f64]) -> f64 {
+    if a & SUB == 0 {
+        v + r[a as usize]
+    } else {
+        v - r[(a & !SUB) as usize]
+    }
+}
+
 /// One compiled function: its instructions and where its roots end up.
 #[derive(Clone, Debug, Default)]
 pub struct Program {
     ops: Vec<Op>,
+    /// Operand lists of the n-ary instructions.
+    args: Vec<u32>,
     /// `(output index, value)` for every root.
     outs: Vec<(usize, Val)>,
     /// Highest register written, plus one.
@@ -131,6 +188,7 @@ impl Program {
     #[inline]
     fn run(&self, r: &mut [f64]) {
         let ops = &self.ops[..];
+        let args = &self.args[..];
         let mut pc = 0usize;
         while let Some(&op) = ops.get(pc) {
             pc += 1;
@@ -144,7 +202,29 @@ impl Program {
                 Op::AddK { d, a, k } => r[d as usize] = k + r[a as usize],
                 Op::MulK { d, a, k } => r[d as usize] = k * r[a as usize],
                 Op::Neg { d, a } => r[d as usize] = -r[a as usize],
-                Op::Recip { d, a } => r[d as usize] = 1.0 / r[a as usize],
+                Op::KDiv { d, k, a } => r[d as usize] = k / r[a as usize],
+                Op::Prod { d, k, at, len } => {
+                    let mut v = k;
+                    for &a in &args[at as usize..(at + len) as usize] {
+                        v *= r[a as usize];
+                    }
+                    r[d as usize] = v;
+                }
+                Op::Sum { d, at, len } => {
+                    let ops = &args[at as usize..(at + len) as usize];
+                    let mut v = r[ops[0] as usize];
+                    for &a in &ops[1..] {
+                        v = signed_add(v, a, r);
+                    }
+                    r[d as usize] = v;
+                }
+                Op::SumK { d, k, at, len } => {
+                    let mut v = k;
+                    for &a in &args[at as usize..(at + len) as usize] {
+                        v = signed_add(v, a, r);
+                    }
+                    r[d as usize] = v;
+                }
                 Op::Sq { d, a } => {
                     let v = r[a as usize];
                     r[d as usize] = v * v
@@ -230,6 +310,7 @@ struct Compiler<'a> {
     plan: Plan,
     temps: HashMap<ExprId, Val>,
     ops: Vec<Op>,
+    args: Vec<Reg>,
     next: Reg,
     uses_ders: bool,
 }
@@ -242,6 +323,7 @@ impl<'a> Compiler<'a> {
             plan: cse::plan(g, roots),
             temps: HashMap::new(),
             ops: Vec::new(),
+            args: Vec::new(),
             next: u32::try_from(layout.fixed()).expect("register overflow"),
             uses_ders: false,
         }
@@ -259,6 +341,7 @@ impl<'a> Compiler<'a> {
         Program {
             nregs: c.next as usize,
             ops: c.ops,
+            args: c.args,
             outs,
             uses_ders: c.uses_ders,
         }
@@ -266,7 +349,8 @@ impl<'a> Compiler<'a> {
 
     fn fresh(&mut self) -> Reg {
         let r = self.next;
-        self.next = self.next.checked_add(1).expect("register overflow");
+        assert!(r < SUB, "register overflow");
+        self.next += 1;
         r
     }
 
@@ -293,62 +377,89 @@ impl<'a> Compiler<'a> {
         }
     }
 
-    fn add(&mut self, a: Val, b: Val) -> Val {
-        match (a, b) {
-            (Val::K(x), Val::K(y)) => Val::K(x + y),
-            (Val::K(k), Val::R(a)) | (Val::R(a), Val::K(k)) => {
-                let d = self.fresh();
-                self.ops.push(Op::AddK { d, a, k });
-                Val::R(d)
-            }
-            (Val::R(a), Val::R(b)) => {
-                let d = self.fresh();
-                self.ops.push(Op::Add { d, a, b });
-                Val::R(d)
-            }
-        }
+    /// Appends operand registers to the side table; returns `(at, len)`.
+    fn operands(&mut self, regs: &[Reg]) -> (u32, u32) {
+        let at = u32::try_from(self.args.len()).expect("program too long");
+        self.args.extend_from_slice(regs);
+        (at, regs.len() as u32)
     }
 
-    fn sub(&mut self, a: Val, b: Val) -> Val {
-        match (a, b) {
-            (Val::K(x), Val::K(y)) => Val::K(x - y),
-            // `a − k` is `a + (−k)` exactly.
-            (Val::R(a), Val::K(k)) => {
-                let d = self.fresh();
-                self.ops.push(Op::AddK { d, a, k: -k });
-                Val::R(d)
-            }
-            (a, b) => {
-                let (a, b) = (self.reg(a), self.reg(b));
-                let d = self.fresh();
-                self.ops.push(Op::Sub { d, a, b });
-                Val::R(d)
-            }
+    /// `k * f₀ * f₁ * …`, multiplied left to right (with `k = 1` exactly the product of the
+    /// factors, as `1 · f₀ = f₀`).
+    fn product(&mut self, mut k: f64, fs: &[Val]) -> Val {
+        let mut fs = fs;
+        // Leading constants fold in the same order the emitted code multiplies them.
+        while let Some((&Val::K(c), rest)) = fs.split_first() {
+            k *= c;
+            fs = rest;
         }
+        if fs.is_empty() {
+            return Val::K(k);
+        }
+        let regs: Vec<Reg> = fs.iter().map(|&f| self.reg(f)).collect();
+        let d = self.fresh();
+        let op = match (k, &regs[..]) {
+            (1.0, &[a]) => return Val::R(a),
+            (-1.0, &[a]) => Op::Neg { d, a },
+            (k, &[a]) => Op::MulK { d, a, k },
+            (1.0, &[a, b]) => Op::Mul { d, a, b },
+            (k, regs) => {
+                let (at, len) = self.operands(regs);
+                Op::Prod { d, k, at, len }
+            }
+        };
+        self.ops.push(op);
+        Val::R(d)
     }
 
-    fn mul(&mut self, a: Val, b: Val) -> Val {
-        match (a, b) {
-            (Val::K(x), Val::K(y)) => Val::K(x * y),
-            (Val::K(k), Val::R(a)) | (Val::R(a), Val::K(k)) => {
-                let d = self.fresh();
-                self.ops.push(Op::MulK { d, a, k });
-                Val::R(d)
-            }
-            (Val::R(a), Val::R(b)) => {
-                let d = self.fresh();
-                self.ops.push(Op::Mul { d, a, b });
-                Val::R(d)
-            }
+    /// `t₀ ± t₁ ± …`, left to right (`true` subtracts; the first term is never subtracted).
+    fn sum(&mut self, ts: &[(Val, bool)]) -> Val {
+        let Some((&(first, _), rest)) = ts.split_first() else {
+            return Val::K(0.0);
+        };
+        if rest.is_empty() {
+            return first;
         }
+        if let Val::K(k) = first
+            && rest.iter().all(|t| matches!(t.0, Val::K(_)))
+        {
+            let v = rest.iter().fold(k, |acc, &(t, sub)| {
+                let Val::K(t) = t else { unreachable!() };
+                if sub { acc - t } else { acc + t }
+            });
+            return Val::K(v);
+        }
+        let regs: Vec<Reg> = rest
+            .iter()
+            .map(|&(t, sub)| self.reg(t) | if sub { SUB } else { 0 })
+            .collect();
+        let d = self.fresh();
+        let op = match (first, &regs[..]) {
+            (Val::K(k), &[a]) if a & SUB == 0 => Op::AddK { d, a, k },
+            (Val::R(a), &[b]) if b & SUB == 0 => Op::Add { d, a, b },
+            (Val::R(a), &[b]) => Op::Sub { d, a, b: b & !SUB },
+            (Val::K(k), regs) => {
+                let (at, len) = self.operands(regs);
+                Op::SumK { d, k, at, len }
+            }
+            (Val::R(a), regs) => {
+                let mut all = vec![a];
+                all.extend_from_slice(regs);
+                let (at, len) = self.operands(&all);
+                Op::Sum { d, at, len }
+            }
+        };
+        self.ops.push(op);
+        Val::R(d)
     }
 
+    /// `a / b`.
     fn div(&mut self, a: Val, b: Val) -> Val {
         match (a, b) {
             (Val::K(x), Val::K(y)) => Val::K(x / y),
-            (Val::K(1.0), Val::R(a)) => {
+            (Val::K(k), Val::R(a)) => {
                 let d = self.fresh();
-                self.ops.push(Op::Recip { d, a });
+                self.ops.push(Op::KDiv { d, k, a });
                 Val::R(d)
             }
             (a, b) => {
@@ -358,10 +469,6 @@ impl<'a> Compiler<'a> {
                 Val::R(d)
             }
         }
-    }
-
-    fn neg(&mut self, a: Val) -> Val {
-        self.unary(a, |x| -x, |d, a| Op::Neg { d, a })
     }
 
     fn powi(&mut self, a: Val, n: i32) -> Val {
@@ -423,10 +530,26 @@ impl<'a> Compiler<'a> {
         }
     }
 
-    /// `d = v` (a branch's result into the switch's register).
-    fn assign(&mut self, d: Reg, v: Val) {
+    /// `d = v` (a branch's result into the switch's register). A result that the branch's
+    /// last instruction computed into a register of its own (`v ≥ first.0`, the first register
+    /// the branch allocated), in a branch without jumps (from instruction `first.1`; a nested
+    /// `if` writes its result from several places), is computed into `d` instead.
+    fn assign(&mut self, d: Reg, v: Val, first: (Reg, usize)) {
         match v {
-            Val::R(a) => self.ops.push(Op::Move { d, a }),
+            Val::R(a) => {
+                let straight = self.ops[first.1..]
+                    .iter()
+                    .all(|o| !matches!(o, Op::SkipUnless { .. } | Op::Jump { .. }));
+                if a >= first.0
+                    && straight
+                    && let Some(dst) = self.ops.last_mut().and_then(Op::dst_mut)
+                    && *dst == a
+                {
+                    *dst = d;
+                } else {
+                    self.ops.push(Op::Move { d, a });
+                }
+            }
             Val::K(k) => self.ops.push(Op::Const { d, k }),
         }
     }
@@ -451,30 +574,23 @@ impl<'a> Compiler<'a> {
                 Val::R(r)
             }
             Node::Add(ts) => {
-                let mut acc: Option<Val> = None;
+                let mut terms = Vec::with_capacity(ts.len());
                 for (i, &t) in ts.iter().enumerate() {
                     // A bound term is used by name (with its sign inside the binding).
                     if let Some(&v) = self.temps.get(&t) {
-                        acc = Some(match acc {
-                            None => v,
-                            Some(a) => self.add(a, v),
-                        });
+                        terms.push((v, false));
                         continue;
                     }
                     let (c, fs) = coef_factors(g, t);
-                    acc = Some(match acc {
-                        None => self.term(c, &fs),
-                        Some(a) if i > 0 && c < 0.0 => {
-                            let t = self.term(-c, &fs);
-                            self.sub(a, t)
-                        }
-                        Some(a) => {
-                            let t = self.term(c, &fs);
-                            self.add(a, t)
-                        }
-                    });
+                    if i > 0 && c < 0.0 {
+                        let v = self.term(-c, &fs);
+                        terms.push((v, true));
+                    } else {
+                        let v = self.term(c, &fs);
+                        terms.push((v, false));
+                    }
                 }
-                acc.unwrap_or(Val::K(0.0))
+                self.sum(&terms)
             }
             Node::Mul(_) => {
                 let (c, fs) = coef_factors(g, id);
@@ -525,7 +641,7 @@ impl<'a> Compiler<'a> {
                 // `if c >= 0 { pos } else { neg }`, `if c > 0 { pos } else { neg }`, or
                 // `if c > 0 { pos } else if c < 0 { neg } else { zero }`: only the taken
                 // branch's own instructions run, as in the emitted code.
-                let (first, rest) = if zero == pos {
+                let (test, rest) = if zero == pos {
                     (Cond::Ge, vec![*neg])
                 } else if zero == neg {
                     (Cond::Gt, vec![*neg])
@@ -535,24 +651,28 @@ impl<'a> Compiler<'a> {
                 let mut ends = Vec::new();
                 let skip = self.ops.len();
                 self.ops.push(Op::Jump { to: 0 });
+                let first = (self.next, self.ops.len());
                 let v = self.expr(*pos);
-                self.assign(d, v);
+                self.assign(d, v, first);
                 ends.push(self.ops.len());
                 self.ops.push(Op::Jump { to: 0 });
-                self.patch_skip(skip, c, first);
+                self.patch_skip(skip, c, test);
                 if let [n, z] = rest[..] {
                     let skip = self.ops.len();
                     self.ops.push(Op::Jump { to: 0 });
+                    let first = (self.next, self.ops.len());
                     let v = self.expr(n);
-                    self.assign(d, v);
+                    self.assign(d, v, first);
                     ends.push(self.ops.len());
                     self.ops.push(Op::Jump { to: 0 });
                     self.patch_skip(skip, c, Cond::Lt);
+                    let first = (self.next, self.ops.len());
                     let v = self.expr(z);
-                    self.assign(d, v);
+                    self.assign(d, v, first);
                 } else {
+                    let first = (self.next, self.ops.len());
                     let v = self.expr(rest[0]);
-                    self.assign(d, v);
+                    self.assign(d, v, first);
                 }
                 let end = self.here();
                 for e in ends {
@@ -616,21 +736,19 @@ impl<'a> Compiler<'a> {
             let v = self.expr(f);
             num.push(v);
         }
-        if num.is_empty() {
-            num.push(Val::K(1.0));
+        // `-(c · f₀ · …)` is `(−c) · f₀ · …` exactly (rounding is symmetric), and likewise
+        // `-(n / d)` is `(−n) / d`.
+        let sign = if c < 0.0 { -1.0 } else { 1.0 };
+        let numer = match num.split_first() {
+            Some((&Val::K(k), rest)) => self.product(sign * k, rest),
+            Some(_) => self.product(sign, &num),
+            None => Val::K(sign),
+        };
+        if den.is_empty() {
+            return numer;
         }
-        let mut v = num[0];
-        for &x in &num[1..] {
-            v = self.mul(v, x);
-        }
-        if let Some((&d0, rest)) = den.split_first() {
-            let mut d = d0;
-            for &x in rest {
-                d = self.mul(d, x);
-            }
-            v = self.div(v, d);
-        }
-        if c < 0.0 { self.neg(v) } else { v }
+        let denom = self.product(1.0, &den);
+        self.div(numer, denom)
     }
 }
 
@@ -1264,4 +1382,18 @@ impl Model for RuntimeModel {
             out.copy_from_slice(&r[l.y()..l.y() + l.ny]);
         })
     }
+}
+
+#[doc(hidden)]
+pub fn debug_histogram(m: &RuntimeModel) -> String {
+    let mut h: std::collections::BTreeMap<String, usize> = Default::default();
+    let mut pairs: std::collections::BTreeMap<String, usize> = Default::default();
+    for p in [&m.residual, &m.jac_x] {
+        let names: Vec<String> = p.ops.iter().map(|o| format!("{o:?}").split(' ').next().unwrap().to_string()).collect();
+        for n in &names { *h.entry(n.clone()).or_default() += 1; }
+        for w in names.windows(2) { *pairs.entry(format!("{} {}", w[0], w[1])).or_default() += 1; }
+    }
+    let mut pv: Vec<_> = pairs.into_iter().collect();
+    pv.sort_by_key(|x| std::cmp::Reverse(x.1));
+    format!("{h:?}\n{:?}", &pv[..20])
 }
