@@ -40,7 +40,8 @@ fn bench(c: &mut Criterion) {
     let path = workspace_root().join("models/estm.ctc");
     let src = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let build = || {
-        RuntimeModel::from_source(&src, &path).unwrap_or_else(|d| panic!("{}:\n{d}", path.display()))
+        RuntimeModel::from_source(&src, &path)
+            .unwrap_or_else(|d| panic!("{}:\n{d}", path.display()))
     };
     let rt = build();
     for (f, len) in rt.program_sizes() {

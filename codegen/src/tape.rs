@@ -67,44 +67,143 @@ impl Cond {
 /// One instruction: `d` is the destination register, `a`, `b` operands, `k` an immediate.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Op {
-    Const { d: Reg, k: f64 },
-    Move { d: Reg, a: Reg },
-    Add { d: Reg, a: Reg, b: Reg },
-    Sub { d: Reg, a: Reg, b: Reg },
-    Mul { d: Reg, a: Reg, b: Reg },
-    Div { d: Reg, a: Reg, b: Reg },
+    Const {
+        d: Reg,
+        k: f64,
+    },
+    Move {
+        d: Reg,
+        a: Reg,
+    },
+    Add {
+        d: Reg,
+        a: Reg,
+        b: Reg,
+    },
+    Sub {
+        d: Reg,
+        a: Reg,
+        b: Reg,
+    },
+    Mul {
+        d: Reg,
+        a: Reg,
+        b: Reg,
+    },
+    Div {
+        d: Reg,
+        a: Reg,
+        b: Reg,
+    },
     /// `k + a`
-    AddK { d: Reg, a: Reg, k: f64 },
+    AddK {
+        d: Reg,
+        a: Reg,
+        k: f64,
+    },
     /// `k * a`
-    MulK { d: Reg, a: Reg, k: f64 },
-    Neg { d: Reg, a: Reg },
+    MulK {
+        d: Reg,
+        a: Reg,
+        k: f64,
+    },
+    Neg {
+        d: Reg,
+        a: Reg,
+    },
     /// `k / a`
-    KDiv { d: Reg, k: f64, a: Reg },
+    KDiv {
+        d: Reg,
+        k: f64,
+        a: Reg,
+    },
     /// `k * r[args[at]] * r[args[at + 1]] * …` (`len` operands), left to right.
-    Prod { d: Reg, k: f64, at: u32, len: u32 },
+    Prod {
+        d: Reg,
+        k: f64,
+        at: u32,
+        len: u32,
+    },
     /// `r[args[at]] ± r[args[at + 1]] ± …`, left to right; an operand with [`SUB`] set is
     /// subtracted.
-    Sum { d: Reg, at: u32, len: u32 },
+    Sum {
+        d: Reg,
+        at: u32,
+        len: u32,
+    },
     /// `k ± r[args[at]] ± …`, likewise.
-    SumK { d: Reg, k: f64, at: u32, len: u32 },
+    SumK {
+        d: Reg,
+        k: f64,
+        at: u32,
+        len: u32,
+    },
     /// `a.powi(2)`, which is `a * a` exactly.
-    Sq { d: Reg, a: Reg },
-    Powi { d: Reg, a: Reg, n: i32 },
-    Sqrt { d: Reg, a: Reg },
-    Powf { d: Reg, a: Reg, b: Reg },
-    PowfK { d: Reg, a: Reg, k: f64 },
-    Sin { d: Reg, a: Reg },
-    Cos { d: Reg, a: Reg },
-    Tan { d: Reg, a: Reg },
-    Atan { d: Reg, a: Reg },
-    Exp { d: Reg, a: Reg },
-    Ln { d: Reg, a: Reg },
-    Abs { d: Reg, a: Reg },
-    Sign { d: Reg, a: Reg },
+    Sq {
+        d: Reg,
+        a: Reg,
+    },
+    Powi {
+        d: Reg,
+        a: Reg,
+        n: i32,
+    },
+    Sqrt {
+        d: Reg,
+        a: Reg,
+    },
+    Powf {
+        d: Reg,
+        a: Reg,
+        b: Reg,
+    },
+    PowfK {
+        d: Reg,
+        a: Reg,
+        k: f64,
+    },
+    Sin {
+        d: Reg,
+        a: Reg,
+    },
+    Cos {
+        d: Reg,
+        a: Reg,
+    },
+    Tan {
+        d: Reg,
+        a: Reg,
+    },
+    Atan {
+        d: Reg,
+        a: Reg,
+    },
+    Exp {
+        d: Reg,
+        a: Reg,
+    },
+    Ln {
+        d: Reg,
+        a: Reg,
+    },
+    Abs {
+        d: Reg,
+        a: Reg,
+    },
+    Sign {
+        d: Reg,
+        a: Reg,
+    },
     /// Unless `cond(r[c])`, continue at instruction `to`.
-    SkipUnless { c: Reg, cond: Cond, to: u32 },
+    SkipUnless {
+        c: Reg,
+        cond: Cond,
+        to: u32,
+    },
     /// Continue at instruction `to`.
-    Jump { to: u32 },
+    Jump {
+        to: u32,
+    },
 }
 
 impl Op {
@@ -1128,7 +1227,14 @@ impl RuntimeModel {
     }
 
     /// `X = −A⁻¹ D` for a residual Jacobian program `prog` with `m` columns.
-    fn eval_jacobian(&self, prog: &Program, m: usize, r: &mut [f64], work: &mut [f64], out: &mut [f64]) {
+    fn eval_jacobian(
+        &self,
+        prog: &Program,
+        m: usize,
+        r: &mut [f64],
+        work: &mut [f64],
+        out: &mut [f64],
+    ) {
         let n = self.layout.n;
         if prog.uses_ders {
             self.load_ders(r, work);
@@ -1159,10 +1265,9 @@ impl RuntimeModel {
         }
         for k in 0..m {
             for (i, &row) in self.other_rows.iter().enumerate() {
-                rd[i + k * nd] = self
-                    .unit
-                    .iter()
-                    .fold(rr[row + k * n], |acc, &(t, c)| acc - a[row + c * n] * rr[t + k * n]);
+                rd[i + k * nd] = self.unit.iter().fold(rr[row + k * n], |acc, &(t, c)| {
+                    acc - a[row + c * n] * rr[t + k * n]
+                });
             }
         }
         if nd > 0 && !lu_solve(ade, rd, nd, m) {
@@ -1382,18 +1487,4 @@ impl Model for RuntimeModel {
             out.copy_from_slice(&r[l.y()..l.y() + l.ny]);
         })
     }
-}
-
-#[doc(hidden)]
-pub fn debug_histogram(m: &RuntimeModel) -> String {
-    let mut h: std::collections::BTreeMap<String, usize> = Default::default();
-    let mut pairs: std::collections::BTreeMap<String, usize> = Default::default();
-    for p in [&m.residual, &m.jac_x] {
-        let names: Vec<String> = p.ops.iter().map(|o| format!("{o:?}").split(' ').next().unwrap().to_string()).collect();
-        for n in &names { *h.entry(n.clone()).or_default() += 1; }
-        for w in names.windows(2) { *pairs.entry(format!("{} {}", w[0], w[1])).or_default() += 1; }
-    }
-    let mut pv: Vec<_> = pairs.into_iter().collect();
-    pv.sort_by_key(|x| std::cmp::Reverse(x.1));
-    format!("{h:?}\n{:?}", &pv[..20])
 }

@@ -272,7 +272,10 @@ fn test_only_model_matches_hand_computation() {
         }
         let mut ju = [0.0; 2];
         rt.input_jacobian(&[x, v], &[f], &p, &mut ju);
-        assert!(tol(ju[0], 0.0) && tol(ju[1], 1.0 / m), "input jacobian {ju:?}");
+        assert!(
+            tol(ju[0], 0.0) && tol(ju[1], 1.0 / m),
+            "input jacobian {ju:?}"
+        );
         // A ẋ + B x = V with B x the parameter-linear part. Row 0 is der(x) = v; the
         // elimination solves the force balance for N and keeps the friction law as row 1, which
         // with N substituted is the force balance times −1: −m v̇ − k x = −(F − k3 x³ − …).
@@ -339,7 +342,10 @@ fn test_only_state_dependent_mass_matches_hand_computation() {
     rt.rhs(&s, &[f], &p, &mut out);
     let want = hand(&s, f);
     for (a, b) in out.iter().zip(want) {
-        assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "{out:?} vs {want:?}");
+        assert!(
+            (a - b).abs() <= 1e-12 * b.abs().max(1.0),
+            "{out:?} vs {want:?}"
+        );
     }
     let mut j = [0.0; 16];
     rt.jacobian(&s, &[f], &p, &mut j);
@@ -352,7 +358,10 @@ fn test_only_state_dependent_mass_matches_hand_computation() {
         for row in 0..4 {
             let fd = (fp[row] - fm[row]) / (2.0 * h);
             let got = j[row + 4 * col];
-            assert!((got - fd).abs() <= 1e-6 * fd.abs().max(1.0), "J[{row},{col}] {got} vs {fd}");
+            assert!(
+                (got - fd).abs() <= 1e-6 * fd.abs().max(1.0),
+                "J[{row},{col}] {got} vs {fd}"
+            );
         }
     }
     let mut a = [0.0; 16];
