@@ -65,145 +65,47 @@ impl Cond {
 }
 
 /// One instruction: `d` is the destination register, `a`, `b` operands, `k` an immediate.
+#[rustfmt::skip]
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Op {
-    Const {
-        d: Reg,
-        k: f64,
-    },
-    Move {
-        d: Reg,
-        a: Reg,
-    },
-    Add {
-        d: Reg,
-        a: Reg,
-        b: Reg,
-    },
-    Sub {
-        d: Reg,
-        a: Reg,
-        b: Reg,
-    },
-    Mul {
-        d: Reg,
-        a: Reg,
-        b: Reg,
-    },
-    Div {
-        d: Reg,
-        a: Reg,
-        b: Reg,
-    },
+    Const { d: Reg, k: f64 },
+    Move { d: Reg, a: Reg },
+    Add { d: Reg, a: Reg, b: Reg },
+    Sub { d: Reg, a: Reg, b: Reg },
+    Mul { d: Reg, a: Reg, b: Reg },
+    Div { d: Reg, a: Reg, b: Reg },
     /// `k + a`
-    AddK {
-        d: Reg,
-        a: Reg,
-        k: f64,
-    },
+    AddK { d: Reg, a: Reg, k: f64 },
     /// `k * a`
-    MulK {
-        d: Reg,
-        a: Reg,
-        k: f64,
-    },
-    Neg {
-        d: Reg,
-        a: Reg,
-    },
+    MulK { d: Reg, a: Reg, k: f64 },
+    Neg { d: Reg, a: Reg },
     /// `k / a`
-    KDiv {
-        d: Reg,
-        k: f64,
-        a: Reg,
-    },
+    KDiv { d: Reg, k: f64, a: Reg },
     /// `k * r[args[at]] * r[args[at + 1]] * …` (`len` operands), left to right.
-    Prod {
-        d: Reg,
-        k: f64,
-        at: u32,
-        len: u32,
-    },
+    Prod { d: Reg, k: f64, at: u32, len: u32 },
     /// `r[args[at]] ± r[args[at + 1]] ± …`, left to right; an operand with [`SUB`] set is
     /// subtracted.
-    Sum {
-        d: Reg,
-        at: u32,
-        len: u32,
-    },
+    Sum { d: Reg, at: u32, len: u32 },
     /// `k ± r[args[at]] ± …`, likewise.
-    SumK {
-        d: Reg,
-        k: f64,
-        at: u32,
-        len: u32,
-    },
+    SumK { d: Reg, k: f64, at: u32, len: u32 },
     /// `a.powi(2)`, which is `a * a` exactly.
-    Sq {
-        d: Reg,
-        a: Reg,
-    },
-    Powi {
-        d: Reg,
-        a: Reg,
-        n: i32,
-    },
-    Sqrt {
-        d: Reg,
-        a: Reg,
-    },
-    Powf {
-        d: Reg,
-        a: Reg,
-        b: Reg,
-    },
-    PowfK {
-        d: Reg,
-        a: Reg,
-        k: f64,
-    },
-    Sin {
-        d: Reg,
-        a: Reg,
-    },
-    Cos {
-        d: Reg,
-        a: Reg,
-    },
-    Tan {
-        d: Reg,
-        a: Reg,
-    },
-    Atan {
-        d: Reg,
-        a: Reg,
-    },
-    Exp {
-        d: Reg,
-        a: Reg,
-    },
-    Ln {
-        d: Reg,
-        a: Reg,
-    },
-    Abs {
-        d: Reg,
-        a: Reg,
-    },
-    Sign {
-        d: Reg,
-        a: Reg,
-    },
+    Sq { d: Reg, a: Reg },
+    Powi { d: Reg, a: Reg, n: i32 },
+    Sqrt { d: Reg, a: Reg },
+    Powf { d: Reg, a: Reg, b: Reg },
+    PowfK { d: Reg, a: Reg, k: f64 },
+    Sin { d: Reg, a: Reg },
+    Cos { d: Reg, a: Reg },
+    Tan { d: Reg, a: Reg },
+    Atan { d: Reg, a: Reg },
+    Exp { d: Reg, a: Reg },
+    Ln { d: Reg, a: Reg },
+    Abs { d: Reg, a: Reg },
+    Sign { d: Reg, a: Reg },
     /// Unless `cond(r[c])`, continue at instruction `to`.
-    SkipUnless {
-        c: Reg,
-        cond: Cond,
-        to: u32,
-    },
+    SkipUnless { c: Reg, cond: Cond, to: u32 },
     /// Continue at instruction `to`.
-    Jump {
-        to: u32,
-    },
+    Jump { to: u32 },
 }
 
 impl Op {
@@ -1339,7 +1241,7 @@ fn lu_solve(a: &mut [f64], b: &mut [f64], nd: usize, m: usize) -> bool {
         for k in i + 1..nd {
             let pk = -a[i + k * nd];
             for r in i + 1..nd {
-                a[r + k * nd] = pk * a[r + i * nd] + a[r + k * nd];
+                a[r + k * nd] += pk * a[r + i * nd];
             }
         }
     }
@@ -1349,7 +1251,7 @@ fn lu_solve(a: &mut [f64], b: &mut [f64], nd: usize, m: usize) -> bool {
         for i in 0..nd - 1 {
             let c = -col[i];
             for r in i + 1..nd {
-                col[r] = c * a[r + i * nd] + col[r];
+                col[r] += c * a[r + i * nd];
             }
         }
         // Upper triangle.
@@ -1361,7 +1263,7 @@ fn lu_solve(a: &mut [f64], b: &mut [f64], nd: usize, m: usize) -> bool {
             let c = col[i] / diag;
             col[i] = c;
             for r in 0..i {
-                col[r] = -c * a[r + i * nd] + col[r];
+                col[r] += -c * a[r + i * nd];
             }
         }
     }
