@@ -318,8 +318,48 @@ impl<'a> Emitter<'a> {
     }
 }
 
+/// The block structure of a mass matrix for `ctc_runtime::solve_mass`-style solves: the unit
+/// rows `(i, c)` (every entry a constant, one 1 and zeros, each 1 in a column of its own:
+/// kinematic equations `ẋ_c = …`), and the other rows and the columns no unit row pins.
+pub(crate) struct MassBlocks {
+    /// `(row, column)` of each unit row, in row order.
+    pub unit: Vec<(usize, usize)>,
+    /// The rows that are not unit rows.
+    pub other_rows: Vec<usize>,
+    /// The columns that no unit row pins.
+    pub other_cols: Vec<usize>,
+}
+
+/// Finds the unit rows of `a` (see [`MassBlocks`]); the Rust and the C emitter share it.
+pub(crate) fn mass_blocks(g: &Graph, a: &[Vec<ExprId>]) -> MassBlocks {
+    let mut unit: Vec<(usize, usize)> = Vec::new();
+    for (i, row) in a.iter().enumerate() {
+        let ones: Vec<usize> = (0..row.len()).filter(|&j| g.is_num(row[j], 1.0)).collect();
+        if let [c] = ones[..]
+            && row
+                .iter()
+                .enumerate()
+                .all(|(j, &e)| j == c || g.is_num(e, 0.0))
+            && unit.iter().all(|&(_, d)| d != c)
+        {
+            unit.push((i, c));
+        }
+    }
+    let other_rows = (0..a.len())
+        .filter(|i| unit.iter().all(|u| u.0 != *i))
+        .collect();
+    let other_cols = (0..a.len())
+        .filter(|j| unit.iter().all(|u| u.1 != *j))
+        .collect();
+    MassBlocks {
+        unit,
+        other_rows,
+        other_cols,
+    }
+}
+
 /// A term as (numeric coefficient, other factors).
-fn coef_factors(g: &Graph, t: ExprId) -> (f64, Vec<ExprId>) {
+pub(crate) fn coef_factors(g: &Graph, t: ExprId) -> (f64, Vec<ExprId>) {
     match g.node(t) {
         Node::Num(b) => (f64::from_bits(*b), vec![]),
         Node::Mul(fs) => match g.as_num(fs[0]) {
@@ -546,26 +586,11 @@ pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
     };
 
     let (a_bind, a_body) = matrix_fn(&sys.a, &n, &n, sys.state_dependent_mass);
-    // Unit rows of A: every entry a constant, one 1 and zeros, each 1 in a column of its own.
-    let mut unit: Vec<(usize, usize)> = Vec::new();
-    for (i, row) in sys.a.iter().enumerate() {
-        let ones: Vec<usize> = (0..row.len()).filter(|&j| g.is_num(row[j], 1.0)).collect();
-        if let [c] = ones[..]
-            && row
-                .iter()
-                .enumerate()
-                .all(|(j, &e)| j == c || g.is_num(e, 0.0))
-            && unit.iter().all(|&(_, d)| d != c)
-        {
-            unit.push((i, c));
-        }
-    }
-    let other: Vec<usize> = (0..sys.a.len())
-        .filter(|i| unit.iter().all(|u| u.0 != *i))
-        .collect();
-    let other_c: Vec<usize> = (0..sys.a.len())
-        .filter(|j| unit.iter().all(|u| u.1 != *j))
-        .collect();
+    let MassBlocks {
+        unit,
+        other_rows: other,
+        other_cols: other_c,
+    } = mass_blocks(g, &sys.a);
     let (nt, nd) = (
         Literal::usize_unsuffixed(unit.len()),
         Literal::usize_unsuffixed(other.len()),

@@ -18,6 +18,7 @@ pub mod diag;
 pub mod diff;
 pub mod eliminate;
 pub mod emit;
+pub mod emit_c;
 pub mod expr;
 pub mod generate;
 pub mod linear;
