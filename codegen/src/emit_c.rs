@@ -12,7 +12,7 @@
 //! Names are kept apart by construction, as in the Rust emitter:
 //! - parameters are read as `p->field`; a field is the DSL name, unless that is a C or C++
 //!   keyword, an object-like macro of `<math.h>` or a compiler's predefined macro
-//!   (`linux`, `unix`), or begins with the model's macro prefix (`ESTM_`): then it is the name
+//!   (`linux`, `unix`), or one of the header's own macros (`ESTM_N`, …): then it is the name
 //!   with `_` appended (`int_`), or `_2`, `_3`, … until it is free ([`c_field_names`]);
 //! - states, inputs, derivatives and unknowns are the locals `x_k`, `u_k`, `xd_k`, `y_k`;
 //! - the emitter's temporaries are `t0`, `t1`, … and its other locals are fixed names without
@@ -100,49 +100,193 @@ pub fn generate_c_with_defaults<S: AsRef<str>>(
 /// C89–C23 keywords (those without a leading underscore) and C++ keywords, including the
 /// alternative operator spellings, none of which can name a struct field.
 const C_KEYWORDS: &[&str] = &[
-    "auto", "break", "case", "char", "const", "continue", "default", "do", "double", "else",
-    "enum", "extern", "float", "for", "goto", "if", "inline", "int", "long", "register",
-    "restrict", "return", "short", "signed", "sizeof", "static", "struct", "switch", "typedef",
-    "union", "unsigned", "void", "volatile", "while", "alignas", "alignof", "bool", "constexpr",
-    "false", "nullptr", "static_assert", "thread_local", "true", "typeof", "typeof_unqual",
-    "and", "and_eq", "asm", "bitand", "bitor", "catch", "char8_t", "char16_t", "char32_t",
-    "class", "compl", "concept", "consteval", "constinit", "const_cast", "co_await",
-    "co_return", "co_yield", "decltype", "delete", "dynamic_cast", "explicit", "export",
-    "friend", "mutable", "namespace", "new", "noexcept", "not", "not_eq", "operator", "or",
-    "or_eq", "private", "protected", "public", "reinterpret_cast", "requires", "static_cast",
-    "template", "this", "throw", "try", "typeid", "typename", "using", "virtual", "wchar_t",
-    "xor", "xor_eq",
+    "auto",
+    "break",
+    "case",
+    "char",
+    "const",
+    "continue",
+    "default",
+    "do",
+    "double",
+    "else",
+    "enum",
+    "extern",
+    "float",
+    "for",
+    "goto",
+    "if",
+    "inline",
+    "int",
+    "long",
+    "register",
+    "restrict",
+    "return",
+    "short",
+    "signed",
+    "sizeof",
+    "static",
+    "struct",
+    "switch",
+    "typedef",
+    "union",
+    "unsigned",
+    "void",
+    "volatile",
+    "while",
+    "alignas",
+    "alignof",
+    "bool",
+    "constexpr",
+    "false",
+    "nullptr",
+    "static_assert",
+    "thread_local",
+    "true",
+    "typeof",
+    "typeof_unqual",
+    "and",
+    "and_eq",
+    "asm",
+    "bitand",
+    "bitor",
+    "catch",
+    "char8_t",
+    "char16_t",
+    "char32_t",
+    "class",
+    "compl",
+    "concept",
+    "consteval",
+    "constinit",
+    "const_cast",
+    "co_await",
+    "co_return",
+    "co_yield",
+    "decltype",
+    "delete",
+    "dynamic_cast",
+    "explicit",
+    "export",
+    "friend",
+    "mutable",
+    "namespace",
+    "new",
+    "noexcept",
+    "not",
+    "not_eq",
+    "operator",
+    "or",
+    "or_eq",
+    "private",
+    "protected",
+    "public",
+    "reinterpret_cast",
+    "requires",
+    "static_cast",
+    "template",
+    "this",
+    "throw",
+    "try",
+    "typeid",
+    "typename",
+    "using",
+    "virtual",
+    "wchar_t",
+    "xor",
+    "xor_eq",
 ];
 
-/// Object-like macros of `<math.h>` (C99 and the POSIX/GNU extensions) and the predefined
-/// macros of GNU C modes, which would be expanded in a field declaration.
+/// Object-like macros of `<math.h>` (C99, C23 and the POSIX/GNU extensions) and the
+/// predefined macros of GNU C modes, which would be expanded in a field declaration.
 const C_MACROS: &[&str] = &[
     "NAN",
     "INFINITY",
+    "HUGE_VAL",
+    "HUGE_VALF",
+    "HUGE_VALL",
+    "SNAN",
+    "SNANF",
+    "SNANL",
     "MAXFLOAT",
     "MATH_ERRNO",
     "MATH_ERREXCEPT",
     "math_errhandling",
+    "FP_INFINITE",
+    "FP_NAN",
+    "FP_NORMAL",
+    "FP_SUBNORMAL",
+    "FP_ZERO",
+    "FP_FAST_FMA",
+    "FP_FAST_FMAF",
+    "FP_FAST_FMAL",
+    "FP_ILOGB0",
+    "FP_ILOGBNAN",
+    "FP_LLOGB0",
+    "FP_LLOGBNAN",
+    "FP_INT_UPWARD",
+    "FP_INT_DOWNWARD",
+    "FP_INT_TOWARDZERO",
+    "FP_INT_TONEARESTFROMZERO",
+    "FP_INT_TONEAREST",
     "linux",
     "unix",
     "i386",
 ];
+
+/// The `M_` constants of POSIX `<math.h>`; glibc adds each with the suffixes of
+/// [`FLOAT_SUFFIXES`] (`M_PIl`, `M_PIf128`), as it does for `HUGE_VAL_` and `SNAN`.
+const M_CONSTANTS: &[&str] = &[
+    "M_E",
+    "M_LOG2E",
+    "M_LOG10E",
+    "M_LN2",
+    "M_LN10",
+    "M_PI",
+    "M_PI_2",
+    "M_PI_4",
+    "M_1_PI",
+    "M_2_PI",
+    "M_2_SQRTPI",
+    "M_SQRT2",
+    "M_SQRT1_2",
+];
+
+/// Type suffixes of glibc's constants.
+const FLOAT_SUFFIXES: &[&str] = &["", "f", "l", "f32", "f64", "f128", "f32x", "f64x"];
+
+/// Whether `name` is one of the `<math.h>` constants with a type suffix.
+fn is_math_constant(name: &str) -> bool {
+    let upper: Vec<String> = FLOAT_SUFFIXES.iter().map(|s| s.to_uppercase()).collect();
+    M_CONSTANTS.iter().any(|c| {
+        name.strip_prefix(c)
+            .is_some_and(|rest| FLOAT_SUFFIXES.contains(&rest))
+    }) || name
+        .strip_prefix("HUGE_VAL_")
+        .is_some_and(|rest| upper.iter().any(|u| u == rest))
+        || name
+            .strip_prefix("SNAN")
+            .is_some_and(|rest| upper.iter().any(|u| u == rest))
+}
+
+/// The macros the header defines after the model's upper-case prefix (`ESTM_N`, …).
+const OWN_MACROS: &[&str] = &["H", "N", "NU", "NY", "NP", "NREQ", "HAS_DEFAULTS"];
 
 /// Whether `name` cannot be a field of the parameter struct of a model whose macros begin with
 /// `macro_prefix` (`ESTM_`).
 fn is_reserved_field(name: &str, macro_prefix: &str) -> bool {
     C_KEYWORDS.contains(&name)
         || C_MACROS.contains(&name)
-        || name.starts_with("M_")
-        || name.starts_with("FP_")
-        || name.starts_with("HUGE_VAL")
-        || name.starts_with("SNAN")
-        || name.starts_with(macro_prefix)
+        || is_math_constant(name)
+        || name
+            .strip_prefix(macro_prefix)
+            .is_some_and(|rest| OWN_MACROS.contains(&rest))
 }
 
 /// The C field of each parameter, in declaration order: the DSL name, or for a name C cannot
 /// take as a field (see the module docs) the name with `_` (then `_2`, `_3`, …) appended, the
-/// first that is neither reserved nor another parameter's name or field.
+/// first that is neither reserved nor another parameter's name or field. (The reserved names
+/// are a finite list, so the search ends.)
 pub fn c_field_names(sys: &System) -> Vec<String> {
     let def = &sys.lowered.def;
     let macro_prefix = format!("{}_", snake_case(&def.name.to_string()).to_uppercase());
@@ -233,9 +377,13 @@ fn wrap(c: Code, min: Prec) -> String {
     }
 }
 
-/// `-(e)`, without parentheses around a name or a call.
+/// `-(e)`, without parentheses around a name or a call, and `-(-e)` as `e` (negation is exact).
 fn negate(c: Code) -> String {
-    if c.prec == Prec::Atom {
+    if c.prec == Prec::Unary
+        && let Some(rest) = c.s.strip_prefix('-')
+    {
+        rest.to_string()
+    } else if c.prec == Prec::Atom {
         format!("-{}", c.s)
     } else {
         format!("-({})", c.s)
@@ -255,7 +403,12 @@ struct Printer<'a> {
 }
 
 impl<'a> Printer<'a> {
-    fn new(g: &'a Graph, names: &'a HashMap<SymId, String>, pfx: &'a str, roots: &[ExprId]) -> Self {
+    fn new(
+        g: &'a Graph,
+        names: &'a HashMap<SymId, String>,
+        pfx: &'a str,
+        roots: &[ExprId],
+    ) -> Self {
         Self {
             g,
             names,
@@ -364,7 +517,10 @@ impl<'a> Printer<'a> {
                         format!("pow({base}, {ex})")
                     }
                 };
-                Code { s, prec: Prec::Atom }
+                Code {
+                    s,
+                    prec: Prec::Atom,
+                }
             }
             Node::Call(f, a) => {
                 let arg = self.expr(*a).s;
@@ -381,7 +537,10 @@ impl<'a> Printer<'a> {
                     Func::Ln => format!("log({arg})"),
                     Func::Abs => format!("fabs({arg})"),
                 };
-                Code { s, prec: Prec::Atom }
+                Code {
+                    s,
+                    prec: Prec::Atom,
+                }
             }
             Node::Switch { c, pos, zero, neg } => {
                 let cc = wrap(self.expr(*c), Prec::Sum);
@@ -395,7 +554,10 @@ impl<'a> Printer<'a> {
                     let z = wrap(self.expr(*zero), Prec::Sum);
                     format!("{cc} > 0.0 ? {p} : {cc} < 0.0 ? {n} : {z}")
                 };
-                Code { s, prec: Prec::Cond }
+                Code {
+                    s,
+                    prec: Prec::Cond,
+                }
             }
         }
     }
@@ -641,11 +803,7 @@ impl<'a> Gen<'a> {
             ));
         }
         for ((i, j), code) in pos.iter().zip(b.roots) {
-            let code = if negate_entries {
-                negate(code)
-            } else {
-                code.s
-            };
+            let code = if negate_entries { negate(code) } else { code.s };
             lines.push(format!(
                 "{out}[{}] = {code}; /* ({i}, {j}) {} */",
                 i * cols + j,
@@ -823,7 +981,10 @@ impl<'a> Gen<'a> {
             pre.extend(b.lets);
             // Comparisons bind looser than arithmetic; only a conditional needs parentheses.
             let mut sides = b.roots.into_iter().map(|c| wrap(c, Prec::Sum));
-            let (lhs, rhs) = (sides.next().unwrap_or_default(), sides.next().unwrap_or_default());
+            let (lhs, rhs) = (
+                sides.next().unwrap_or_default(),
+                sides.next().unwrap_or_default(),
+            );
             pre.push(format!(
                 "if (!({lhs} {} {rhs})) {{ return {}; }}",
                 r.op.as_str(),
@@ -1065,14 +1226,26 @@ impl<'a> Gen<'a> {
         let _ = writeln!(h, "{}", self.banner(source_name, command, "header"));
         let _ = writeln!(h, "#ifndef {upfx}_H\n#define {upfx}_H\n");
         let _ = writeln!(h, "#ifdef __cplusplus\nextern \"C\" {{\n#endif\n");
-        let _ = writeln!(h, "/* Number of states. */\n#define {upfx}_N {}", l.states.len());
-        let _ = writeln!(h, "/* Number of inputs. */\n#define {upfx}_NU {}", l.inputs.len());
+        let _ = writeln!(
+            h,
+            "/* Number of states. */\n#define {upfx}_N {}",
+            l.states.len()
+        );
+        let _ = writeln!(
+            h,
+            "/* Number of inputs. */\n#define {upfx}_NU {}",
+            l.inputs.len()
+        );
         let _ = writeln!(
             h,
             "/* Number of outputs (eliminated unknowns). */\n#define {upfx}_NY {}",
             l.unknowns.len()
         );
-        let _ = writeln!(h, "/* Number of parameters. */\n#define {upfx}_NP {}", l.params.len());
+        let _ = writeln!(
+            h,
+            "/* Number of parameters. */\n#define {upfx}_NP {}",
+            l.params.len()
+        );
         let _ = writeln!(
             h,
             "/* Number of `require` conditions ({pfx}_validate). */\n#define {upfx}_NREQ {}",
@@ -1090,7 +1263,12 @@ impl<'a> Gen<'a> {
              field has `_` appended). */\ntypedef struct {{"
         );
         for (f, d) in self.fields.iter().zip(&def.params) {
-            let doc = d.doc.split('\n').map(str::trim).collect::<Vec<_>>().join(" ");
+            let doc = d
+                .doc
+                .split('\n')
+                .map(str::trim)
+                .collect::<Vec<_>>()
+                .join(" ");
             let renamed = if *f != d.name.to_string() {
                 format!(" (DSL name `{}`)", d.name)
             } else {
@@ -1183,7 +1361,8 @@ impl<'a> Gen<'a> {
 
 /// `@P@_powi`: the multiplication sequence of Rust's `f64::powi` (LLVM's expansion and
 /// compiler-builtins' `__powidf2` agree), so powers agree bitwise.
-const POWI: &str = "/* b^k for an integer k >= 0 by repeated squaring: the multiplications of Rust's
+const POWI: &str =
+    "/* b^k for an integer k >= 0 by repeated squaring: the multiplications of Rust's
    f64::powi, in its order. */
 static double @P@_powi(double b, long k)
 {
@@ -1211,7 +1390,8 @@ static double @P@_sign(double v)
 ";
 
 /// The solve, around the pieces below.
-const SOLVE: &str = "/* Solves A X = R for X (R and X are N x m, row-major) by the rule of ctc_runtime::solve_mass:
+const SOLVE: &str =
+    "/* Solves A X = R for X (R and X are N x m, row-major) by the rule of ctc_runtime::solve_mass:
  * the unit rows of A (kinematic equations) are read off; the other rows and columns, the block
  * A_DE, are solved by Gaussian elimination with partial pivoting. All NaN if A is singular. */
 static void @P@_solve_mass(const double *a, const double *r, int m, double *x)
@@ -1219,7 +1399,8 @@ static void @P@_solve_mass(const double *a, const double *r, int m, double *x)
 @BODY@}
 ";
 
-const SOLVE_UNIT_DECL: &str = "    /* Unit rows: row unit_row[t] of A is the unit vector of column unit_col[t]. */
+const SOLVE_UNIT_DECL: &str =
+    "    /* Unit rows: row unit_row[t] of A is the unit vector of column unit_col[t]. */
     static const int unit_row[@NT@] = {@UR@};
     static const int unit_col[@NT@] = {@UC@};
 ";

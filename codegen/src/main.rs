@@ -50,7 +50,9 @@ fn main() -> ExitCode {
     }
     let stale: Vec<_> = files
         .iter()
-        .filter(|f| std::fs::read_to_string(root.join(&f.path)).ok().as_deref() != Some(&f.contents))
+        .filter(|f| {
+            std::fs::read_to_string(root.join(&f.path)).ok().as_deref() != Some(&f.contents)
+        })
         .collect();
     for f in &stale {
         println!("stale: {}", f.path.display());
@@ -77,7 +79,11 @@ fn c_command(args: &[String]) -> Result<(), String> {
             "--params" => params = Some(value("--params")?),
             f if f.starts_with('-') => return Err(format!("unknown flag `{f}`; {USAGE}")),
             f if file.is_none() => file = Some(f.to_string()),
-            f => return Err(format!("unexpected argument `{f}` (one model file); {USAGE}")),
+            f => {
+                return Err(format!(
+                    "unexpected argument `{f}` (one model file); {USAGE}"
+                ));
+            }
         }
     }
     let file = file.ok_or_else(|| format!("no model file given; {USAGE}"))?;
@@ -92,8 +98,11 @@ fn c_command(args: &[String]) -> Result<(), String> {
     }
     let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
     let mut resolve = codegen::generate::file_resolver(dir);
-    let sys = codegen::derive_source(ts, &mut resolve)
-        .map_err(|d| format!("{file}: the model has errors:\n{d}").trim_end().to_string())?;
+    let sys = codegen::derive_source(ts, &mut resolve).map_err(|d| {
+        format!("{file}: the model has errors:\n{d}")
+            .trim_end()
+            .to_string()
+    })?;
     let command = format!("cargo run -p codegen -- c {}", args.join(" "));
     let c = match &params {
         None => codegen::emit_c::generate_c(&sys, &file, &command),
@@ -106,8 +115,7 @@ fn c_command(args: &[String]) -> Result<(), String> {
     if out.exists() && !out.is_dir() {
         return Err(format!("--out {} is not a directory", out.display()));
     }
-    std::fs::create_dir_all(&out)
-        .map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let files = [
         (out.join(format!("{}.h", c.prefix)), &c.header),
         (out.join(format!("{}.c", c.prefix)), &c.source),
@@ -115,7 +123,12 @@ fn c_command(args: &[String]) -> Result<(), String> {
     // Write both under temporary names first, so a failure leaves no half-written pair.
     let tmp: Vec<PathBuf> = files
         .iter()
-        .map(|(p, _)| p.with_extension(format!("{}.tmp", p.extension().unwrap_or_default().to_string_lossy())))
+        .map(|(p, _)| {
+            p.with_extension(format!(
+                "{}.tmp",
+                p.extension().unwrap_or_default().to_string_lossy()
+            ))
+        })
         .collect();
     let cleanup = |tmp: &[PathBuf]| {
         for t in tmp {
