@@ -832,7 +832,7 @@ impl<'a> Gen<'a> {
         let uses_u = Self::uses_any(&used, &l.inputs);
         let uses_p = Self::uses_any(&used, &l.params);
         let mut pre = Self::voids(&[("x", uses_x), ("u", uses_u), ("p", uses_p)]);
-        pre.extend(body.drain(..));
+        pre.append(&mut body);
         pre.extend(lines);
         let mass_doc = if self.sys.state_dependent_mass {
             "The mass matrix A(x, u; p) of A xdot + B x = V(x, u) (row-major N x N): row i holds \
@@ -1269,12 +1269,12 @@ impl<'a> Gen<'a> {
                 .map(str::trim)
                 .collect::<Vec<_>>()
                 .join(" ");
-            let renamed = if *f != d.name.to_string() {
+            let renamed = if d.name != f.as_str() {
                 format!(" (DSL name `{}`)", d.name)
             } else {
                 String::new()
             };
-            let text = comment(&format!("{doc}{renamed}").trim().to_string());
+            let text = comment(format!("{doc}{renamed}").trim());
             if text.is_empty() {
                 let _ = writeln!(h, "    double {f};");
             } else {
