@@ -960,23 +960,12 @@ impl RuntimeModel {
             })
             .collect();
 
-        // Unit rows of A, exactly as the emitter finds them: every entry a constant, one 1 and
-        // zeros, each 1 in a column of its own.
-        let mut unit: Vec<(usize, usize)> = Vec::new();
-        for (i, row) in sys.a.iter().enumerate() {
-            let ones: Vec<usize> = (0..row.len()).filter(|&j| g.is_num(row[j], 1.0)).collect();
-            if let [c] = ones[..]
-                && row
-                    .iter()
-                    .enumerate()
-                    .all(|(j, &e)| j == c || g.is_num(e, 0.0))
-                && unit.iter().all(|&(_, d)| d != c)
-            {
-                unit.push((i, c));
-            }
-        }
-        let other_rows: Vec<usize> = (0..n).filter(|i| unit.iter().all(|u| u.0 != *i)).collect();
-        let other_cols: Vec<usize> = (0..n).filter(|j| unit.iter().all(|u| u.1 != *j)).collect();
+        // Unit rows of A, found by the emitters' own rule, so the tape solves the same block.
+        let crate::emit::MassBlocks {
+            unit,
+            other_rows,
+            other_cols,
+        } = crate::emit::mass_blocks(g, &sys.a);
 
         let names = |ds: &[crate::ast::Decl]| -> &'static [&'static str] {
             leak_slice(ds.iter().map(|d| leak(d.name.to_string())).collect())
