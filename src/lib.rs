@@ -2,6 +2,7 @@
 //! model that implements [`ctc_runtime::Model`] (the shipped ones in `ctc_models`, or any
 //! written with the `model!` DSL).
 //!
+//! - [`core`]: what the analyses share (units, model names).
 //! - [`linear`]: eigenvalues, modes and damping ratios vs speed, critical speeds (Hopf and
 //!   divergence), Routh–Hurwitz, parameter sweeps and stability maps.
 //! - [`nonlinear`]: time responses, periodic orbits and Floquet multipliers, Hopf points with
@@ -12,6 +13,7 @@
 //!
 //! The `ctc` binary (`src/main.rs`, `src/cli/`) is the command line over these.
 
+pub mod core;
 pub mod linear;
 pub mod nonlinear;
 pub mod output;

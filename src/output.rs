@@ -386,32 +386,51 @@ impl CsvTable {
     /// The table as CSV text, `\n` line ends.
     pub fn to_csv(&self) -> String {
         let mut out = String::new();
-        let header: Vec<Cell> = self.header.iter().map(|h| Cell::Text(h.clone())).collect();
-        for row in std::iter::once(&header).chain(&self.rows) {
-            for (i, cell) in row.iter().enumerate() {
-                if i > 0 {
-                    out.push(',');
-                }
-                match cell {
-                    Cell::Num(v) if v.is_nan() => {}
-                    // `{:?}` is the shortest round-trip form, with an exponent for tiny and
-                    // huge values (`{}` would spell out every digit of 1e-15).
-                    Cell::Num(v) => {
-                        let _ = write!(out, "{v:?}");
-                    }
-                    Cell::Int(v) => {
-                        let _ = write!(out, "{v}");
-                    }
-                    Cell::Text(s) if s.contains([',', '"', '\n', '\r']) => {
-                        let _ = write!(out, "\"{}\"", s.replace('"', "\"\""));
-                    }
-                    Cell::Text(s) => out.push_str(s),
-                }
-            }
-            out.push('\n');
+        csv_line(&mut out, self.header.iter().map(|h| Cell::Text(h.clone())));
+        for row in &self.rows {
+            csv_line(&mut out, row);
         }
         out
     }
+}
+
+impl Cell {
+    /// Appends the cell as CSV text to `out`: a number in Rust's shortest round-trip form
+    /// (`{:?}`: `0.1`, `10.0`, `-3.1e-15`; NaN as an empty field), an integer in decimal, text
+    /// quoted (quotes doubled) if it contains a comma, quote or line break.
+    pub fn write_to(&self, out: &mut String) {
+        match self {
+            Cell::Num(v) if v.is_nan() => {}
+            // `{:?}` is the shortest round-trip form, with an exponent for tiny and huge values
+            // (`{}` would spell out every digit of 1e-15).
+            Cell::Num(v) => {
+                let _ = write!(out, "{v:?}");
+            }
+            Cell::Int(v) => {
+                let _ = write!(out, "{v}");
+            }
+            Cell::Text(s) if s.contains([',', '"', '\n', '\r']) => {
+                let _ = write!(out, "\"{}\"", s.replace('"', "\"\""));
+            }
+            Cell::Text(s) => out.push_str(s),
+        }
+    }
+}
+
+/// Appends one CSV line (the cells comma separated, then `\n`) to `out`: the one CSV
+/// writer of the crate, used by [`CsvTable::to_csv`] and for tables streamed row by row
+/// (a simulation's trajectory).
+pub fn csv_line<C: std::borrow::Borrow<Cell>>(
+    out: &mut String,
+    cells: impl IntoIterator<Item = C>,
+) {
+    for (i, cell) in cells.into_iter().enumerate() {
+        if i > 0 {
+            out.push(',');
+        }
+        cell.borrow().write_to(out);
+    }
+    out.push('\n');
 }
 
 #[cfg(test)]

@@ -478,6 +478,19 @@ pub fn did_you_mean<'a>(
         .map(|(_, c)| c)
 }
 
+/// `"did you mean `X`?"` for the candidate [`did_you_mean`] picks, else `otherwise()`: the
+/// one wording of a suggestion after an unknown name.
+pub fn suggest<'a>(
+    name: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+    otherwise: impl FnOnce() -> String,
+) -> String {
+    match did_you_mean(name, candidates) {
+        Some(s) => format!("did you mean `{s}`?"),
+        None => otherwise(),
+    }
+}
+
 /// Splits `NAME=VALUE` into trimmed, non-empty parts.
 pub fn parse_assignment(spec: &str) -> Option<(&str, &str)> {
     let (name, value) = spec.split_once('=')?;
@@ -493,10 +506,12 @@ fn unknown(
     at: LineNo,
 ) -> ParamsError {
     let names = model.info().params.iter().map(|p| p.name);
-    let hint = match did_you_mean(name, names) {
-        Some(s) => format!("; did you mean `{s}`?"),
-        None => format!("; see `ctc params {model_name}` for its parameter names"),
-    };
+    let hint = format!(
+        "; {}",
+        suggest(name, names, || format!(
+            "see `ctc params {model_name}` for its parameter names"
+        ))
+    );
     ParamsError::Unknown {
         name: name.to_owned(),
         origin,

@@ -14,6 +14,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::RGBAColor;
 
+use crate::core::{KMH_PER_MS, kmh};
+
 /// Why a figure could not be drawn.
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
@@ -130,7 +132,7 @@ impl LineChart {
             y_label: y_label.into(),
             top_axis: Some(Secondary {
                 label: "speed [km/h]".into(),
-                factor: 3.6,
+                factor: KMH_PER_MS,
             }),
             ..Self::default()
         }
@@ -334,7 +336,7 @@ pub fn root_locus(path: &Path, title: &str, branches: &[LocusBranch]) -> Result<
                 format!(
                     "{} m/s ({} km/h)",
                     tick(*v, sr.1 - sr.0),
-                    tick(3.6 * v, 3.6 * (sr.1 - sr.0))
+                    tick(kmh(*v), kmh(sr.1 - sr.0))
                 )
             })
             .label_style(("sans-serif", 12))

@@ -4,7 +4,7 @@
 
 use ctc_runtime::Model;
 
-use crate::params::{Origin, ParamSet, ParamsError, did_you_mean};
+use crate::params::{Origin, ParamSet, ParamsError, suggest};
 
 /// The model used when none is named.
 pub const DEFAULT_MODEL: &str = "estm";
@@ -113,9 +113,10 @@ impl<'m> Registry<'m> {
             let names = self.entries.iter().map(|e| e.name);
             RegistryError::Unknown {
                 name: name.to_owned(),
-                hint: did_you_mean(name, names.clone())
-                    .map(|s| format!("; did you mean `{s}`?"))
-                    .unwrap_or_default(),
+                hint: match suggest(name, names.clone(), String::new) {
+                    h if h.is_empty() => h,
+                    h => format!("; {h}"),
+                },
                 available: names.collect::<Vec<_>>().join(", "),
             }
         })

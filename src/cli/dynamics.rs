@@ -2,18 +2,19 @@
 //! (the Hopf point and the branch of limit cycles born there), over [`ctc::nonlinear`], whose
 //! own plotting functions draw their figures.
 
+use ctc::core::kmh;
 use ctc::nonlinear::{
     self, ContinuationSettings, Cycles, HopfKind, Input, NamedValues, NonlinearError, SimSettings,
     SimSummary, Simulation,
 };
 use ctc::output::{Cell, CsvTable, OutDir};
-use ctc::params::{did_you_mean, parse_assignment};
+use ctc::params::parse_assignment;
 use serde::Serialize;
 
-use super::args::{CyclesArgs, OutArgs, SimulateArgs};
+use super::args::{CyclesArgs, SimulateArgs};
 use super::hi::{Setup, parse_range};
 use super::text::{Table, fixed, num, short};
-use super::{CliError, print, print_json};
+use super::{CliError, finish, open_out, print, print_json, written_text};
 
 /// The most samples `ctc simulate` writes (`--t-end / --dt + 1`): a million rows of the CSV,
 /// some 150 MB for the ESTM, so a slip of the `--dt` exponent cannot fill the disk.
@@ -116,9 +117,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
     let written = match out {
         Some(mut out) => {
             write_simulation(&mut out, &setup, &params, &sim, &report)?;
-            let target = out.target().to_owned();
-            out.commit()?;
-            Some(target)
+            Some(finish(out)?)
         }
         None => None,
     };
@@ -130,7 +129,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
         setup.name,
         setup.speed,
         short(speed),
-        fixed(3.6 * speed, 1),
+        fixed(kmh(speed), 1),
         describe_input(&input),
         sim.len(),
         short(t_end),
@@ -150,9 +149,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
         ]);
     }
     s.push_str(&t.render());
-    if let Some(dir) = written {
-        s.push_str(&format!("\nWrote results to {}\n", dir.display()));
-    }
+    s.push_str(&written_text(written.as_deref()));
     print(&s)
 }
 
@@ -180,25 +177,15 @@ fn write_simulation(
 
 /// `--x0 NAME=VALUE` entries as a full initial state (the rest zero).
 fn initial_state(setup: &Setup, specs: &[String]) -> Result<Vec<f64>, CliError> {
-    let info = setup.model.info();
-    let mut x0 = vec![0.0; info.n()];
+    let mut values = Vec::with_capacity(specs.len());
     for spec in specs {
         let (name, value) = parse_assignment(spec).ok_or_else(|| {
             CliError::Usage(format!(
                 "malformed --x0 `{spec}`; write --x0 STATE=VALUE, e.g. --x0 vy1=0.1"
             ))
         })?;
-        let i = info.state_index(name).ok_or_else(|| {
-            let hint = match did_you_mean(name, info.states.iter().copied()) {
-                Some(s) => format!("did you mean `{s}`?"),
-                None => format!("its states are {}", info.states.join(", ")),
-            };
-            CliError::Usage(format!(
-                "--x0: model `{}` has no state `{name}`; {hint}",
-                setup.name
-            ))
-        })?;
-        x0[i] = match value.parse::<f64>() {
+        setup.state_index(name, "--x0")?;
+        let value = match value.parse::<f64>() {
             Ok(v) if v.is_finite() => v,
             _ => {
                 return Err(CliError::Usage(format!(
@@ -206,8 +193,9 @@ fn initial_state(setup: &Setup, specs: &[String]) -> Result<Vec<f64>, CliError> 
                 )));
             }
         };
+        values.push((name, value));
     }
-    Ok(x0)
+    Ok(nonlinear::initial_state(setup.model, &values)?)
 }
 
 /// Parses `none`, `steer-pulse:AMP:DURATION` or `steer-sine:AMP:FREQ_HZ:CYCLES`.
@@ -315,17 +303,7 @@ pub fn cycles(args: &CyclesArgs) -> Result<(), CliError> {
         settings.max_amplitude = a;
     }
     if let Some(s) = &args.state {
-        let info = setup.model.info();
-        if info.state_index(s).is_none() {
-            let hint = did_you_mean(s, info.states.iter().copied()).map_or_else(
-                || format!("its states are {}", info.states.join(", ")),
-                |c| format!("did you mean `{c}`?"),
-            );
-            return Err(CliError::Usage(format!(
-                "--state: model `{}` has no state `{s}`; {hint}",
-                setup.name
-            )));
-        }
+        setup.state_index(s, "--state")?;
         settings.amplitude_state = Some(s.clone());
     }
     let out = open_out(&args.out)?;
@@ -344,7 +322,7 @@ pub fn cycles(args: &CyclesArgs) -> Result<(), CliError> {
             for b in &cyc.branch {
                 t.push(vec![
                     b.speed.into(),
-                    (3.6 * b.speed).into(),
+                    kmh(b.speed).into(),
                     b.amplitude.into(),
                     b.period.into(),
                     Cell::Text(b.stable.to_string()),
@@ -352,9 +330,7 @@ pub fn cycles(args: &CyclesArgs) -> Result<(), CliError> {
             }
             out.write_csv("branch.csv", &t)?;
             nonlinear::plot_bifurcation(&[(setup.name, &cyc)], &out.path("bifurcation.svg")?)?;
-            let target = out.target().to_owned();
-            out.commit()?;
-            Some(target)
+            Some(finish(out)?)
         }
         None => None,
     };
@@ -367,7 +343,7 @@ pub fn cycles(args: &CyclesArgs) -> Result<(), CliError> {
         setup.name,
         setup.speed,
         fixed(h.speed, 3),
-        fixed(3.6 * h.speed, 2),
+        fixed(kmh(h.speed), 2),
         fixed(h.frequency_hz, 4),
         match h.kind {
             HopfKind::Subcritical => "subcritical: unstable cycles below it",
@@ -386,7 +362,7 @@ pub fn cycles(args: &CyclesArgs) -> Result<(), CliError> {
     for b in &cyc.branch {
         t.row(vec![
             fixed(b.speed, 3),
-            fixed(3.6 * b.speed, 2),
+            fixed(kmh(b.speed), 2),
             format!("{:.4e}", b.amplitude),
             fixed(b.period, 4),
             if b.stable { "yes" } else { "no" }.into(),
@@ -397,18 +373,12 @@ pub fn cycles(args: &CyclesArgs) -> Result<(), CliError> {
         s.push_str(&format!(
             "Fold (turning point) at {} m/s = {} km/h, amplitude {:.4e}\n",
             fixed(*v, 3),
-            fixed(3.6 * v, 2),
+            fixed(kmh(*v), 2),
             a
         ));
     }
-    if let Some(dir) = written {
-        s.push_str(&format!("\nWrote results to {}\n", dir.display()));
-    }
+    s.push_str(&written_text(written.as_deref()));
     print(&s)
-}
-
-fn open_out(args: &OutArgs) -> Result<Option<OutDir>, CliError> {
-    Ok(args.out.as_deref().map(OutDir::create).transpose()?)
 }
 
 /// 2 for errors in what the user asked for, 1 for numerical failures.

@@ -2,7 +2,7 @@
 //! parameter set ([`Setup`]), and the ranges and grids given as `FROM:TO[:N]` strings.
 //! Every failure is a [`CliError::Usage`] (or a typed library error) that names the flag.
 
-use ctc::params::{ParamSet, did_you_mean};
+use ctc::params::{ParamSet, suggest};
 use ctc::registry::Registry;
 use ctc_runtime::Model;
 
@@ -52,16 +52,29 @@ impl Setup {
         match info.param_index(param) {
             Some(i) => Ok(info.params[i].name),
             None => {
-                let hint = match did_you_mean(param, info.params.iter().map(|p| p.name)) {
-                    Some(s) => format!("did you mean `{s}`?"),
-                    None => format!("see `ctc params {}` for the names", self.name),
-                };
+                let hint = suggest(param, info.params.iter().map(|p| p.name), || {
+                    format!("see `ctc params {}` for the names", self.name)
+                });
                 Err(CliError::Usage(format!(
                     "{flag}: unknown parameter `{param}` for model `{}`; {hint}",
                     self.name
                 )))
             }
         }
+    }
+
+    /// The index of the state `name` given by `flag` (with a suggestion if there is none).
+    pub fn state_index(&self, name: &str, flag: &str) -> Result<usize, CliError> {
+        let info = self.model.info();
+        info.state_index(name).ok_or_else(|| {
+            let hint = suggest(name, info.states.iter().copied(), || {
+                format!("its states are {}", info.states.join(", "))
+            });
+            CliError::Usage(format!(
+                "{flag}: model `{}` has no state `{name}`; {hint}",
+                self.name
+            ))
+        })
     }
 
     /// Checks the model's `require` conditions with `param` set to each of `values` (given by

@@ -221,3 +221,27 @@ pub(crate) fn print_json<T: serde::Serialize + ?Sized>(value: &T) -> Result<(), 
     text.push('\n');
     print(&text)
 }
+
+/// The `--out` directory asked for, opened for atomic writing (before the analysis runs, so a
+/// bad target fails fast).
+pub(crate) fn open_out(args: &args::OutArgs) -> Result<Option<ctc::output::OutDir>, CliError> {
+    Ok(args
+        .out
+        .as_deref()
+        .map(ctc::output::OutDir::create)
+        .transpose()?)
+}
+
+/// Commits `out` into place; the directory written.
+pub(crate) fn finish(out: ctc::output::OutDir) -> Result<std::path::PathBuf, CliError> {
+    let target = out.target().to_owned();
+    out.commit()?;
+    Ok(target)
+}
+
+/// `"\nWrote results to DIR\n"`, or nothing without `--out`.
+pub(crate) fn written_text(dir: Option<&std::path::Path>) -> String {
+    dir.map_or_else(String::new, |d| {
+        format!("\nWrote results to {}\n", d.display())
+    })
+}

@@ -3,8 +3,8 @@
 //! writes CSV tables, SVG plots, the JSON and the parameters used.
 
 use std::collections::BTreeMap;
-use std::path::Path;
 
+use ctc::core::{KMH_PER_MS, kmh};
 use ctc::linear::{
     self, CriticalSettings, CriticalSpeeds, Crossing, CrossingKind, Direction, HurwitzReport,
     Progress, Region, SpeedPoint, StabilityMap,
@@ -13,10 +13,10 @@ use ctc::output::{Cell, CsvTable, OutDir};
 use ctc::plot::{self, Curve, LineChart, LocusBranch, MapGrid, Secondary, VLine, Zone};
 use serde::Serialize;
 
-use super::args::{AnalyzeArgs, CriticalArgs, MapArgs, OutArgs, SweepArgs};
+use super::args::{AnalyzeArgs, CriticalArgs, MapArgs, SweepArgs};
 use super::hi::{Grid, Setup, parse_axis, parse_range, parse_variant};
 use super::text::{Table, fixed, short, sig};
-use super::{CliError, print, print_json};
+use super::{CliError, finish, open_out, print, print_json, written_text};
 
 /// The most grid cells `ctc map` evaluates, over the base map and its variants together (an
 /// eigenvalue problem each; 10,000 ESTM cells take about 3 s in a debug build).
@@ -110,8 +110,8 @@ pub fn analyze(args: &AnalyzeArgs) -> Result<(), CliError> {
         grid.n,
         short(grid.lo),
         short(grid.hi),
-        fixed(3.6 * grid.lo, 1),
-        fixed(3.6 * grid.hi, 1)
+        fixed(kmh(grid.lo), 1),
+        fixed(kmh(grid.hi), 1)
     );
     s.push_str(&critical_text(&crit));
     s.push_str("\nModes at selected speeds (complex pairs once, Im λ ≥ 0):\n");
@@ -476,8 +476,8 @@ pub fn critical(args: &CriticalArgs) -> Result<(), CliError> {
         setup.speed,
         short(lo),
         short(hi),
-        fixed(3.6 * lo, 1),
-        fixed(3.6 * hi, 1),
+        fixed(kmh(lo), 1),
+        fixed(kmh(hi), 1),
         critical_text(&crit)
     ))
 }
@@ -742,7 +742,7 @@ fn write_sweep(out: &mut OutDir, setup: &Setup, r: &SweepJson) -> Result<(), Cli
         },
         right_axis: Some(Secondary {
             label: "critical speed [km/h]".into(),
-            factor: 3.6,
+            factor: KMH_PER_MS,
         }),
         markers: true,
         ..LineChart::default()
@@ -990,22 +990,6 @@ fn zone(r: Region) -> Zone {
 
 // ---------------------------------------------------------------------------------------------
 // shared
-
-fn open_out(args: &OutArgs) -> Result<Option<OutDir>, CliError> {
-    Ok(args.out.as_deref().map(OutDir::create).transpose()?)
-}
-
-fn finish(out: OutDir) -> Result<std::path::PathBuf, CliError> {
-    let target = out.target().to_owned();
-    out.commit()?;
-    Ok(target)
-}
-
-fn written_text(dir: Option<&Path>) -> String {
-    dir.map_or_else(String::new, |d| {
-        format!("\nWrote results to {}\n", d.display())
-    })
-}
 
 /// `count` indices spread evenly over `0..len` (first and last included), without repeats.
 fn sample_indices(len: usize, count: usize) -> impl Iterator<Item = usize> {

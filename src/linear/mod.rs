@@ -75,10 +75,7 @@ pub use modes::{
 pub use progress::Progress;
 pub use sweep::{ParamSweep, SweepPoint, critical_speed_sweep, critical_speed_sweep_with};
 
-/// `3.6 · v`: m/s to km/h.
-pub fn kmh(v: f64) -> f64 {
-    3.6 * v
-}
+pub use crate::core::kmh;
 
 /// `count ≥ 2` equally spaced values from `lo` to `hi` inclusive; `lo < hi`, both finite.
 /// `what` names the range in the error.

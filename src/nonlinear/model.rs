@@ -5,23 +5,7 @@ use ctc_runtime::Model;
 
 use super::error::{NonlinearError, Result};
 
-/// The model's snake-case name as used on the command line and in file names
-/// (`"EstmPrinted"` → `"estm_printed"`, `"TrailerEx14"` → `"trailer_ex14"`).
-pub fn snake_name(model: &dyn Model) -> String {
-    let name = model.info().name;
-    let mut out = String::with_capacity(name.len() + 4);
-    for (i, c) in name.chars().enumerate() {
-        if c.is_ascii_uppercase() {
-            if i > 0 {
-                out.push('_');
-            }
-            out.push(c.to_ascii_lowercase());
-        } else {
-            out.push(c);
-        }
-    }
-    out
-}
+pub use crate::core::snake_name;
 
 /// Checks a parameter slice: right length, all finite, and the model's `require` conditions.
 pub fn check_params(model: &dyn Model, p: &[f64]) -> Result<()> {

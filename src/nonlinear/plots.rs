@@ -14,6 +14,7 @@ use plotters::prelude::*;
 use super::continuation::Cycles;
 use super::error::{NonlinearError, Result};
 use super::simulate::Simulation;
+use crate::core::kmh;
 
 /// Colour `i` of a ten-colour qualitative palette (matplotlib's "tab10"), repeating.
 fn color(i: usize) -> RGBColor {
@@ -80,7 +81,7 @@ fn series_of(sim: &Simulation, name: &str) -> Result<Vec<f64>> {
 
 fn speed_title(sim: &Simulation) -> String {
     match sim.speed {
-        Some(v) => format!("{}, v = {v} ({:.1} km/h)", sim.model, 3.6 * v),
+        Some(v) => format!("{}, v = {v} ({:.1} km/h)", sim.model, kmh(v)),
         None => sim.model.clone(),
     }
 }

@@ -14,6 +14,7 @@ use super::flow::{Plain, Tolerances, dopri5_segment, error_time, to_ovector, wit
 use super::input::Input;
 use super::model::{articulation_state, check_params, snake_name, speed_of, state_index};
 use super::named::NamedValues;
+use crate::output::{Cell as CsvCell, csv_line};
 
 /// When a time response counts as diverged.
 ///
@@ -275,27 +276,24 @@ impl Simulation {
     }
 
     /// Writes the trajectory as CSV: a header `t,STATES…,OUTPUTS…,INPUTS…` and one row per
-    /// sample, numbers in Rust's shortest round-trip format.
+    /// sample, numbers in Rust's shortest round-trip format ([`crate::output::csv_line`]).
     pub fn write_csv<W: Write>(&self, mut w: W) -> std::io::Result<()> {
-        let mut header = vec!["t".to_string()];
-        header.extend(self.states.iter().cloned());
-        header.extend(self.outputs.iter().cloned());
-        header.extend(self.inputs.iter().cloned());
-        writeln!(w, "{}", header.join(","))?;
-        let (n, ny, nu) = (self.states.len(), self.outputs.len(), self.inputs.len());
         let mut line = String::new();
+        let names = std::iter::once("t")
+            .chain(self.states.iter().map(String::as_str))
+            .chain(self.outputs.iter().map(String::as_str))
+            .chain(self.inputs.iter().map(String::as_str));
+        csv_line(&mut line, names.map(CsvCell::from));
+        w.write_all(line.as_bytes())?;
+        let (n, ny, nu) = (self.states.len(), self.outputs.len(), self.inputs.len());
         for k in 0..self.len() {
             line.clear();
-            line.push_str(&self.t[k].to_string());
-            for v in self.x[k * n..(k + 1) * n]
-                .iter()
+            let row = std::iter::once(&self.t[k])
+                .chain(&self.x[k * n..(k + 1) * n])
                 .chain(&self.y[k * ny..(k + 1) * ny])
-                .chain(&self.u[k * nu..(k + 1) * nu])
-            {
-                line.push(',');
-                line.push_str(&v.to_string());
-            }
-            writeln!(w, "{line}")?;
+                .chain(&self.u[k * nu..(k + 1) * nu]);
+            csv_line(&mut line, row.map(|&v| CsvCell::Num(v)));
+            w.write_all(line.as_bytes())?;
         }
         Ok(())
     }
