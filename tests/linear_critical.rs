@@ -5,6 +5,7 @@
 
 mod linear_common;
 
+use ctc::core::CoreError;
 use ctc::linear::{
     CriticalSettings, CrossingKind, Direction, LinearError, characteristic_polynomial,
     critical_speed, critical_speeds, hurwitz_determinants, jacobian,
@@ -205,28 +206,35 @@ fn bad_input_is_a_typed_error() {
     let s = CriticalSettings::default();
     assert!(matches!(
         critical_speed(&no_speed(), &[1.0, 1.0, 1.0]),
-        Err(LinearError::NoSpeed { model: "NoSpeed" })
+        Err(LinearError::Core(CoreError::NoSpeed { model: "NoSpeed" }))
     ));
     assert!(matches!(
         critical_speed(&hopf(), &[1.0, 1.0]),
-        Err(LinearError::ParamCount {
+        Err(LinearError::Core(CoreError::ParamCount {
             expected: 3,
             got: 2,
             ..
-        })
+        }))
     ));
     assert!(matches!(
         critical_speed(&hopf(), &[f64::NAN, 1.0, 0.0]),
-        Err(LinearError::NonFiniteParam { param: "Vc", .. })
+        Err(LinearError::Core(CoreError::NonFiniteParam {
+            param: "Vc",
+            ..
+        }))
     ));
     // omega <= 0 violates the model's `require`.
     match critical_speed(&hopf(), &[30.0, -1.0, 0.0]) {
-        Err(LinearError::Invalid { source, .. }) => assert_eq!(source.param, "omega"),
+        Err(LinearError::Core(CoreError::Invalid { source, .. })) => {
+            assert_eq!(source.param, "omega")
+        }
         other => panic!("{other:?}"),
     }
     // f(0, 0) = (0.1, 0.1): not an equilibrium.
     match critical_speed(&hopf_offset(0.1), &[30.0, 1.0, 0.0]) {
-        Err(LinearError::NotEquilibrium { residual, .. }) => assert_eq!(residual, 0.1),
+        Err(LinearError::Core(CoreError::NotEquilibrium { residual, .. })) => {
+            assert_eq!(residual, 0.1)
+        }
         other => panic!("{other:?}"),
     }
     // A tiny offset within the tolerance is accepted.
@@ -241,12 +249,12 @@ fn bad_input_is_a_typed_error() {
         ..s.clone()
     };
     match critical_speeds(&tyre(), &[1.0, 1.0, 0.0], &at0) {
-        Err(LinearError::NonFinite {
+        Err(LinearError::Core(CoreError::NonFinite {
             what: "Jacobian",
             speed,
             entry,
             ..
-        }) => {
+        })) => {
             assert_eq!(speed, 0.0);
             assert_eq!(entry, "∂f(x)/∂x");
         }
@@ -288,7 +296,7 @@ fn bad_input_is_a_typed_error() {
     ] {
         assert!(matches!(
             critical_speeds(&hopf(), &[30.0, 1.0, 0.0], &bad),
-            Err(LinearError::InvalidSetting { .. })
+            Err(LinearError::Core(CoreError::InvalidSetting { .. }))
         ));
     }
     // Every error prints as one line naming the input.

@@ -3,7 +3,8 @@
 
 mod linear_common;
 
-use ctc::linear::{Complex, LinearError, eigen, eigenvalues};
+use ctc::core::CoreError;
+use ctc::linear::{Complex, eigen, eigenvalues};
 use ctc_runtime::nalgebra::DMatrix;
 use linear_common::{Rng, eigen_residual, match_distance};
 use proptest::prelude::*;
@@ -147,18 +148,18 @@ fn bad_matrices_are_errors() {
     let ns = DMatrix::<f64>::zeros(2, 3);
     assert_eq!(
         eigen(&ns).unwrap_err(),
-        LinearError::NotSquare { rows: 2, cols: 3 }
+        CoreError::NotSquare { rows: 2, cols: 3 }
     );
     let mut nan = DMatrix::<f64>::identity(3, 3);
     nan[(1, 2)] = f64::NAN;
     assert!(matches!(
         eigenvalues(&nan),
-        Err(LinearError::NonFiniteMatrix { row: 1, col: 2, .. })
+        Err(CoreError::NonFiniteMatrix { row: 1, col: 2, .. })
     ));
     let mut inf = DMatrix::<f64>::identity(2, 2);
     inf[(0, 0)] = f64::INFINITY;
     assert!(matches!(
         eigen(&inf),
-        Err(LinearError::NonFiniteMatrix { row: 0, col: 0, .. })
+        Err(CoreError::NonFiniteMatrix { row: 0, col: 0, .. })
     ));
 }

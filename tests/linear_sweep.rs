@@ -4,6 +4,7 @@
 
 mod linear_common;
 
+use ctc::core::CoreError;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use ctc::linear::{
@@ -76,7 +77,7 @@ fn sweep_errors() {
     ));
     assert!(matches!(
         critical_speed_sweep(&hopf(), &p, "nope", &[1.0]),
-        Err(LinearError::UnknownParam { .. })
+        Err(LinearError::Core(CoreError::UnknownParam { .. }))
     ));
     assert!(matches!(
         critical_speed_sweep(&hopf(), &p, "Vc", &[]),
@@ -84,11 +85,14 @@ fn sweep_errors() {
     ));
     assert!(matches!(
         critical_speed_sweep(&hopf(), &p, "omega", &[1.0, -1.0]),
-        Err(LinearError::Invalid { .. })
+        Err(LinearError::Core(CoreError::Invalid { .. }))
     ));
     assert!(matches!(
         critical_speed_sweep(&hopf(), &p, "Vc", &[1.0, f64::NAN]),
-        Err(LinearError::NonFiniteParam { param: "Vc", .. })
+        Err(LinearError::Core(CoreError::NonFiniteParam {
+            param: "Vc",
+            ..
+        }))
     ));
 }
 
@@ -156,7 +160,7 @@ fn map_errors_and_progress() {
     ));
     assert!(matches!(
         stability_map(&both(), &p, &v, &Axis::new("zz", vec![1.0])),
-        Err(LinearError::UnknownParam { .. })
+        Err(LinearError::Core(CoreError::UnknownParam { .. }))
     ));
     assert!(matches!(
         stability_map(&both(), &p, &v, &Axis::new("Vc", vec![])),
@@ -179,7 +183,7 @@ fn map_errors_and_progress() {
             &v0,
             &Axis::new("C", vec![1.0, 2.0])
         ),
-        Err(LinearError::NonFinite { .. })
+        Err(LinearError::Core(CoreError::NonFinite { .. }))
     ));
     let rows = AtomicUsize::new(0);
     let cb = |_: usize, total: usize| {

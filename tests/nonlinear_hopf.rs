@@ -5,6 +5,7 @@
 
 mod nonlinear_support;
 
+use ctc::core::CoreError;
 use ctc::nonlinear::{
     HopfKind, HopfSettings, NonlinearError, find_hopf, first_lyapunov, spectral_abscissa,
 };
@@ -106,7 +107,7 @@ fn hopf_search_failures_are_typed() {
     // No speed parameter.
     assert!(matches!(
         find_hopf(&Linear, &[], &HopfSettings::default()),
-        Err(NonlinearError::NoSpeed { .. })
+        Err(NonlinearError::Core(CoreError::NoSpeed { .. }))
     ));
     // The spectral abscissa of the linear system is its slowest decay rate, below zero.
     assert!(spectral_abscissa(&Linear, &[]).unwrap().re < 0.0);

@@ -4,6 +4,7 @@
 
 mod nonlinear_support;
 
+use ctc::core::CoreError;
 use ctc::nonlinear::{
     Input, NonlinearError, OrbitGuess, ShootingSettings, SimSettings, Tolerances, periodic_orbit,
     simulate,
@@ -118,7 +119,7 @@ fn shooting_failures_are_typed() {
     };
     assert!(matches!(
         periodic_orbit(&NormalForm, &p, &bad, &ShootingSettings::default()),
-        Err(NonlinearError::BadSetting { .. })
+        Err(NonlinearError::Core(CoreError::InvalidSetting { .. }))
     ));
     let short = OrbitGuess {
         x0: vec![0.5],

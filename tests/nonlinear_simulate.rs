@@ -4,6 +4,7 @@
 
 mod nonlinear_support;
 
+use ctc::core::CoreError;
 use ctc::nonlinear::{
     Divergence, DivergenceBounds, Input, NonlinearError, SimSettings, Status, Tolerances,
     initial_state, simulate,
@@ -240,7 +241,7 @@ fn bad_inputs_are_typed_errors() {
     ));
     assert!(matches!(
         simulate(&NormalForm, &p[..3], &[0.0, 0.0], Input::None, &s),
-        Err(NonlinearError::ParamCount { .. })
+        Err(NonlinearError::Core(CoreError::ParamCount { .. }))
     ));
     assert!(matches!(
         simulate(
@@ -250,7 +251,10 @@ fn bad_inputs_are_typed_errors() {
             Input::None,
             &s
         ),
-        Err(NonlinearError::NonFiniteParam { name: "omega", .. })
+        Err(NonlinearError::Core(CoreError::NonFiniteParam {
+            param: "omega",
+            ..
+        }))
     ));
     assert!(matches!(
         simulate(
@@ -260,7 +264,7 @@ fn bad_inputs_are_typed_errors() {
             Input::None,
             &s
         ),
-        Err(NonlinearError::Params(_))
+        Err(NonlinearError::Core(CoreError::Invalid { .. }))
     ));
     let pulse = Input::SteerPulse {
         amp: 0.1,
@@ -276,7 +280,7 @@ fn bad_inputs_are_typed_errors() {
     };
     assert!(matches!(
         simulate(&NormalForm, &p, &[0.0, 0.0], bad_pulse, &s),
-        Err(NonlinearError::BadSetting { .. })
+        Err(NonlinearError::Core(CoreError::InvalidSetting { .. }))
     ));
     let bad_dt = SimSettings {
         dt: 0.0,
@@ -284,7 +288,10 @@ fn bad_inputs_are_typed_errors() {
     };
     assert!(matches!(
         simulate(&NormalForm, &p, &[0.0, 0.0], Input::None, &bad_dt),
-        Err(NonlinearError::BadSetting { name: "dt", .. })
+        Err(NonlinearError::Core(CoreError::InvalidSetting {
+            name: "dt",
+            ..
+        }))
     ));
     // Every message is one line.
     let e = simulate(&Rayleigh, &[0.1], &[0.0, 0.0], pulse, &s).unwrap_err();

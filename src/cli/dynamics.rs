@@ -384,13 +384,10 @@ pub fn cycles(args: &CyclesArgs) -> Result<(), CliError> {
 /// 2 for errors in what the user asked for, 1 for numerical failures.
 pub fn exit_code(e: &NonlinearError) -> u8 {
     match e {
-        NonlinearError::NonFiniteParam { .. }
-        | NonlinearError::Params(_)
-        | NonlinearError::UnknownState { .. }
+        NonlinearError::Core(e) => super::core_exit_code(e),
+        NonlinearError::UnknownState { .. }
         | NonlinearError::BadInitialState(_)
-        | NonlinearError::NoInputs { .. }
-        | NonlinearError::BadSetting { .. }
-        | NonlinearError::NoSpeed { .. } => 2,
+        | NonlinearError::NoInputs { .. } => 2,
         _ => 1,
     }
 }

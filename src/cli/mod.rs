@@ -15,6 +15,7 @@ mod info;
 mod stability;
 mod text;
 
+use ctc::core::CoreError;
 use std::io::{self, Write};
 use std::process::ExitCode;
 
@@ -62,19 +63,19 @@ impl CliError {
         match self {
             CliError::Usage(_) | CliError::Registry(_) | CliError::Output(_) => 2,
             CliError::Linear(e) => match e {
-                LinearError::NonFinite { .. }
-                | LinearError::NotEquilibrium { .. }
-                | LinearError::NoConvergence { .. }
-                | LinearError::NonFiniteMatrix { .. }
-                | LinearError::InvalidPolynomial { .. }
-                | LinearError::NotSquare { .. }
-                | LinearError::ParamCount { .. } => 1,
-                _ => 2,
+                LinearError::Core(e) => core_exit_code(e),
+                LinearError::InvalidPolynomial { .. } => 1,
+                LinearError::BadAxis { .. } | LinearError::InvalidRange { .. } => 2,
             },
             CliError::Nonlinear(e) => dynamics::exit_code(e),
             CliError::Plot(_) | CliError::Stdout(_) | CliError::Json(_) => 1,
         }
     }
+}
+
+/// 2 for an error in what was asked for, 1 for a numerical failure.
+pub(crate) fn core_exit_code(e: &CoreError) -> u8 {
+    if e.is_input_error() { 2 } else { 1 }
 }
 
 /// Parses the command line, runs the command and reports errors; the process's exit status.

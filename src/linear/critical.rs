@@ -2,13 +2,14 @@
 //! classified as oscillatory (a complex pair: Hopf point) or divergent (a real eigenvalue
 //! through zero), destabilising or restabilising, and refined with Brent's method.
 
+use crate::core::CoreError;
 use ctc_runtime::Model;
 use ctc_runtime::nalgebra::{Complex, DMatrix};
 use serde::{Deserialize, Serialize};
 
-use super::eigen::{EigenSolver, modulus};
-use super::jacobian::{DEFAULT_EQUILIBRIUM_TOL, Linearizer, inf_norm};
 use super::modes::{DEFAULT_NEUTRAL_TOL, Groups, check_nonneg, contribution, participation};
+use crate::core::eigen::{EigenSolver, modulus};
+use crate::core::linearize::{DEFAULT_EQUILIBRIUM_TOL, Linearizer, inf_norm};
 
 /// A refined sign change of a margin counts as a crossing only if the margin is within
 /// `JUMP_TOL · ‖J‖∞` of zero at both ends of the final bracket (at a true crossing it is of the
@@ -99,18 +100,18 @@ impl CriticalSettings {
     pub fn check(&self) -> Result<(), LinearError> {
         linspace(self.speed_min, self.speed_max, self.samples, "speed range")?;
         if !(self.rel_tol > 0.0 && self.rel_tol < 1.0) {
-            return Err(LinearError::InvalidSetting {
+            return Err(LinearError::Core(CoreError::InvalidSetting {
                 name: "rel_tol",
                 value: self.rel_tol,
                 reason: "must be in (0, 1)",
-            });
+            }));
         }
         if self.max_iter == 0 {
-            return Err(LinearError::InvalidSetting {
+            return Err(LinearError::Core(CoreError::InvalidSetting {
                 name: "max_iter",
                 value: 0.0,
                 reason: "must be >= 1",
-            });
+            }));
         }
         check_nonneg("neutral_tol", self.neutral_tol)?;
         check_nonneg("equilibrium_tol", self.equilibrium_tol)
@@ -235,7 +236,7 @@ impl<'m> CriticalSolver<'m> {
     }
 
     pub(crate) fn set_param(&mut self, index: usize, value: f64) -> Result<(), LinearError> {
-        self.lin.set_param(index, value)
+        Ok(self.lin.set_param(index, value)?)
     }
 
     /// The margins `[α, α_osc, α_div]` at `speed`; a part without eigenvalues is `−f64::MAX`
@@ -246,7 +247,7 @@ impl<'m> CriticalSolver<'m> {
         let zero = self.settings.neutral_tol * inf_norm(j, n);
         self.values
             .solve(j)
-            .map_err(|_| LinearError::NoConvergence { speed: Some(speed) })?;
+            .map_err(|_| LinearError::Core(CoreError::NoConvergence { speed: Some(speed) }))?;
         self.values.predict_from_last();
         let mut m = [-f64::MAX; 3];
         for &l in &self.values.values {
@@ -419,7 +420,7 @@ impl<'m> CriticalSolver<'m> {
         let zero = self.settings.neutral_tol * inf_norm(j, n);
         self.vectors
             .solve(j)
-            .map_err(|_| LinearError::NoConvergence { speed: Some(speed) })?;
+            .map_err(|_| LinearError::Core(CoreError::NoConvergence { speed: Some(speed) }))?;
         let vals = &self.vectors.values;
         let pick = match kind {
             None => (0..n)

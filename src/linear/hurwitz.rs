@@ -7,8 +7,8 @@ use ctc_runtime::nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 use super::LinearError;
-use super::eigen::{check_matrix, eigenvalues};
-use super::jacobian::jacobian;
+use crate::core::eigen::{check_matrix, eigenvalues};
+use crate::core::linearize::jacobian;
 
 /// The characteristic polynomial `det(sI − J) = a_0 sⁿ + a_1 sⁿ⁻¹ + … + a_n` of the square
 /// matrix `j`, as `[a_0 = 1, a_1, …, a_n]`.
@@ -128,7 +128,7 @@ pub fn hurwitz(j: &DMatrix<f64>) -> Result<HurwitzReport, LinearError> {
 }
 
 /// [`hurwitz`] of the model's Jacobian at the equilibrium at `speed` (see
-/// [`super::jacobian()`]).
+/// [`crate::core::jacobian()`]).
 pub fn hurwitz_at(
     model: &dyn Model,
     params: &[f64],

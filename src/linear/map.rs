@@ -2,15 +2,18 @@
 //! speed `V`): the stability verdict on a grid, with unstable cells classified as oscillatory
 //! or divergent, computed in parallel.
 
+use crate::core::CoreError;
 use ctc_runtime::Model;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::eigen::EigenSolver;
-use super::jacobian::{DEFAULT_EQUILIBRIUM_TOL, Linearizer, inf_norm, param_index, speed_index};
 use super::modes::{DEFAULT_NEUTRAL_TOL, check_nonneg, contribution};
 use super::progress::{Progress, Reporter};
 use super::{LinearError, linspace};
+use crate::core::eigen::EigenSolver;
+use crate::core::linearize::{
+    DEFAULT_EQUILIBRIUM_TOL, Linearizer, inf_norm, param_index, speed_index,
+};
 
 /// One axis of a map: a parameter (possibly the speed) and its values.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -212,7 +215,7 @@ fn cells(
         let zero = neutral_tol * inf_norm(j, n);
         solver
             .solve(j)
-            .map_err(|_| LinearError::NoConvergence { speed: Some(v) })?;
+            .map_err(|_| LinearError::Core(CoreError::NoConvergence { speed: Some(v) }))?;
         solver.predict_from_last();
         let (mut osc, mut div, mut top) = (false, false, f64::NEG_INFINITY);
         for l in &solver.values {

@@ -42,30 +42,27 @@
 //!   model without speed parameter, an empty range or a bad setting is a [`LinearError`].
 
 mod critical;
-mod eigen;
 mod error;
 mod hurwitz;
-mod jacobian;
 mod map;
 mod modes;
 mod progress;
 mod root;
-mod schur;
 mod sweep;
-mod track;
+pub(crate) mod track;
 
+pub use crate::core::{DEFAULT_EQUILIBRIUM_TOL, jacobian, param_index, speed_index};
+pub use crate::core::{Eigen, eigen, eigenvalues};
 pub use critical::{
     CriticalSettings, CriticalSpeeds, Crossing, CrossingKind, Direction, critical_speed,
     critical_speeds,
 };
 pub use ctc_runtime::nalgebra::Complex;
-pub use eigen::{Eigen, eigen, eigenvalues};
 pub use error::LinearError;
 pub use hurwitz::{
     HurwitzReport, characteristic_polynomial, hurwitz, hurwitz_at, hurwitz_determinants,
     hurwitz_stable,
 };
-pub use jacobian::{DEFAULT_EQUILIBRIUM_TOL, jacobian, param_index, speed_index};
 pub use map::{Axis, MapSettings, Region, StabilityMap, stability_map, stability_map_with};
 pub use modes::{
     DEFAULT_NEUTRAL_TOL, EigenSettings, LeftVectors, ModalAnalysis, Mode, ModeSummary, SpeedPoint,

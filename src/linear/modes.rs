@@ -1,16 +1,17 @@
 //! Modes: eigenvalues of `J(speed)` as frequency, damping ratio and a label naming the states
 //! (or state groups) that dominate the eigenvector, at one speed or tracked across a speed sweep.
 
+use crate::core::CoreError;
 use std::borrow::Cow;
 
 use ctc_runtime::nalgebra::Complex;
 use ctc_runtime::{Model, ModelInfo};
 use serde::{Deserialize, Serialize};
 
-use super::eigen::{EigenSolver, descending, modulus};
-use super::jacobian::{DEFAULT_EQUILIBRIUM_TOL, Linearizer, inf_norm};
 use super::track::{Predictor, Tracker};
 use super::{LinearError, kmh};
+use crate::core::eigen::{EigenSolver, descending, modulus};
+use crate::core::linearize::{DEFAULT_EQUILIBRIUM_TOL, Linearizer, inf_norm};
 
 /// One mode at one speed: a real eigenvalue, or a complex pair `m ± jn` reported once, by its
 /// member with `Im ≥ 0`.
@@ -155,11 +156,11 @@ pub(crate) fn check_nonneg(name: &'static str, value: f64) -> Result<(), LinearE
     if value >= 0.0 && value.is_finite() {
         Ok(())
     } else {
-        Err(LinearError::InvalidSetting {
+        Err(LinearError::Core(CoreError::InvalidSetting {
             name,
             value,
             reason: "must be finite and >= 0",
-        })
+        }))
     }
 }
 
@@ -189,7 +190,7 @@ pub fn modal_analysis_with(
     let jnorm = inf_norm(j, n);
     solver
         .solve(j)
-        .map_err(|_| LinearError::NoConvergence { speed: Some(speed) })?;
+        .map_err(|_| LinearError::Core(CoreError::NoConvergence { speed: Some(speed) }))?;
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&a, &b| descending(solver.values[a], solver.values[b]));
     let values: Vec<Complex<f64>> = order.iter().map(|&k| solver.values[k]).collect();
@@ -267,7 +268,7 @@ pub fn eigen_sweep_with(
         }
         solver
             .solve(j)
-            .map_err(|_| LinearError::NoConvergence { speed: Some(speed) })?;
+            .map_err(|_| LinearError::Core(CoreError::NoConvergence { speed: Some(speed) }))?;
         let order = tracker.next(&solver.values, &solver.vectors);
         predictor.push(speed, &solver.values, order);
         let part = if use_left

@@ -7,8 +7,8 @@ use serde::{Deserialize, Serialize};
 
 use super::LinearError;
 use super::critical::{CriticalSettings, CriticalSolver, Crossing, CrossingKind};
-use super::jacobian::{param_index, speed_index};
 use super::progress::{Progress, Reporter};
+use crate::core::linearize::{param_index, speed_index};
 
 /// The critical speeds at one value of the swept parameter.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -4,7 +4,7 @@
 
 use ctc_runtime::nalgebra::Complex;
 
-use super::eigen::{descending, modulus};
+use crate::core::eigen::{descending, modulus};
 
 /// Keeps `n` eigenpair "slots" continuous from one speed to the next.
 ///
@@ -117,7 +117,7 @@ impl Tracker {
 
 /// Predicts each tracked slot's eigenvalue at the next speed of a sweep from its values at the
 /// last (up to) [`PREDICTOR_POINTS`] speeds, by the interpolating polynomial in the speed
-/// (Lagrange form), for use as QR shifts ([`super::eigen::EigenSolver::predictions`]): a shift
+/// (Lagrange form), for use as QR shifts ([`crate::core::eigen::EigenSolver::predictions`]): a shift
 /// close to an eigenvalue deflates it in fewer QR sweeps (on the ESTM at 10,000 speeds, the
 /// cubic needs about 5 sweeps per solve where the last value needs 9). Predictions only steer
 /// the iteration; any value gives the same eigenvalues.

@@ -2,6 +2,7 @@
 //! pseudo-arclength continuation of single-shooting solutions, started from the Hopf normal
 //! form, with each orbit's stability from its Floquet multipliers.
 
+use crate::core::CoreError;
 use ctc_runtime::Model;
 use serde::{Deserialize, Serialize};
 
@@ -183,21 +184,21 @@ pub fn continue_from_hopf(
         }),
     };
     if !(settings.first_amplitude.is_finite() && settings.first_amplitude > 0.0) {
-        return Err(NonlinearError::BadSetting {
+        return Err(NonlinearError::Core(CoreError::InvalidSetting {
             name: "first_amplitude",
             value: settings.first_amplitude,
-            requirement: "must be positive",
-        });
+            reason: "must be positive",
+        }));
     }
     // Rotate q so that q[amp_idx] is real and positive: then x₀ = 2ρ Re q is the point of
     // the orbit where the amplitude state peaks.
     let qk = nalgebra::Complex::new(q[amp_idx][0], q[amp_idx][1]);
     if qk.norm() == 0.0 {
-        return Err(NonlinearError::BadSetting {
+        return Err(NonlinearError::Core(CoreError::InvalidSetting {
             name: "amplitude_state",
             value: 0.0,
-            requirement: "the critical mode does not move this state; choose another",
-        });
+            reason: "the critical mode does not move this state; choose another",
+        }));
     }
     let rot = qk.conj() / qk.norm();
     let re_q: Vec<f64> = q
@@ -332,11 +333,11 @@ fn bordered(
     let m = n + 2;
     let (period, v) = (y[n], y[n + 1]);
     if !(period.is_finite() && period > 0.0 && v.is_finite()) {
-        return Err(NonlinearError::BadSetting {
+        return Err(NonlinearError::Core(CoreError::InvalidSetting {
             name: "period",
             value: period,
-            requirement: "the continuation reached a non-positive period",
-        });
+            reason: "the continuation reached a non-positive period",
+        }));
     }
     let pv = with_speed(model, p, v)?;
     let vf = variational_flow(

@@ -1,33 +1,15 @@
 //! The typed errors of the nonlinear analysis: bad user input, failed integrations, Newton
 //! iterations that do not converge, and models without a Hopf point.
 
-use ctc_runtime::ParamError;
+use crate::core::CoreError;
 
 /// Why a nonlinear analysis could not be carried out. Every message is one line that names the
 /// offending input (a state, parameter or setting) and, where there is one, the fix.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum NonlinearError {
-    /// The parameter slice has the wrong length for the model.
-    #[error("model `{model}` has {expected} parameters, but {got} values were given")]
-    ParamCount {
-        /// The model's name.
-        model: &'static str,
-        /// How many parameters the model has.
-        expected: usize,
-        /// How many values were given.
-        got: usize,
-    },
-    /// A parameter value is NaN or infinite.
-    #[error("parameter `{name}` = {value} is not finite")]
-    NonFiniteParam {
-        /// The parameter's name.
-        name: &'static str,
-        /// Its value.
-        value: f64,
-    },
-    /// The parameter set violates one of the model's `require` conditions.
+    /// A model, parameter, equilibrium or setting failure of the core.
     #[error(transparent)]
-    Params(#[from] ParamError),
+    Core(#[from] CoreError),
     /// A state named by the user does not exist in the model.
     #[error("model `{model}` has no state `{name}`; its states are: {known}")]
     UnknownState {
@@ -48,32 +30,6 @@ pub enum NonlinearError {
         model: &'static str,
         /// The requested input, as text.
         input: String,
-    },
-    /// An input or analysis setting is out of its admissible range.
-    #[error("setting `{name}` = {value}: {requirement}")]
-    BadSetting {
-        /// The setting's name (as on the command line where there is one).
-        name: &'static str,
-        /// The value given.
-        value: f64,
-        /// What it must satisfy.
-        requirement: &'static str,
-    },
-    /// The model declares no speed parameter, but the analysis sweeps speed.
-    #[error(
-        "model `{model}` declares no speed parameter (`speed NAME;`), so it cannot be swept in speed"
-    )]
-    NoSpeed {
-        /// The model's name.
-        model: &'static str,
-    },
-    /// The origin is not an equilibrium of the unforced model.
-    #[error("x = 0 is not an equilibrium of model `{model}` at zero input (|f(0)| = {residual:e})")]
-    NotAnEquilibrium {
-        /// The model's name.
-        model: &'static str,
-        /// The norm of the right-hand side at the origin.
-        residual: f64,
     },
     /// The model produced a non-finite value where a finite one is needed.
     #[error(

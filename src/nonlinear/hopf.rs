@@ -2,12 +2,13 @@
 //! coefficient, which decides whether the limit cycles born there are stable (supercritical)
 //! or unstable (subcritical).
 
+use crate::core::CoreError;
 use ctc_runtime::Model;
 use serde::{Deserialize, Serialize};
 
 use super::error::{NonlinearError, Result};
 use super::linalg::{C64, cdot, eigen, eigenvalues, norm, solve, solve_complex};
-use super::model::{check_params, jacobian0, rhs0, speed_index, with_speed};
+use super::model::{check_params, jacobian0, speed_index, with_speed};
 
 /// Settings of the Hopf search and the normal-form computation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -151,11 +152,11 @@ pub fn find_hopf(model: &dyn Model, p: &[f64], settings: &HopfSettings) -> Resul
     speed_index(model)?;
     let (v_min, v_max) = (settings.v_min, settings.v_max);
     if !(v_min.is_finite() && v_max.is_finite() && v_min < v_max) {
-        return Err(NonlinearError::BadSetting {
+        return Err(NonlinearError::Core(CoreError::InvalidSetting {
             name: "speed range",
             value: v_max,
-            requirement: "needs finite v_min < v_max",
-        });
+            reason: "needs finite v_min < v_max",
+        }));
     }
     let grid = settings.grid.max(1);
     let abscissa = |v: f64| -> Result<C64> { spectral_abscissa(model, &with_speed(model, p, v)?) };
@@ -245,18 +246,10 @@ pub fn hopf_at(
     })
 }
 
-/// Errors unless `f(0, 0; p) = 0` (to `10⁻⁹` in the max norm).
+/// Errors unless `x = 0` is an equilibrium at `p` ([`crate::core::check_equilibrium`]: the
+/// linearisation's test, `‖f(0, 0)‖∞ ≤ 10⁻⁹ · max(1, ‖J‖∞)`).
 pub(crate) fn check_equilibrium(model: &dyn Model, p: &[f64]) -> Result<()> {
-    let n = model.info().n();
-    let f = rhs0(model, &vec![0.0; n], p);
-    let r = f.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    if r.is_nan() || r > 1e-9 {
-        return Err(NonlinearError::NotAnEquilibrium {
-            model: model.info().name,
-            residual: r,
-        });
-    }
-    Ok(())
+    Ok(crate::core::check_equilibrium(model, p)?)
 }
 
 /// The first Lyapunov coefficient of the equilibrium `x = 0` at parameters `p` where the
@@ -291,11 +284,11 @@ pub fn first_lyapunov(model: &dyn Model, p: &[f64], fd_step: f64) -> Result<Lyap
     check_params(model, p)?;
     check_equilibrium(model, p)?;
     if !(fd_step.is_finite() && fd_step > 0.0) {
-        return Err(NonlinearError::BadSetting {
+        return Err(NonlinearError::Core(CoreError::InvalidSetting {
             name: "fd_step",
             value: fd_step,
-            requirement: "must be positive",
-        });
+            reason: "must be positive",
+        }));
     }
     let n = model.info().n();
     let a = jacobian0(model, &vec![0.0; n], p);

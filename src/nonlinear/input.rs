@@ -2,6 +2,7 @@
 //! whole number of cycles, applied to the model's first input (the ESTM's steering-wheel
 //! angle `delta_H`); all other inputs stay zero.
 
+use crate::core::CoreError;
 use std::fmt;
 
 use serde::{Deserialize, Serialize};
@@ -39,11 +40,11 @@ impl Input {
     /// positive.
     pub fn validate(&self) -> Result<()> {
         let bad = |name, value: f64, requirement| {
-            Err(NonlinearError::BadSetting {
+            Err(NonlinearError::Core(CoreError::InvalidSetting {
                 name,
                 value,
-                requirement,
-            })
+                reason: requirement,
+            }))
         };
         match *self {
             Input::None => Ok(()),

@@ -1,5 +1,13 @@
 //! Dense linear algebra on small column-major matrices: eigen-decompositions (faer) and linear
 //! solves (nalgebra's LU with partial pivoting), with failures as typed errors.
+//!
+//! Why the nonlinear code still calls faer's dense eigen solver and not the core's
+//! ([`crate::core::eigen`]): the first Lyapunov coefficient is a finite-difference quantity
+//! whose round-off (≈ 10⁻¹⁰ absolute, see `HopfPoint::l1_error`) is re-drawn by any change in
+//! the last bit of the eigenvector `q`, and the Floquet stability of a degenerate (linear)
+//! model's cycles is decided by multipliers `1 ± 10⁻¹³`. Switching solvers moves `l₁` by
+//! ≈ 3·10⁻⁷ relative and flips such flags, beyond the 10⁻⁸ the golden outputs allow; that
+//! switch is left to a decision on the golden outputs (issue 10).
 
 use nalgebra::{Complex, DMatrix, DVector};
 

@@ -1,5 +1,5 @@
-//! Small helpers on a `&dyn Model` shared by the nonlinear analyses: parameter checks, the
-//! speed parameter, initial states by name, and the model's snake-case name.
+//! Small helpers on a `&dyn Model` shared by the nonlinear analyses: parameter checks and the
+//! speed parameter (both the core's), initial states by name, the articulation state.
 
 use ctc_runtime::Model;
 
@@ -7,31 +7,15 @@ use super::error::{NonlinearError, Result};
 
 pub use crate::core::snake_name;
 
-/// Checks a parameter slice: right length, all finite, and the model's `require` conditions.
+/// Checks a parameter slice: right length, all finite, and the model's `require` conditions
+/// ([`crate::core::check_params`]).
 pub fn check_params(model: &dyn Model, p: &[f64]) -> Result<()> {
-    let info = model.info();
-    if p.len() != info.np() {
-        return Err(NonlinearError::ParamCount {
-            model: info.name,
-            expected: info.np(),
-            got: p.len(),
-        });
-    }
-    if let Some((i, &v)) = p.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(NonlinearError::NonFiniteParam {
-            name: info.params[i].name,
-            value: v,
-        });
-    }
-    model.validate(p)?;
-    Ok(())
+    Ok(crate::core::check_params(model, p)?)
 }
 
-/// The index of the model's speed parameter, or [`NonlinearError::NoSpeed`].
+/// The index of the model's speed parameter, or [`crate::core::CoreError::NoSpeed`].
 pub fn speed_index(model: &dyn Model) -> Result<usize> {
-    model.info().speed_index().ok_or(NonlinearError::NoSpeed {
-        model: model.info().name,
-    })
+    Ok(crate::core::speed_index(model)?)
 }
 
 /// The speed parameter's value in `p`, if the model has one.

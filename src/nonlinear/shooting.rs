@@ -2,6 +2,7 @@
 //! condition `φ(T, x₀) = x₀` with a phase condition, the monodromy matrix from the variational
 //! equations integrated with the model's own Jacobian, and the orbit's amplitudes.
 
+use crate::core::CoreError;
 use ctc_runtime::Model;
 use serde::{Deserialize, Serialize};
 
@@ -160,11 +161,11 @@ pub(crate) fn check_guess(n: usize, x0: &[f64], period: f64) -> Result<()> {
         )));
     }
     if !(period.is_finite() && period > 0.0) {
-        return Err(NonlinearError::BadSetting {
+        return Err(NonlinearError::Core(CoreError::InvalidSetting {
             name: "period",
             value: period,
-            requirement: "an orbit's period must be positive",
-        });
+            reason: "an orbit's period must be positive",
+        }));
     }
     Ok(())
 }

@@ -2,6 +2,7 @@
 //! under an open-loop steering input, with divergence detection, a serde summary and a CSV
 //! writer.
 
+use crate::core::CoreError;
 use std::cell::{Cell, RefCell};
 use std::io::Write;
 
@@ -49,11 +50,11 @@ impl DivergenceBounds {
     pub fn resolve(&self, model: &dyn Model) -> Result<Vec<f64>> {
         let positive = |name, v: f64| {
             if v.is_nan() || v <= 0.0 {
-                Err(NonlinearError::BadSetting {
+                Err(NonlinearError::Core(CoreError::InvalidSetting {
                     name,
                     value: v,
-                    requirement: "a divergence bound must be positive",
-                })
+                    reason: "a divergence bound must be positive",
+                }))
             } else {
                 Ok(v)
             }
@@ -97,11 +98,11 @@ impl Default for SimSettings {
 impl SimSettings {
     fn validate(&self) -> Result<()> {
         let bad = |name, value, requirement| {
-            Err(NonlinearError::BadSetting {
+            Err(NonlinearError::Core(CoreError::InvalidSetting {
                 name,
                 value,
-                requirement,
-            })
+                reason: requirement,
+            }))
         };
         if !(self.t_end.is_finite() && self.t_end > 0.0) {
             return bad("t_end", self.t_end, "must be a positive number of seconds");

@@ -8,7 +8,7 @@ use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{ComputeEigenvectors, evd_real, evd_scratch};
 use faer::{Mat, MatRef, Par};
 
-use super::LinearError;
+use super::CoreError;
 use super::schur::{LARGE, Schur};
 
 /// An eigendecomposition `J V = V Λ` of a real matrix `J`.
@@ -28,12 +28,12 @@ pub struct Eigen {
 ///
 /// Fails on a non-square matrix, a non-finite entry, or (very rarely) when the QR iteration does
 /// not converge. A defective matrix still returns `n` vectors, some of them (nearly) parallel.
-pub fn eigen(j: &DMatrix<f64>) -> Result<Eigen, LinearError> {
+pub fn eigen(j: &DMatrix<f64>) -> Result<Eigen, CoreError> {
     let n = check_matrix(j)?;
     let mut solver = EigenSolver::new(n, true);
     solver
         .solve(j.as_slice())
-        .map_err(|_| LinearError::NoConvergence { speed: None })?;
+        .map_err(|_| CoreError::NoConvergence { speed: None })?;
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&a, &b| descending(solver.values[a], solver.values[b]));
     let values = order.iter().map(|&k| solver.values[k]).collect();
@@ -42,12 +42,12 @@ pub fn eigen(j: &DMatrix<f64>) -> Result<Eigen, LinearError> {
 }
 
 /// The eigenvalues of the square matrix `j` (no vectors), sorted as in [`Eigen::values`].
-pub fn eigenvalues(j: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, LinearError> {
+pub fn eigenvalues(j: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, CoreError> {
     let n = check_matrix(j)?;
     let mut solver = EigenSolver::new(n, false);
     solver
         .solve(j.as_slice())
-        .map_err(|_| LinearError::NoConvergence { speed: None })?;
+        .map_err(|_| CoreError::NoConvergence { speed: None })?;
     let mut values = solver.values;
     values.sort_by(|&a, &b| descending(a, b));
     Ok(values)
@@ -66,13 +66,13 @@ pub(crate) fn descending(a: Complex<f64>, b: Complex<f64>) -> std::cmp::Ordering
 }
 
 /// Checks that `j` is square and finite; returns its order.
-pub(crate) fn check_matrix(j: &DMatrix<f64>) -> Result<usize, LinearError> {
+pub(crate) fn check_matrix(j: &DMatrix<f64>) -> Result<usize, CoreError> {
     let (rows, cols) = j.shape();
     if rows != cols {
-        return Err(LinearError::NotSquare { rows, cols });
+        return Err(CoreError::NotSquare { rows, cols });
     }
     if let Some(k) = j.iter().position(|v| !v.is_finite()) {
-        return Err(LinearError::NonFiniteMatrix {
+        return Err(CoreError::NonFiniteMatrix {
             row: k % rows,
             col: k / rows,
             value: j[k],
@@ -444,7 +444,7 @@ mod tests {
                     assert!(d <= 1e-10 * norm, "n = {n}: {l} vs {}", faer.values[m]);
                     let v = &small.vectors[k * n..(k + 1) * n];
                     let u = &faer.vectors[m * n..(m + 1) * n];
-                    let mac = super::super::track::mac(v, u);
+                    let mac = crate::linear::track::mac(v, u);
                     assert!(1.0 - mac < 1e-8, "n = {n}: MAC {mac} for {l}");
                 }
             }

@@ -1,10 +1,10 @@
-//! The Jacobian `J = ∂f/∂x` at the equilibrium `x = 0, u = 0`, evaluated for one speed at a time
+//! Linearisation: the Jacobian `J = ∂f/∂x` at the equilibrium `x = 0, u = 0`, evaluated for one speed at a time
 //! with every check the analysis relies on (parameter count, `require` conditions, equilibrium,
 //! finiteness).
 
 use ctc_runtime::{Model, ModelInfo, nalgebra::DMatrix};
 
-use super::LinearError;
+use super::CoreError;
 
 /// The default of every `equilibrium_tol` setting: `‖f(0, 0)‖∞ ≤ 1e-9 · max(1, ‖J‖∞)`.
 pub const DEFAULT_EQUILIBRIUM_TOL: f64 = 1e-9;
@@ -15,29 +15,25 @@ pub const DEFAULT_EQUILIBRIUM_TOL: f64 = 1e-9;
 /// ignored and replaced by `speed`. Fails if the model has no speed parameter, rejects the
 /// parameters ([`Model::validate`]), if `f(0, 0) ≠ 0` (beyond [`DEFAULT_EQUILIBRIUM_TOL`]) or if
 /// any entry of `f` or `J` is not finite.
-pub fn jacobian(
-    model: &dyn Model,
-    params: &[f64],
-    speed: f64,
-) -> Result<DMatrix<f64>, LinearError> {
+pub fn jacobian(model: &dyn Model, params: &[f64], speed: f64) -> Result<DMatrix<f64>, CoreError> {
     let mut lin = Linearizer::new(model, params, DEFAULT_EQUILIBRIUM_TOL)?;
     let n = lin.n();
     let j = lin.eval(speed)?;
     Ok(DMatrix::from_column_slice(n, n, j))
 }
 
-/// The index of the speed parameter of `model`, or [`LinearError::NoSpeed`].
-pub fn speed_index(model: &dyn Model) -> Result<usize, LinearError> {
+/// The index of the speed parameter of `model`, or [`CoreError::NoSpeed`].
+pub fn speed_index(model: &dyn Model) -> Result<usize, CoreError> {
     let info = model.info();
     info.speed_index()
-        .ok_or(LinearError::NoSpeed { model: info.name })
+        .ok_or(CoreError::NoSpeed { model: info.name })
 }
 
-/// The index of the parameter `name` of `model`, or [`LinearError::UnknownParam`].
-pub fn param_index(model: &dyn Model, name: &str) -> Result<usize, LinearError> {
+/// The index of the parameter `name` of `model`, or [`CoreError::UnknownParam`].
+pub fn param_index(model: &dyn Model, name: &str) -> Result<usize, CoreError> {
     let info = model.info();
     info.param_index(name)
-        .ok_or_else(|| LinearError::UnknownParam {
+        .ok_or_else(|| CoreError::UnknownParam {
             model: info.name,
             name: name.to_owned(),
         })
@@ -63,15 +59,15 @@ impl<'m> Linearizer<'m> {
         model: &'m dyn Model,
         params: &[f64],
         equilibrium_tol: f64,
-    ) -> Result<Self, LinearError> {
+    ) -> Result<Self, CoreError> {
         let info = model.info();
         let speed_index = speed_index(model)?;
         let n = info.n();
         if n == 0 {
-            return Err(LinearError::NoStates { model: info.name });
+            return Err(CoreError::NoStates { model: info.name });
         }
         if params.len() != info.np() {
-            return Err(LinearError::ParamCount {
+            return Err(CoreError::ParamCount {
                 model: info.name,
                 expected: info.np(),
                 got: params.len(),
@@ -82,13 +78,13 @@ impl<'m> Linearizer<'m> {
             .enumerate()
             .find(|&(i, v)| i != speed_index && !v.is_finite())
         {
-            return Err(LinearError::NonFiniteParam {
+            return Err(CoreError::NonFiniteParam {
                 param: info.params[i].name,
                 value,
             });
         }
         if equilibrium_tol.is_nan() || equilibrium_tol < 0.0 {
-            return Err(LinearError::InvalidSetting {
+            return Err(CoreError::InvalidSetting {
                 name: "equilibrium_tol",
                 value: equilibrium_tol,
                 reason: "must be >= 0",
@@ -123,9 +119,9 @@ impl<'m> Linearizer<'m> {
     }
 
     /// Sets parameter `index` (not the speed, which [`Linearizer::eval`] sets) to `value`.
-    pub(crate) fn set_param(&mut self, index: usize, value: f64) -> Result<(), LinearError> {
+    pub(crate) fn set_param(&mut self, index: usize, value: f64) -> Result<(), CoreError> {
         if !value.is_finite() {
-            return Err(LinearError::NonFiniteParam {
+            return Err(CoreError::NonFiniteParam {
                 param: self.info.params[index].name,
                 value,
             });
@@ -135,9 +131,9 @@ impl<'m> Linearizer<'m> {
     }
 
     /// `J(speed)`, column-major, after all checks.
-    pub(crate) fn eval(&mut self, speed: f64) -> Result<&[f64], LinearError> {
+    pub(crate) fn eval(&mut self, speed: f64) -> Result<&[f64], CoreError> {
         if !speed.is_finite() {
-            return Err(LinearError::NonFiniteParam {
+            return Err(CoreError::NonFiniteParam {
                 param: self.info.params[self.speed_index].name,
                 value: speed,
             });
@@ -145,14 +141,17 @@ impl<'m> Linearizer<'m> {
         self.p[self.speed_index] = speed;
         self.model
             .validate(&self.p)
-            .map_err(|source| LinearError::Invalid { speed, source })?;
+            .map_err(|source| CoreError::Invalid {
+                speed: Some(speed),
+                source,
+            })?;
         let n = self.n();
         // The Jacobian first: its non-finite entries name a state pair, the more useful report.
         self.model
             .jacobian(&self.x, &self.u, &self.p, &mut self.jac);
         if let Some((k, &value)) = self.jac.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             let (row, col) = (k % n, k / n);
-            return Err(LinearError::NonFinite {
+            return Err(CoreError::NonFinite {
                 what: "Jacobian",
                 entry: format!("∂f({})/∂{}", self.info.states[row], self.info.states[col]),
                 value,
@@ -170,33 +169,68 @@ impl<'m> Linearizer<'m> {
         }
         self.model.rhs(&self.x, &self.u, &self.p, &mut self.f);
         if let Some((i, &value)) = self.f.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(LinearError::NonFinite {
+            return Err(CoreError::NonFinite {
                 what: "right-hand side",
                 entry: format!("f({})", self.info.states[i]),
                 value,
                 speed,
             });
         }
-        let norm = inf_norm(&self.jac, n);
-        let tolerance = self.equilibrium_tol * norm.max(1.0);
-        let (imax, residual) =
-            self.f
-                .iter()
-                .copied()
-                .enumerate()
-                .fold((0, 0.0_f64), |acc, (i, v)| {
-                    if v.abs() > acc.1.abs() { (i, v) } else { acc }
-                });
-        if residual.abs() > tolerance {
-            return Err(LinearError::NotEquilibrium {
-                speed,
-                state: self.info.states[imax],
-                residual,
-                tolerance,
-            });
-        }
+        check_residual(
+            self.info,
+            &self.f,
+            &self.jac,
+            self.equilibrium_tol,
+            Some(speed),
+        )?;
         Ok(&self.jac)
     }
+}
+
+/// The equilibrium test on a right-hand side `f` already evaluated at `x = 0, u = 0`, with
+/// the Jacobian `jac` there (column-major): `‖f‖∞ ≤ tol · max(1, ‖J‖∞)`, the one tolerance
+/// of the crate (default [`DEFAULT_EQUILIBRIUM_TOL`]; relative to `‖J‖∞` so that it does not
+/// depend on the units of the states).
+fn check_residual(
+    info: &ModelInfo,
+    f: &[f64],
+    jac: &[f64],
+    equilibrium_tol: f64,
+    speed: Option<f64>,
+) -> Result<(), CoreError> {
+    let norm = inf_norm(jac, f.len());
+    let tolerance = equilibrium_tol * norm.max(1.0);
+    let (imax, residual) = f
+        .iter()
+        .copied()
+        .enumerate()
+        .fold((0, 0.0_f64), |acc, (i, v)| {
+            if v.abs() > acc.1.abs() { (i, v) } else { acc }
+        });
+    if residual.is_nan() || residual.abs() > tolerance {
+        return Err(CoreError::NotEquilibrium {
+            speed,
+            state: info.states[imax],
+            residual,
+            tolerance,
+        });
+    }
+    Ok(())
+}
+
+/// Checks that `x = 0, u = 0` is an equilibrium of `model` at the full parameter set `p`
+/// (whatever its speed): `‖f(0, 0; p)‖∞ ≤ DEFAULT_EQUILIBRIUM_TOL · max(1, ‖J‖∞)`, the same
+/// test the linearisation applies at every speed.
+pub fn check_equilibrium(model: &dyn Model, p: &[f64]) -> Result<(), CoreError> {
+    let info = model.info();
+    let n = info.n();
+    let (x, u) = (vec![0.0; n], vec![0.0; info.nu()]);
+    let mut f = vec![0.0; n];
+    let mut jac = vec![0.0; n * n];
+    model.rhs(&x, &u, p, &mut f);
+    model.jacobian(&x, &u, p, &mut jac);
+    let speed = info.speed_index().and_then(|k| p.get(k).copied());
+    check_residual(info, &f, &jac, DEFAULT_EQUILIBRIUM_TOL, speed)
 }
 
 /// `‖J‖∞`, the largest absolute row sum of the column-major `n × n` matrix `j`.
