@@ -66,6 +66,10 @@ fn malformed_ranges_name_the_flag() {
     );
     check(
         &["analyze", "--speeds", "10:60:1"],
+        &["--speeds", "N = 1", "needs FROM = TO"],
+    );
+    check(
+        &["analyze", "--speeds", "10:60:0"],
         &["--speeds", "N must be"],
     );
     check(

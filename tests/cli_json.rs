@@ -285,3 +285,28 @@ fn speed_may_be_either_map_axis() {
         }
     }
 }
+
+#[test]
+fn analyze_speeds_27_27_1_gives_that_single_point() {
+    // Guards issue 10: a single speed (`--speeds 27:27:1`, `--speed 27`) was refused ("FROM
+    // must be below TO", "N must be an integer from 2"); it is the analysis at that speed.
+    let a = json(&["analyze", "estm", "--speeds", "27:27:1", "--json"]);
+    let b = json(&["analyze", "estm", "--speed", "27", "--json"]);
+    assert_eq!(a, b);
+    let points = a["points"].as_array().unwrap();
+    assert_eq!(points.len(), 1);
+    assert_eq!(f(&points[0]["speed"]), 27.0);
+    assert!(!points[0]["modes"].as_array().unwrap().is_empty());
+    assert_eq!(a["crossings"].as_array().unwrap().len(), 0);
+    assert_eq!(a["stable_at_min"], points[0]["stable"]);
+    assert!(
+        a["hurwitz"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|h| h["agree"] == true)
+    );
+    let bad = cli_support::ctc(&["analyze", "estm", "--speeds", "27:28:1"]);
+    assert_eq!(bad.code, 2);
+    assert!(bad.stderr.contains("needs FROM = TO"), "{}", bad.stderr);
+}

@@ -109,8 +109,17 @@ pub struct AnalyzeArgs {
     pub model: ModelArgs,
     /// The speeds [m/s]: N equally spaced values from FROM to TO, e.g. `10:60:251`. Default: a
     /// range around the critical speed.
+    /// (`V:V:1` is the single speed V.)
     #[arg(long, value_name = "FROM:TO:N", allow_hyphen_values = true)]
     pub speeds: Option<String>,
+    /// A single speed [m/s]: the same as `--speeds V:V:1`.
+    #[arg(
+        long,
+        value_name = "V",
+        conflicts_with = "speeds",
+        allow_hyphen_values = true
+    )]
+    pub speed: Option<f64>,
     #[command(flatten)]
     pub out: OutArgs,
 }

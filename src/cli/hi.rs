@@ -142,9 +142,28 @@ impl Grid {
         Ok(Self { lo, hi, n })
     }
 
+    /// Parses `FROM:TO:N` given by `flag` like [`Grid::parse`], and also `V:V:1`, the single
+    /// value `V`.
+    pub fn parse_or_single(flag: &str, spec: &str) -> Result<Self, CliError> {
+        let parts: Vec<&str> = spec.split(':').collect();
+        if let [lo, hi, n] = parts[..]
+            && n.trim() == "1"
+        {
+            let (lo, hi) = (number(flag, spec, lo)?, number(flag, spec, hi)?);
+            if lo != hi {
+                return Err(usage(flag, spec, "a single value (N = 1) needs FROM = TO"));
+            }
+            return Ok(Self { lo, hi, n: 1 });
+        }
+        Self::parse(flag, spec)
+    }
+
     /// The values, `lo` and `hi` included exactly, all between them (also when `hi - lo`
     /// overflows, e.g. `-1e308:1e308`).
     pub fn values(&self) -> Vec<f64> {
+        if self.n == 1 {
+            return vec![self.hi];
+        }
         let last = (self.n - 1) as f64;
         let step = (self.hi - self.lo) / last;
         (0..self.n)

@@ -15,7 +15,7 @@ use serde::Serialize;
 
 use super::args::{AnalyzeArgs, CriticalArgs, MapArgs, SweepArgs};
 use super::hi::{Grid, Setup, parse_axis, parse_range, parse_variant};
-use super::text::{Table, fixed, short, sig};
+use super::text::{Table, fixed, num, short, sig};
 use super::{CliError, finish, open_out, print, print_json, written_text};
 
 /// The most grid cells `ctc map` evaluates, over the base map and its variants together (an
@@ -61,9 +61,18 @@ struct HurwitzCheck {
 pub fn analyze(args: &AnalyzeArgs) -> Result<(), CliError> {
     let setup = Setup::resolve(&args.model)?;
     let (model, p) = (setup.model, setup.params.values());
-    let (grid, spec) = match &args.speeds {
-        Some(s) => (Grid::parse("--speeds", s)?, s.clone()),
-        None => {
+    let (grid, spec) = match (&args.speeds, args.speed) {
+        (Some(s), _) => (Grid::parse_or_single("--speeds", s)?, s.clone()),
+        (None, Some(v)) => {
+            let spec = num(v);
+            if !v.is_finite() {
+                return Err(CliError::Usage(format!(
+                    "--speed {spec}: give a finite speed in m/s"
+                )));
+            }
+            (Grid { lo: v, hi: v, n: 1 }, spec)
+        }
+        (None, None) => {
             let g = default_speeds(&setup)?;
             let spec = format!("{}:{}:{}", g.lo, g.hi, g.n);
             (g, spec)
@@ -74,13 +83,27 @@ pub fn analyze(args: &AnalyzeArgs) -> Result<(), CliError> {
     let out = open_out(&args.out)?;
 
     let points = linear::eigen_sweep(model, p, &speeds)?;
-    let settings = CriticalSettings {
-        speed_min: grid.lo,
-        speed_max: grid.hi,
-        samples: grid.n.max(100),
-        ..CriticalSettings::default()
+    let crit = if grid.n == 1 {
+        // A single speed: no range to search, no crossing; stable as the point is.
+        let stable = points.first().is_some_and(|pt| pt.stable);
+        CriticalSpeeds {
+            crossings: Vec::new(),
+            oscillatory: Vec::new(),
+            divergent: Vec::new(),
+            speed_min: grid.lo,
+            speed_max: grid.hi,
+            stable_at_min: stable,
+            stable_at_max: stable,
+        }
+    } else {
+        let settings = CriticalSettings {
+            speed_min: grid.lo,
+            speed_max: grid.hi,
+            samples: grid.n.max(100),
+            ..CriticalSettings::default()
+        };
+        linear::critical_speeds(model, p, &settings)?
     };
-    let crit = linear::critical_speeds(model, p, &settings)?;
     let hurwitz = hurwitz_checks(&setup, &points, &crit)?;
     let report = AnalyzeJson {
         model: setup.name,
