@@ -2,7 +2,7 @@
 //! parameter set ([`Setup`]), and the ranges and grids given as `FROM:TO[:N]` strings.
 //! Every failure is a [`CliError::Usage`] (or a typed library error) that names the flag.
 
-use ctc::params::{ParamSet, did_you_mean};
+use ctc::params::{ParamSet, suggest};
 use ctc::registry::Registry;
 use ctc_runtime::Model;
 
@@ -52,16 +52,29 @@ impl Setup {
         match info.param_index(param) {
             Some(i) => Ok(info.params[i].name),
             None => {
-                let hint = match did_you_mean(param, info.params.iter().map(|p| p.name)) {
-                    Some(s) => format!("did you mean `{s}`?"),
-                    None => format!("see `ctc params {}` for the names", self.name),
-                };
+                let hint = suggest(param, info.params.iter().map(|p| p.name), || {
+                    format!("see `ctc params {}` for the names", self.name)
+                });
                 Err(CliError::Usage(format!(
                     "{flag}: unknown parameter `{param}` for model `{}`; {hint}",
                     self.name
                 )))
             }
         }
+    }
+
+    /// The index of the state `name` given by `flag` (with a suggestion if there is none).
+    pub fn state_index(&self, name: &str, flag: &str) -> Result<usize, CliError> {
+        let info = self.model.info();
+        info.state_index(name).ok_or_else(|| {
+            let hint = suggest(name, info.states.iter().copied(), || {
+                format!("its states are {}", info.states.join(", "))
+            });
+            CliError::Usage(format!(
+                "{flag}: model `{}` has no state `{name}`; {hint}",
+                self.name
+            ))
+        })
     }
 
     /// Checks the model's `require` conditions with `param` set to each of `values` (given by
@@ -129,9 +142,28 @@ impl Grid {
         Ok(Self { lo, hi, n })
     }
 
+    /// Parses `FROM:TO:N` given by `flag` like [`Grid::parse`], and also `V:V:1`, the single
+    /// value `V`.
+    pub fn parse_or_single(flag: &str, spec: &str) -> Result<Self, CliError> {
+        let parts: Vec<&str> = spec.split(':').collect();
+        if let [lo, hi, n] = parts[..]
+            && n.trim() == "1"
+        {
+            let (lo, hi) = (number(flag, spec, lo)?, number(flag, spec, hi)?);
+            if lo != hi {
+                return Err(usage(flag, spec, "a single value (N = 1) needs FROM = TO"));
+            }
+            return Ok(Self { lo, hi, n: 1 });
+        }
+        Self::parse(flag, spec)
+    }
+
     /// The values, `lo` and `hi` included exactly, all between them (also when `hi - lo`
     /// overflows, e.g. `-1e308:1e308`).
     pub fn values(&self) -> Vec<f64> {
+        if self.n == 1 {
+            return vec![self.hi];
+        }
         let last = (self.n - 1) as f64;
         let step = (self.hi - self.lo) / last;
         (0..self.n)

@@ -15,6 +15,7 @@ mod info;
 mod stability;
 mod text;
 
+use ctc::core::CoreError;
 use std::io::{self, Write};
 use std::process::ExitCode;
 
@@ -62,19 +63,19 @@ impl CliError {
         match self {
             CliError::Usage(_) | CliError::Registry(_) | CliError::Output(_) => 2,
             CliError::Linear(e) => match e {
-                LinearError::NonFinite { .. }
-                | LinearError::NotEquilibrium { .. }
-                | LinearError::NoConvergence { .. }
-                | LinearError::NonFiniteMatrix { .. }
-                | LinearError::InvalidPolynomial { .. }
-                | LinearError::NotSquare { .. }
-                | LinearError::ParamCount { .. } => 1,
-                _ => 2,
+                LinearError::Core(e) => core_exit_code(e),
+                LinearError::InvalidPolynomial { .. } => 1,
+                LinearError::BadAxis { .. } | LinearError::InvalidRange { .. } => 2,
             },
             CliError::Nonlinear(e) => dynamics::exit_code(e),
             CliError::Plot(_) | CliError::Stdout(_) | CliError::Json(_) => 1,
         }
     }
+}
+
+/// 2 for an error in what was asked for, 1 for a numerical failure.
+pub(crate) fn core_exit_code(e: &CoreError) -> u8 {
+    if e.is_input_error() { 2 } else { 1 }
 }
 
 /// Parses the command line, runs the command and reports errors; the process's exit status.
@@ -220,4 +221,28 @@ pub(crate) fn print_json<T: serde::Serialize + ?Sized>(value: &T) -> Result<(), 
     let mut text = serde_json::to_string_pretty(value)?;
     text.push('\n');
     print(&text)
+}
+
+/// The `--out` directory asked for, opened for atomic writing (before the analysis runs, so a
+/// bad target fails fast).
+pub(crate) fn open_out(args: &args::OutArgs) -> Result<Option<ctc::output::OutDir>, CliError> {
+    Ok(args
+        .out
+        .as_deref()
+        .map(ctc::output::OutDir::create)
+        .transpose()?)
+}
+
+/// Commits `out` into place; the directory written.
+pub(crate) fn finish(out: ctc::output::OutDir) -> Result<std::path::PathBuf, CliError> {
+    let target = out.target().to_owned();
+    out.commit()?;
+    Ok(target)
+}
+
+/// `"\nWrote results to DIR\n"`, or nothing without `--out`.
+pub(crate) fn written_text(dir: Option<&std::path::Path>) -> String {
+    dir.map_or_else(String::new, |d| {
+        format!("\nWrote results to {}\n", d.display())
+    })
 }

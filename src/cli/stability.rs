@@ -3,8 +3,8 @@
 //! writes CSV tables, SVG plots, the JSON and the parameters used.
 
 use std::collections::BTreeMap;
-use std::path::Path;
 
+use ctc::core::{KMH_PER_MS, kmh};
 use ctc::linear::{
     self, CriticalSettings, CriticalSpeeds, Crossing, CrossingKind, Direction, HurwitzReport,
     Progress, Region, SpeedPoint, StabilityMap,
@@ -13,10 +13,10 @@ use ctc::output::{Cell, CsvTable, OutDir};
 use ctc::plot::{self, Curve, LineChart, LocusBranch, MapGrid, Secondary, VLine, Zone};
 use serde::Serialize;
 
-use super::args::{AnalyzeArgs, CriticalArgs, MapArgs, OutArgs, SweepArgs};
+use super::args::{AnalyzeArgs, CriticalArgs, MapArgs, SweepArgs};
 use super::hi::{Grid, Setup, parse_axis, parse_range, parse_variant};
-use super::text::{Table, fixed, short, sig};
-use super::{CliError, print, print_json};
+use super::text::{Table, fixed, num, short, sig};
+use super::{CliError, finish, open_out, print, print_json, written_text};
 
 /// The most grid cells `ctc map` evaluates, over the base map and its variants together (an
 /// eigenvalue problem each; 10,000 ESTM cells take about 3 s in a debug build).
@@ -61,9 +61,18 @@ struct HurwitzCheck {
 pub fn analyze(args: &AnalyzeArgs) -> Result<(), CliError> {
     let setup = Setup::resolve(&args.model)?;
     let (model, p) = (setup.model, setup.params.values());
-    let (grid, spec) = match &args.speeds {
-        Some(s) => (Grid::parse("--speeds", s)?, s.clone()),
-        None => {
+    let (grid, spec) = match (&args.speeds, args.speed) {
+        (Some(s), _) => (Grid::parse_or_single("--speeds", s)?, s.clone()),
+        (None, Some(v)) => {
+            let spec = num(v);
+            if !v.is_finite() {
+                return Err(CliError::Usage(format!(
+                    "--speed {spec}: give a finite speed in m/s"
+                )));
+            }
+            (Grid { lo: v, hi: v, n: 1 }, spec)
+        }
+        (None, None) => {
             let g = default_speeds(&setup)?;
             let spec = format!("{}:{}:{}", g.lo, g.hi, g.n);
             (g, spec)
@@ -74,13 +83,27 @@ pub fn analyze(args: &AnalyzeArgs) -> Result<(), CliError> {
     let out = open_out(&args.out)?;
 
     let points = linear::eigen_sweep(model, p, &speeds)?;
-    let settings = CriticalSettings {
-        speed_min: grid.lo,
-        speed_max: grid.hi,
-        samples: grid.n.max(100),
-        ..CriticalSettings::default()
+    let crit = if grid.n == 1 {
+        // A single speed: no range to search, no crossing; stable as the point is.
+        let stable = points.first().is_some_and(|pt| pt.stable);
+        CriticalSpeeds {
+            crossings: Vec::new(),
+            oscillatory: Vec::new(),
+            divergent: Vec::new(),
+            speed_min: grid.lo,
+            speed_max: grid.hi,
+            stable_at_min: stable,
+            stable_at_max: stable,
+        }
+    } else {
+        let settings = CriticalSettings {
+            speed_min: grid.lo,
+            speed_max: grid.hi,
+            samples: grid.n.max(100),
+            ..CriticalSettings::default()
+        };
+        linear::critical_speeds(model, p, &settings)?
     };
-    let crit = linear::critical_speeds(model, p, &settings)?;
     let hurwitz = hurwitz_checks(&setup, &points, &crit)?;
     let report = AnalyzeJson {
         model: setup.name,
@@ -110,8 +133,8 @@ pub fn analyze(args: &AnalyzeArgs) -> Result<(), CliError> {
         grid.n,
         short(grid.lo),
         short(grid.hi),
-        fixed(3.6 * grid.lo, 1),
-        fixed(3.6 * grid.hi, 1)
+        fixed(kmh(grid.lo), 1),
+        fixed(kmh(grid.hi), 1)
     );
     s.push_str(&critical_text(&crit));
     s.push_str("\nModes at selected speeds (complex pairs once, Im λ ≥ 0):\n");
@@ -476,8 +499,8 @@ pub fn critical(args: &CriticalArgs) -> Result<(), CliError> {
         setup.speed,
         short(lo),
         short(hi),
-        fixed(3.6 * lo, 1),
-        fixed(3.6 * hi, 1),
+        fixed(kmh(lo), 1),
+        fixed(kmh(hi), 1),
         critical_text(&crit)
     ))
 }
@@ -742,7 +765,7 @@ fn write_sweep(out: &mut OutDir, setup: &Setup, r: &SweepJson) -> Result<(), Cli
         },
         right_axis: Some(Secondary {
             label: "critical speed [km/h]".into(),
-            factor: 3.6,
+            factor: KMH_PER_MS,
         }),
         markers: true,
         ..LineChart::default()
@@ -990,22 +1013,6 @@ fn zone(r: Region) -> Zone {
 
 // ---------------------------------------------------------------------------------------------
 // shared
-
-fn open_out(args: &OutArgs) -> Result<Option<OutDir>, CliError> {
-    Ok(args.out.as_deref().map(OutDir::create).transpose()?)
-}
-
-fn finish(out: OutDir) -> Result<std::path::PathBuf, CliError> {
-    let target = out.target().to_owned();
-    out.commit()?;
-    Ok(target)
-}
-
-fn written_text(dir: Option<&Path>) -> String {
-    dir.map_or_else(String::new, |d| {
-        format!("\nWrote results to {}\n", d.display())
-    })
-}
 
 /// `count` indices spread evenly over `0..len` (first and last included), without repeats.
 fn sample_indices(len: usize, count: usize) -> impl Iterator<Item = usize> {

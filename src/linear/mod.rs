@@ -42,30 +42,27 @@
 //!   model without speed parameter, an empty range or a bad setting is a [`LinearError`].
 
 mod critical;
-mod eigen;
 mod error;
 mod hurwitz;
-mod jacobian;
 mod map;
 mod modes;
 mod progress;
 mod root;
-mod schur;
 mod sweep;
-mod track;
+pub(crate) mod track;
 
+pub use crate::core::{DEFAULT_EQUILIBRIUM_TOL, jacobian, param_index, speed_index};
+pub use crate::core::{Eigen, eigen, eigenvalues};
 pub use critical::{
     CriticalSettings, CriticalSpeeds, Crossing, CrossingKind, Direction, critical_speed,
     critical_speeds,
 };
 pub use ctc_runtime::nalgebra::Complex;
-pub use eigen::{Eigen, eigen, eigenvalues};
 pub use error::LinearError;
 pub use hurwitz::{
     HurwitzReport, characteristic_polynomial, hurwitz, hurwitz_at, hurwitz_determinants,
     hurwitz_stable,
 };
-pub use jacobian::{DEFAULT_EQUILIBRIUM_TOL, jacobian, param_index, speed_index};
 pub use map::{Axis, MapSettings, Region, StabilityMap, stability_map, stability_map_with};
 pub use modes::{
     DEFAULT_NEUTRAL_TOL, EigenSettings, LeftVectors, ModalAnalysis, Mode, ModeSummary, SpeedPoint,
@@ -75,10 +72,7 @@ pub use modes::{
 pub use progress::Progress;
 pub use sweep::{ParamSweep, SweepPoint, critical_speed_sweep, critical_speed_sweep_with};
 
-/// `3.6 · v`: m/s to km/h.
-pub fn kmh(v: f64) -> f64 {
-    3.6 * v
-}
+pub use crate::core::kmh;
 
 /// `count ≥ 2` equally spaced values from `lo` to `hi` inclusive; `lo < hi`, both finite.
 /// `what` names the range in the error.
