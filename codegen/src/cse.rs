@@ -8,12 +8,19 @@
 //! A node whose inlined expression would nest deeper than [`MAX_INLINE_DEPTH`] is bound as
 //! well, so that no emitted expression is deeply nested (`sin(sin(sin(…)))` 3,000 deep, or a
 //! chain of 7,000 `let`s): the emitter, `syn`, `prettyplease` and rustc then never recurse
-//! deeply, however the model nests.
+//! deeply, however the model nests. A sum or product is written out as a chain `a + b + c …`,
+//! which Rust parses as a left-deep tree as deep as the chain is long; the emitter cuts chains
+//! longer than [`MAX_CHAIN`] into partial results, and the depth counted here is that of the
+//! chain as written.
 
 use crate::expr::{ExprId, Graph, Node};
 
 /// The deepest nesting of nodes written out inline in one emitted expression.
 pub const MAX_INLINE_DEPTH: u32 = 48;
+
+/// The most operands of one `+`/`-` or `*` chain in one emitted expression (the emitter binds
+/// the partial result of a longer chain to a name, see `emit`).
+pub const MAX_CHAIN: usize = 32;
 
 /// The nodes to bind, in emission order, and a lookup of which are bound.
 #[derive(Clone, Debug)]
@@ -68,18 +75,23 @@ pub fn plan(g: &Graph, roots: &[ExprId]) -> Plan {
             continue;
         }
         let id = ExprId::from_index(i);
-        depth[i] = 1 + g
-            .children(id)
-            .iter()
-            .map(|c| {
-                if is_bound[c.index()] {
-                    1
-                } else {
-                    depth[c.index()]
-                }
-            })
-            .max()
-            .unwrap_or(0);
+        // A sum or product of k operands is a chain of (at most `MAX_CHAIN`) binary operators.
+        let chain = match g.node(id) {
+            Node::Add(ts) | Node::Mul(ts) => ts.len().clamp(1, MAX_CHAIN) as u32,
+            _ => 1,
+        };
+        depth[i] = chain
+            + g.children(id)
+                .iter()
+                .map(|c| {
+                    if is_bound[c.index()] {
+                        1
+                    } else {
+                        depth[c.index()]
+                    }
+                })
+                .max()
+                .unwrap_or(0);
         // Leaves, and a negated symbol (as cheap to write out as to name), are never bound.
         let leaf = match g.node(id) {
             Node::Num(_) | Node::Sym(_) => true,

@@ -7,7 +7,7 @@
 //! Locals are hygienic by construction ([`crate::names`]): a user's name `k` is bound as `_k`,
 //! the emitter's own locals begin with `__` or are fixed names no user name becomes.
 
-use crate::cse::{self, Plan};
+use crate::cse::{self, MAX_CHAIN, Plan};
 use crate::derive::System;
 use crate::expr::{ExprId, Graph, Node, SymId};
 use crate::lower::Requirement;
@@ -79,6 +79,11 @@ struct Emitter<'a> {
     plan: Plan,
     temps: HashMap<ExprId, Ident>,
     used: BTreeSet<SymId>,
+    /// `let`s of partial results of long chains (see [`Emitter::chain`]), written before the
+    /// binding or root that needs them.
+    pending: Vec<TokenStream>,
+    /// Partial results named so far (`__s0`, `__s1`, …).
+    partials: usize,
 }
 
 impl<'a> Emitter<'a> {
@@ -90,7 +95,31 @@ impl<'a> Emitter<'a> {
             plan,
             temps: HashMap::new(),
             used: BTreeSet::new(),
+            pending: Vec::new(),
+            partials: 0,
         }
+    }
+
+    /// `first op₁ x₁ op₂ x₂ …` for operators of one precedence (left-associative), each of
+    /// `rest` an operator and its operand: at most [`MAX_CHAIN`] operands per expression. A
+    /// longer chain is cut into `let __sK = …;` partial results, each the first operand of the
+    /// next piece, so it is evaluated in the same order as written out at once, while rustc
+    /// (whose passes recurse along the left-deep chain) never sees it nested deeper.
+    fn chain(&mut self, first: TokenStream, rest: Vec<TokenStream>) -> TokenStream {
+        let mut acc = first;
+        let mut n = 1;
+        for r in rest {
+            if n == MAX_CHAIN {
+                let name = format_ident!("__s{}", self.partials);
+                self.partials += 1;
+                self.pending.push(quote!(let #name = #acc;));
+                acc = quote!(#name);
+                n = 1;
+            }
+            acc.extend(r);
+            n += 1;
+        }
+        acc
     }
 
     /// The `let` bindings of shared subexpressions, in order.
@@ -100,6 +129,7 @@ impl<'a> Emitter<'a> {
         for (k, id) in bound.into_iter().enumerate() {
             let code = self.node(id).ts;
             let name = format_ident!("__t{}", k);
+            out.append(&mut self.pending);
             out.push(quote!(let #name = #code;));
             self.temps.insert(id, name);
         }
@@ -135,34 +165,35 @@ impl<'a> Emitter<'a> {
                 }
             }
             Node::Add(ts) => {
-                let mut out = TokenStream::new();
+                let mut first = TokenStream::new();
+                let mut rest = Vec::with_capacity(ts.len().saturating_sub(1));
                 for (i, &t) in ts.iter().enumerate() {
                     // A bound term is used by name (with its sign inside the binding).
                     if let Some(name) = self.temps.get(&t) {
                         let name = name.clone();
-                        out.extend(if i == 0 {
-                            quote!(#name)
+                        if i == 0 {
+                            first = quote!(#name);
                         } else {
-                            quote!(+ #name)
-                        });
+                            rest.push(quote!(+ #name));
+                        }
                         continue;
                     }
                     let (c, fs) = coef_factors(g, t);
                     if i == 0 {
                         let term = self.term(c, &fs);
-                        out.extend(wrap(term, Prec::Sum));
+                        first = wrap(term, Prec::Sum);
                     } else if c < 0.0 {
                         let term = self.term(-c, &fs);
                         let term = wrap(term, Prec::Product);
-                        out.extend(quote!(- #term));
+                        rest.push(quote!(- #term));
                     } else {
                         let term = self.term(c, &fs);
                         let term = wrap(term, Prec::Product);
-                        out.extend(quote!(+ #term));
+                        rest.push(quote!(+ #term));
                     }
                 }
                 Code {
-                    ts: out,
+                    ts: self.chain(first, rest),
                     prec: Prec::Sum,
                 }
             }
@@ -276,28 +307,20 @@ impl<'a> Emitter<'a> {
             let code = self.expr(f);
             num.push(wrap(code, Prec::Unary));
         }
-        let mut ts = TokenStream::new();
         if num.is_empty() {
             num.push(lit(1.0));
         }
         let single = num.len() == 1 && den.is_empty();
-        for (i, n) in num.into_iter().enumerate() {
-            if i > 0 {
-                ts.extend(quote!(*));
-            }
-            ts.extend(n);
-        }
+        let mut num = num.into_iter();
+        let first = num.next().expect("one factor");
+        let mut ts = self.chain(first, num.map(|n| quote!(* #n)).collect());
         if !den.is_empty() {
             let d = if den.len() == 1 {
                 den.pop().expect("one")
             } else {
-                let mut d = TokenStream::new();
-                for (i, x) in den.into_iter().enumerate() {
-                    if i > 0 {
-                        d.extend(quote!(*));
-                    }
-                    d.extend(x);
-                }
+                let mut den = den.into_iter();
+                let first = den.next().expect("two factors");
+                let d = self.chain(first, den.map(|x| quote!(* #x)).collect());
                 quote!((#d))
             };
             ts.extend(quote!(/ #d));
@@ -339,8 +362,9 @@ struct Body {
 
 fn body(g: &Graph, names: &HashMap<SymId, Ident>, roots: &[ExprId]) -> Body {
     let mut e = Emitter::new(g, names, roots);
-    let lets = e.bindings();
+    let mut lets = e.bindings();
     let roots = roots.iter().map(|&r| e.expr(r).ts).collect();
+    lets.append(&mut e.pending);
     Body {
         lets,
         roots,

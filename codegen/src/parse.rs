@@ -11,6 +11,14 @@ use crate::ast::*;
 use crate::diag::Diagnostics;
 use proc_macro2::{Delimiter, Ident, Spacing, Span, TokenStream, TokenTree};
 
+/// The deepest nesting of one expression the parser accepts: parentheses, call arguments, `if`
+/// conditions and branches, `else if`s, unary minus operands and power exponents each add a
+/// level (a long sum, product or chain of `let`s adds none). Realistic models nest below 20;
+/// beyond this the later passes (differentiation of a 4,000-deep `sin(sin(…))` is quadratic)
+/// and rustc on the emitted code would be slow or overflow, so the model gets one diagnostic
+/// on the token where the limit is crossed, asking to split the expression with `let`.
+pub const MAX_NESTING: u32 = 256;
+
 /// Reads an included file: given the path as written, returns its tokens or an error text.
 pub type Resolver<'a> = dyn FnMut(&str) -> Result<TokenStream, String> + 'a;
 
@@ -440,7 +448,7 @@ fn parse_fn(c: &mut Cursor, diags: &mut Diagnostics) -> Option<FnDef> {
     };
     match c.next() {
         Some(TokenTree::Group(g)) if g.delimiter() == Delimiter::Brace => {
-            match parse_block(g.stream(), g.span(), diags) {
+            match parse_block(g.stream(), g.span(), diags, 0) {
                 Some(body) => Some(FnDef { name, args, body }),
                 None => Some(broken(name, args)),
             }
@@ -455,8 +463,8 @@ fn parse_fn(c: &mut Cursor, diags: &mut Diagnostics) -> Option<FnDef> {
     }
 }
 
-fn parse_block(ts: TokenStream, span: Span, diags: &mut Diagnostics) -> Option<Block> {
-    let mut c = Cursor::new(ts);
+fn parse_block(ts: TokenStream, span: Span, diags: &mut Diagnostics, depth: u32) -> Option<Block> {
+    let mut c = Cursor::nested(ts, depth);
     let mut lets = Vec::new();
     let mut requires = Vec::new();
     loop {
@@ -562,8 +570,32 @@ fn parse_expr(c: &mut Cursor, diags: &mut Diagnostics, min: u8) -> Option<Expr> 
     Some(lhs)
 }
 
+/// Every operand: one level deeper than the expression it is part of.
 fn parse_unary(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Expr> {
-    crate::grow(|| parse_unary_inner(c, diags))
+    nested(c, diags, parse_unary_inner)
+}
+
+/// Runs `f` one nesting level deeper, or reports the [`MAX_NESTING`] limit on the next token.
+fn nested(
+    c: &mut Cursor,
+    diags: &mut Diagnostics,
+    f: fn(&mut Cursor, &mut Diagnostics) -> Option<Expr>,
+) -> Option<Expr> {
+    if c.depth > MAX_NESTING {
+        let s = c.span();
+        diags.error(
+            s,
+            format!(
+                "expression nested deeper than {MAX_NESTING} levels (of parentheses, calls, \
+                 `if`s, unary minus or powers); split it with `let`"
+            ),
+        );
+        return None;
+    }
+    c.depth += 1;
+    let r = crate::grow(|| f(c, diags));
+    c.depth -= 1;
+    r
 }
 
 fn parse_unary_inner(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Expr> {
@@ -626,7 +658,7 @@ fn parse_primary_inner(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Expr> 
             let cond = parse_cond(c, diags)?;
             let then = match c.next() {
                 Some(TokenTree::Group(g)) if g.delimiter() == Delimiter::Brace => {
-                    parse_block(g.stream(), g.span(), diags)?
+                    parse_block(g.stream(), g.span(), diags, c.depth)?
                 }
                 _ => {
                     diags.error(span, "expected `{ value }` after the `if` condition");
@@ -642,7 +674,7 @@ fn parse_primary_inner(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Expr> 
             }
             let els = if c.peek_ident("if") {
                 let s = c.span();
-                let mut e = parse_primary(c, diags)?;
+                let mut e = nested(c, diags, parse_primary)?;
                 Block {
                     lets: vec![],
                     requires: vec![],
@@ -655,7 +687,7 @@ fn parse_primary_inner(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Expr> 
             } else {
                 match c.next() {
                     Some(TokenTree::Group(g)) if g.delimiter() == Delimiter::Brace => {
-                        parse_block(g.stream(), g.span(), diags)?
+                        parse_block(g.stream(), g.span(), diags, c.depth)?
                     }
                     _ => {
                         diags.error(span, "expected `{ value }` after `else`");
@@ -675,7 +707,7 @@ fn parse_primary_inner(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Expr> 
             {
                 let g = g.clone();
                 c.next();
-                let args = parse_args(g.stream(), g.span(), diags)?;
+                let args = parse_args(g.stream(), g.span(), diags, c.depth)?;
                 return Some(Expr {
                     kind: ExprKind::Call(id, args),
                     span,
@@ -689,7 +721,7 @@ fn parse_primary_inner(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Expr> 
             })
         }
         Some(TokenTree::Group(g)) if g.delimiter() == Delimiter::Parenthesis => {
-            let mut inner = Cursor::new(g.stream());
+            let mut inner = Cursor::nested(g.stream(), c.depth);
             if inner.at_end() {
                 diags.error(g.span(), "empty parentheses");
                 return None;
@@ -720,8 +752,13 @@ fn parse_primary_inner(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Expr> 
     }
 }
 
-fn parse_args(ts: TokenStream, span: Span, diags: &mut Diagnostics) -> Option<Vec<Expr>> {
-    let mut c = Cursor::new(ts);
+fn parse_args(
+    ts: TokenStream,
+    span: Span,
+    diags: &mut Diagnostics,
+    depth: u32,
+) -> Option<Vec<Expr>> {
+    let mut c = Cursor::nested(ts, depth);
     let mut out = Vec::new();
     while !c.at_end() {
         out.push(parse_expr(&mut c, diags, 0)?);
@@ -814,13 +851,21 @@ pub fn is_placeholder(e: &Expr) -> bool {
 struct Cursor {
     toks: Vec<TokenTree>,
     pos: usize,
+    /// The nesting level of the expression being parsed (see [`MAX_NESTING`]).
+    depth: u32,
 }
 
 impl Cursor {
     fn new(ts: TokenStream) -> Self {
+        Self::nested(ts, 0)
+    }
+
+    /// A cursor over a group inside an expression at nesting level `depth`.
+    fn nested(ts: TokenStream, depth: u32) -> Self {
         Self {
             toks: ts.into_iter().collect(),
             pos: 0,
+            depth,
         }
     }
 

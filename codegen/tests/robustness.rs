@@ -4,8 +4,10 @@
 //! (run on a thread with rustc's 8 MiB main-thread stack), and include cycles, long sums and
 //! chains of functions cost work linear in their size (checked by work counts, never by time).
 
+use codegen::cse::MAX_CHAIN;
 use codegen::derive::System;
 use codegen::expr::{ExprId, Graph, Node};
+use codegen::parse::MAX_NESTING;
 use codegen::text::parse_in;
 use codegen::{Diagnostics, EmitOptions, Expansion};
 use proc_macro2::TokenStream;
@@ -224,15 +226,19 @@ fn repeat(s: &str, n: usize) -> String {
 #[test]
 fn deeply_nested_and_long_input_does_not_overflow_the_stack() {
     // Guards: stack overflows (the compiler aborting) in the parser, lowering, differentiation
-    // and emission, and in `syn`/`prettyplease` over the emitted code, for the sizes of issue 9.
+    // and emission, and in `syn`/`prettyplease` over the emitted code, for the sizes of issue 9:
+    // long sums, products and `let` chains are handled; nesting (parentheses, calls, unary
+    // minus, powers) is handled up to the parser's limit and one diagnostic beyond it (see
+    // `nesting_beyond_the_limit_is_one_diagnostic`).
+    let n = MAX_NESTING as usize;
     let cases: Vec<(&str, String)> = vec![
         (
-            "parentheses 3,300 deep",
-            format!("{}x{}", repeat("(", 3300), repeat(")", 3300)),
+            "parentheses at the nesting limit",
+            format!("{}x{}", repeat("(", n), repeat(")", n)),
         ),
         (
-            "sin( 2,900 deep",
-            format!("{}a{}", repeat("sin(", 2900), repeat(")", 2900)) + " * x",
+            "sin( at the nesting limit",
+            format!("{}a{}", repeat("sin(", n), repeat(")", n)) + " * x",
         ),
         (
             "a sum of 9,000 terms",
@@ -245,8 +251,14 @@ fn deeply_nested_and_long_input_does_not_overflow_the_stack() {
             "a product of 3,600 factors",
             format!("(x + 1){}", repeat(" * 1.0001", 3600)),
         ),
-        ("9,000 unary minus", format!("{}x", repeat("-", 9000))),
-        ("x^x^… 1,800 deep", format!("{}x", repeat("x^", 1800))),
+        (
+            "unary minus at the nesting limit",
+            format!("{}x", repeat("-", n)),
+        ),
+        (
+            "x^x^… at the nesting limit",
+            format!("{}x", repeat("x^", n)),
+        ),
     ];
     for (what, rhs) in cases {
         let src = oscillator(&format!("der(v) == {rhs}"));
@@ -263,6 +275,187 @@ fn deeply_nested_and_long_input_does_not_overflow_the_stack() {
     );
     let code = on_rustc_stack(move || expand_and_format(tokens(&src)));
     assert!(code.contains("pub fn jacobian"));
+}
+
+/// The line and column (1-based, as an editor shows them) where a diagnostic begins.
+fn at(d: &codegen::Diagnostic) -> (usize, usize) {
+    let lc = d.span.start();
+    (lc.line, lc.column + 1)
+}
+
+#[test]
+fn nesting_beyond_the_limit_is_one_diagnostic() {
+    // Guards: `sin(` 4,500 deep (and `ln(`, `cos(`, `atan(` chains, nested `if`s) took
+    // minutes (differentiation of a deep chain is quadratic), and deep parentheses, unary minus
+    // and power towers made rustc overflow on the emitted code: one spanned error on the
+    // operand where the nesting passes MAX_NESTING, and nothing deeper is parsed or derived.
+    let n = MAX_NESTING as usize + 1;
+    let ifs = |k: usize| {
+        let mut e = String::from("x");
+        for _ in 0..k {
+            e = format!("if x > 0 {{ 2 * {e} }} else {{ x }}");
+        }
+        e
+    };
+    let else_ifs = |k: usize| {
+        format!(
+            "{} {{ x }}",
+            (0..k)
+                .map(|i| format!("if x > {i} {{ {i} }} else"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        )
+    };
+    let cases: Vec<(&str, String, String)> = vec![
+        (
+            "parentheses",
+            format!("{}x{}", repeat("(", n), repeat(")", n)),
+            repeat("(", n),
+        ),
+        (
+            "calls",
+            format!("{}a{}", repeat("sin(", n), repeat(")", n)) + " * x",
+            repeat("sin(", n),
+        ),
+        (
+            "unary minus",
+            format!("{}x", repeat("- ", n)),
+            repeat("- ", n),
+        ),
+        ("powers", format!("{}x", repeat("x^", n)), repeat("x^", n)),
+        ("`if`s", ifs(n), String::new()),
+        ("`else if`s", else_ifs(n), String::new()),
+    ];
+    for (what, rhs, before) in cases {
+        let head = "model T { params { a, b } states { x, v } der(x) == v; der(v) == ";
+        let src = format!("{head}{rhs}; }}");
+        // (Spans are not `Send`: the thread returns the text and position.)
+        let (count, all, message, pos) = on_rustc_stack(move || match derive(&src) {
+            Ok(_) => panic!("{what}: nesting beyond the limit was accepted"),
+            Err(d) => (
+                d.count(),
+                d.to_string(),
+                d.list()[0].message.clone(),
+                at(&d.list()[0]),
+            ),
+        });
+        assert_eq!(count, 1, "{what}: {all}");
+        assert!(
+            message.contains(&format!("nested deeper than {MAX_NESTING} levels"))
+                && message.contains("split it with `let`"),
+            "{what}: {message}"
+        );
+        // On the operand that is one level too deep, after `before` (the source is one line).
+        if !before.is_empty() {
+            let col = head.len() + before.len() + 1;
+            assert_eq!(pos, (1, col), "{what}: {message}");
+        }
+    }
+    // One level less is accepted (the `if` and `else if` forms; the others above).
+    for rhs in [ifs(n - 1), else_ifs(n - 1)] {
+        let src = oscillator(&format!("der(v) == {rhs}"));
+        let code = on_rustc_stack(move || expand_and_format(tokens(&src)));
+        assert!(code.contains("pub fn rhs"));
+    }
+}
+
+/// The depth of the deepest expression in an emitted file, as rustc's recursive passes see it
+/// (one level per operator, call, method call, parenthesis, block and `if`).
+fn max_expr_depth(file: &syn::File) -> usize {
+    fn block(b: &syn::Block) -> usize {
+        b.stmts
+            .iter()
+            .map(|s| match s {
+                syn::Stmt::Local(l) => l.init.as_ref().map_or(0, |i| expr(&i.expr)),
+                syn::Stmt::Expr(e, _) => expr(e),
+                _ => 0,
+            })
+            .max()
+            .unwrap_or(0)
+    }
+    fn exprs<'a>(es: impl IntoIterator<Item = &'a syn::Expr>) -> usize {
+        es.into_iter().map(expr).max().unwrap_or(0)
+    }
+    fn expr(e: &syn::Expr) -> usize {
+        use syn::Expr as E;
+        1 + match e {
+            E::Binary(b) => expr(&b.left).max(expr(&b.right)),
+            E::Unary(u) => expr(&u.expr),
+            E::Paren(p) => expr(&p.expr),
+            E::MethodCall(m) => expr(&m.receiver).max(exprs(&m.args)),
+            E::Call(c) => expr(&c.func).max(exprs(&c.args)),
+            E::If(i) => expr(&i.cond)
+                .max(block(&i.then_branch))
+                .max(i.else_branch.as_ref().map_or(0, |(_, e)| expr(e))),
+            E::Block(b) => block(&b.block),
+            E::Array(a) => exprs(&a.elems),
+            E::Tuple(t) => exprs(&t.elems),
+            _ => 0,
+        }
+    }
+    let fns = |items: &[syn::ImplItem]| {
+        items
+            .iter()
+            .map(|i| match i {
+                syn::ImplItem::Fn(f) => block(&f.block),
+                _ => 0,
+            })
+            .max()
+            .unwrap_or(0)
+    };
+    file.items
+        .iter()
+        .map(|i| match i {
+            syn::Item::Impl(im) => fns(&im.items),
+            syn::Item::Fn(f) => block(&f.block),
+            _ => 0,
+        })
+        .max()
+        .unwrap_or(0)
+}
+
+/// The emitted file of a model, parsed.
+fn emitted(src: &str) -> syn::File {
+    let mut no_includes = |p: &str| Err(format!("no includes in tests (asked for {p})"));
+    match codegen::expand(tokens(src), &mut no_includes, &EmitOptions::default()) {
+        Expansion::Ok(ts) => syn::parse2(ts).expect("emitted code parses"),
+        Expansion::Err(d, _) => panic!("model was rejected:\n{d}"),
+    }
+}
+
+#[test]
+fn long_sum_is_emitted_shallow_enough_for_rustc() {
+    // Guards: a polynomial of 8,000 distinct terms was emitted as one `a + b + …` chain, which
+    // rustc parses as a left-deep tree 8,000 levels deep and crashed on (SIGSEGV, its stack);
+    // long products and quotients alike. Chains are cut into `let`-bound partial results.
+    let poly = (0..8000)
+        .map(|i| format!("{}.5 * x^{}", i + 1, i + 2))
+        .collect::<Vec<_>>()
+        .join(" + ");
+    let params = (0..300).map(|i| format!("p{i}")).collect::<Vec<_>>();
+    let product = params.join(" * ");
+    let src = format!(
+        "model T {{ params {{ {} }} states {{ x, v }} der(x) == v; \
+         der(v) == {poly} + x * {product} - v / ({product}); }}",
+        params.join(", ")
+    );
+    let (depth, code) = on_rustc_stack(move || {
+        let file = emitted(&src);
+        (max_expr_depth(&file), prettyplease::unparse(&file))
+    });
+    // The deepest expression a model of its own writes (a few levels per construct, bound
+    // at cse's MAX_INLINE_DEPTH) stays far below the thousands rustc fails at.
+    assert!(depth <= 200, "emitted expression {depth} levels deep");
+    // And every chain is short: the longest run of one operator, as written out.
+    let longest = code
+        .split(['(', ')', ';', '{', '}', ','])
+        .map(|piece| piece.matches(" + ").count() + piece.matches(" - ").count())
+        .max()
+        .unwrap_or(0);
+    assert!(
+        longest < MAX_CHAIN,
+        "a chain of {longest} `+`/`-` in one expression"
+    );
 }
 
 // ---- item 8: work linear in the size of the input ----

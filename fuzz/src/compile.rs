@@ -261,51 +261,20 @@ pub fn compile_and_compare(
     let dir = std::env::temp_dir().join(format!("ctc-fuzz-compiled-{}", std::process::id()));
     let _cleanup = RemoveOnDrop(dir.clone());
     let mut live: Vec<&Prepared> = preps.iter().collect();
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let (mut checked, mut built) = (false, false);
     for _attempt in 0..6 {
-        let lines = match write_crate(&dir, &live) {
-            Ok(l) => l,
+        // `check` finds the modules that do not compile (cheaper than a build); once it
+        // passes, one `build`.
+        let verb = if checked { "build" } else { "check" };
+        let (ok, bad, why) = match cargo(verb, &dir, target_dir, &live) {
+            Ok(r) => r,
             Err(e) => {
                 rep.failures
                     .extend(live.iter().map(|p| (p.index, Failure::Compile(e.clone()))));
                 return rep;
             }
         };
-        // `check` finds the modules that do not compile (cheaper than a build); once it
-        // passes, one `build`.
-        let verb = if checked { "build" } else { "check" };
-        let t0 = std::time::Instant::now();
-        let out = Command::new(&cargo)
-            .args([
-                verb,
-                "--offline",
-                "--message-format",
-                "short",
-                "--target-dir",
-            ])
-            .arg(target_dir)
-            .current_dir(&dir)
-            .env_remove("CARGO_TARGET_DIR")
-            .env_remove("CARGO_BUILD_TARGET_DIR")
-            .output();
-        let out = match out {
-            Ok(o) => o,
-            Err(e) => {
-                let f = Failure::Compile(format!("cannot run cargo: {e}"));
-                rep.failures
-                    .extend(live.iter().map(|p| (p.index, f.clone())));
-                return rep;
-            }
-        };
-        if std::env::var_os("CTC_FUZZ_VERBOSE").is_some() {
-            eprintln!(
-                "cargo {verb} of {} modules: {:.1} s",
-                live.len(),
-                t0.elapsed().as_secs_f64()
-            );
-        }
-        if out.status.success() {
+        if ok {
             if checked {
                 built = true;
                 break;
@@ -313,40 +282,23 @@ pub fn compile_and_compare(
             checked = true;
             continue;
         }
-        // `src/m_12.rs:3:5: error[E0425]: …` or `src/main.rs:9:…` → the case.
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        let mut bad: BTreeMap<u64, String> = BTreeMap::new();
-        let mut unattributed = None;
-        for l in stderr.lines().filter(|l| l.contains(": error")) {
-            let file = l.split(':').next().unwrap_or("");
-            let idx = if let Some(m) = file
-                .strip_prefix("src/m_")
-                .and_then(|s| s.strip_suffix(".rs"))
-            {
-                m.parse().ok()
-            } else if file == "src/main.rs" {
-                l.split(':')
-                    .nth(1)
-                    .and_then(|n| n.parse::<usize>().ok())
-                    .and_then(|n| lines.get(&n).copied())
-            } else {
-                None
-            };
-            match idx {
-                Some(i) => {
-                    bad.entry(i).or_insert_with(|| abbreviate(l, 400));
+        let bad = if bad.is_empty() {
+            // No error names a module (rustc crashed, e.g. on its own stack): find the
+            // modules that fail on their own by bisection.
+            let why = why.unwrap_or_default();
+            match isolate(verb, &dir, target_dir, &live, why.clone()) {
+                Ok(b) if !b.is_empty() => b,
+                _ => {
+                    rep.failures.extend(
+                        live.iter()
+                            .map(|p| (p.index, Failure::Compile(format!("sample crate: {why}")))),
+                    );
+                    return rep;
                 }
-                None => unattributed = unattributed.or(Some(abbreviate(l, 400))),
             }
-        }
-        if bad.is_empty() {
-            let why = unattributed.unwrap_or_else(|| abbreviate(stderr.trim(), 800));
-            rep.failures.extend(
-                live.iter()
-                    .map(|p| (p.index, Failure::Compile(format!("sample crate: {why}")))),
-            );
-            return rep;
-        }
+        } else {
+            bad
+        };
         for (i, e) in &bad {
             rep.failures.push((*i, Failure::Compile(e.clone())));
         }
@@ -393,11 +345,113 @@ pub fn compile_and_compare(
     rep
 }
 
+/// Runs `cargo VERB` on the sample crate of `live`: whether it succeeded, the first error of
+/// each module an error names, and (when no error names a module) the first unattributed
+/// error or the end of stderr.
+fn cargo(
+    verb: &str,
+    dir: &Path,
+    target_dir: &Path,
+    live: &[&Prepared],
+) -> Result<(bool, BTreeMap<u64, String>, Option<String>), String> {
+    let lines = write_crate(dir, live)?;
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let t0 = std::time::Instant::now();
+    let out = Command::new(&cargo)
+        .args([
+            verb,
+            "--offline",
+            "--message-format",
+            "short",
+            "--target-dir",
+        ])
+        .arg(target_dir)
+        .current_dir(dir)
+        .env_remove("CARGO_TARGET_DIR")
+        .env_remove("CARGO_BUILD_TARGET_DIR")
+        .output()
+        .map_err(|e| format!("cannot run cargo: {e}"))?;
+    if std::env::var_os("CTC_FUZZ_VERBOSE").is_some() {
+        eprintln!(
+            "cargo {verb} of {} modules: {:.1} s",
+            live.len(),
+            t0.elapsed().as_secs_f64()
+        );
+    }
+    if out.status.success() {
+        return Ok((true, BTreeMap::new(), None));
+    }
+    // `src/m_12.rs:3:5: error[E0425]: …` or `src/main.rs:9:…` → the case.
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let mut bad: BTreeMap<u64, String> = BTreeMap::new();
+    let mut unattributed = None;
+    for l in stderr.lines().filter(|l| l.contains(": error")) {
+        let file = l.split(':').next().unwrap_or("");
+        let idx = if let Some(m) = file
+            .strip_prefix("src/m_")
+            .and_then(|s| s.strip_suffix(".rs"))
+        {
+            m.parse().ok()
+        } else if file == "src/main.rs" {
+            l.split(':')
+                .nth(1)
+                .and_then(|n| n.parse::<usize>().ok())
+                .and_then(|n| lines.get(&n).copied())
+        } else {
+            None
+        };
+        match idx {
+            Some(i) => {
+                bad.entry(i).or_insert_with(|| abbreviate(l, 400));
+            }
+            None => unattributed = unattributed.or(Some(abbreviate(l, 400))),
+        }
+    }
+    let why = unattributed.unwrap_or_else(|| abbreviate(stderr.trim(), 800));
+    Ok((false, bad, Some(why)))
+}
+
+/// The modules of `live` (whose crate fails without an error naming a module) that fail on
+/// their own, found by bisection, each with its error; empty when only the combination fails.
+fn isolate(
+    verb: &str,
+    dir: &Path,
+    target_dir: &Path,
+    live: &[&Prepared],
+    why: String,
+) -> Result<BTreeMap<u64, String>, String> {
+    let mut found = BTreeMap::new();
+    // Every set on `todo` fails without an error naming a module.
+    let mut todo = vec![(live.to_vec(), why)];
+    while let Some((set, why)) = todo.pop() {
+        if set.len() == 1 {
+            found.insert(set[0].index, format!("alone: {why}"));
+            continue;
+        }
+        let (a, b) = set.split_at(set.len() / 2);
+        for half in [a, b] {
+            let (ok, bad, why) = cargo(verb, dir, target_dir, half)?;
+            if !ok {
+                if bad.is_empty() {
+                    todo.push((half.to_vec(), why.unwrap_or_default()));
+                } else {
+                    found.extend(bad);
+                }
+            }
+        }
+    }
+    Ok(found)
+}
+
 /// Removes the sample crate's sources however the run ends.
 struct RemoveOnDrop(PathBuf);
 
 impl Drop for RemoveOnDrop {
     fn drop(&mut self) {
+        if std::env::var_os("CTC_FUZZ_KEEP").is_some() {
+            eprintln!("sample crate kept in {}", self.0.display());
+            return;
+        }
         let _ = std::fs::remove_dir_all(&self.0);
     }
 }
