@@ -161,6 +161,18 @@ pub fn synthetic() -> Vec<(String, String)> {
             "synthetic:sin_4500".into(),
             model(format!("{}x{}", "sin(".repeat(4500), ")".repeat(4500))),
         ),
+        // The deepest nesting the parser accepts (`codegen::parse::MAX_NESTING`), so that it
+        // is compiled and compared in every run, not only rejected beyond it.
+        (
+            "synthetic:sin_256".into(),
+            model(format!("{}x{}", "sin(".repeat(256), ")".repeat(256))),
+        ),
+        (
+            "synthetic:if_256".into(),
+            model((0..256).fold("x".to_string(), |e, i| {
+                format!("if x > {i} {{ 2 * {e} }} else {{ x * 0.5 }}")
+            })),
+        ),
         (
             "synthetic:sum_12000".into(),
             model(join(12000, |_| "x".into(), " + ")),
