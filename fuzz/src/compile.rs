@@ -345,15 +345,17 @@ pub fn compile_and_compare(
     rep
 }
 
-/// Runs `cargo VERB` on the sample crate of `live`: whether it succeeded, the first error of
-/// each module an error names, and (when no error names a module) the first unattributed
-/// error or the end of stderr.
+/// What one `cargo` run on the sample crate says: whether it succeeded, the first error of each
+/// module an error names (by case key), and the first unattributed error or the end of stderr.
+type CargoOutcome = (bool, BTreeMap<u64, String>, Option<String>);
+
+/// Runs `cargo VERB` on the sample crate of `live` (see [`CargoOutcome`]).
 fn cargo(
     verb: &str,
     dir: &Path,
     target_dir: &Path,
     live: &[&Prepared],
-) -> Result<(bool, BTreeMap<u64, String>, Option<String>), String> {
+) -> Result<CargoOutcome, String> {
     let lines = write_crate(dir, live)?;
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let t0 = std::time::Instant::now();
