@@ -283,6 +283,7 @@ pub fn lower(src: &ModelSource, diags: &mut Diagnostics) -> Option<Lowered> {
         inlined: HashMap::new(),
         requires: Vec::new(),
         all_names,
+        suggested: HashMap::new(),
         fn_names,
         call_sites: Vec::new(),
         reported: Vec::new(),
@@ -485,6 +486,10 @@ struct Lower<'a, 'd> {
     all_names: Vec<String>,
     /// User functions, in declaration order (for "did you mean").
     fn_names: Vec<String>,
+    /// "Did you mean" of an undefined name outside any function or block (whose candidates are
+    /// the same every time): a name used undefined in each of thousands of `let`s is compared
+    /// with the declared names once, not once per use.
+    suggested: HashMap<String, Option<String>>,
     /// The name token of each user-function call being inlined, outermost first.
     call_sites: Vec<Span>,
     /// Diagnostics already recorded, by place and text: a function inlined at several calls
@@ -945,15 +950,25 @@ impl Lower<'_, '_> {
                     );
                     return None;
                 }
-                // Local names (function arguments, block `let`s) first, sorted for determinism.
-                let mut cands: Vec<String> = Vec::new();
-                for sc in self.scopes.iter().rev() {
-                    let mut local: Vec<String> = sc.keys().cloned().collect();
-                    local.sort();
-                    cands.extend(local);
-                }
-                cands.extend(self.all_names.iter().cloned());
-                let hint = match did_you_mean(&s, cands.iter().map(String::as_str)) {
+                let best = if self.scopes.iter().all(|sc| sc.is_empty()) {
+                    let names = &self.all_names;
+                    self.suggested
+                        .entry(s.clone())
+                        .or_insert_with(|| did_you_mean(&s, names.iter().map(String::as_str)))
+                        .clone()
+                } else {
+                    // Local names (function arguments, block `let`s) first, sorted for
+                    // determinism.
+                    let mut cands: Vec<&str> = Vec::new();
+                    for sc in self.scopes.iter().rev() {
+                        let mut local: Vec<&str> = sc.keys().map(String::as_str).collect();
+                        local.sort();
+                        cands.extend(local);
+                    }
+                    cands.extend(self.all_names.iter().map(String::as_str));
+                    did_you_mean(&s, cands.into_iter())
+                };
+                let hint = match best {
                     Some(best) => format!("did you mean `{best}`? Otherwise declare"),
                     None => "declare".to_string(),
                 };
@@ -1242,13 +1257,20 @@ fn find_ident_in(e: &Expr, name: &str) -> Option<Span> {
 /// The closest of `cands` to `name` by edit distance, if close enough to be a likely typo.
 pub fn did_you_mean<'a>(name: &str, cands: impl Iterator<Item = &'a str>) -> Option<String> {
     let mut best: Option<(usize, &str)> = None;
+    let lower = name.to_lowercase();
+    let n = name.chars().count();
     for c in cands {
         if c == name {
             continue;
         }
-        let d = levenshtein(&name.to_lowercase(), &c.to_lowercase());
-        let (n, k) = (name.chars().count(), c.chars().count());
+        let k = c.chars().count();
         let limit = (n.max(k) / 3).max(1);
+        // The distance is at least the difference in length (ASCII lower-cases to as many
+        // characters).
+        if name.is_ascii() && c.is_ascii() && n.abs_diff(k) > limit {
+            continue;
+        }
+        let d = levenshtein(&lower, &c.to_lowercase());
         // An edit as long as the shorter name replaces it wholesale (`V` → `m`): no typo.
         if d <= limit && d < n.min(k) && best.is_none_or(|(bd, _)| d < bd) {
             best = Some((d, c));
@@ -1257,7 +1279,18 @@ pub fn did_you_mean<'a>(name: &str, cands: impl Iterator<Item = &'a str>) -> Opt
     best.map(|(_, c)| c.to_string())
 }
 
+thread_local! {
+    static COMPARED: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+/// How many pairs of names "did you mean" has compared on this thread: a work count, so that
+/// tests can check the suggestions cost work linear in a model's size.
+pub fn names_compared() -> u64 {
+    COMPARED.with(|c| c.get())
+}
+
 fn levenshtein(a: &str, b: &str) -> usize {
+    COMPARED.with(|c| c.set(c.get() + 1));
     let b: Vec<char> = b.chars().collect();
     let mut prev: Vec<usize> = (0..=b.len()).collect();
     for (i, ca) in a.chars().enumerate() {

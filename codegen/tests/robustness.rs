@@ -1,8 +1,9 @@
 //! Regression tests for the engine's robustness (issue 9, items 4–8): models that are singular
 //! or meaningless are rejected with a diagnostic, constant folding never panics and never
-//! emits a constant that is not finite, deeply nested or long input never overflows the stack
-//! (run on a thread with rustc's 8 MiB main-thread stack), and include cycles, long sums and
-//! chains of functions cost work linear in their size (checked by work counts, never by time).
+//! emits a constant that is not finite, long input never overflows the stack (run on a thread
+//! with rustc's 8 MiB main-thread stack) nor rustc's on the emitted code, nesting beyond the
+//! parser's limit is one diagnostic, and include cycles, long sums, chains of functions and
+//! "did you mean" cost work linear in their size (checked by work counts, never by time).
 
 use codegen::cse::MAX_CHAIN;
 use codegen::derive::System;
@@ -503,6 +504,36 @@ fn long_polynomial_is_collected_once() {
     assert!(
         stored < 20 * n,
         "{stored} child references for a polynomial of {n} terms"
+    );
+}
+
+#[test]
+fn undefined_name_in_many_lets_is_compared_with_the_names_once() {
+    // Guards: a name undefined in each of n `let`s was compared ("did you mean") with all n
+    // declared names at every use: n² comparisons, a minute for 7,500 `let`s (found by the
+    // fuzzer). Every use is still reported, each with the same suggestion.
+    let n = 3000;
+    let mut lets = String::from("let z0 = x;");
+    for i in 1..n {
+        lets.push_str(&format!(" let z{i} = z{} * 0.5 + mas;", i - 1));
+    }
+    let src = format!(
+        "model T {{ params {{ mass }} states {{ x }} {lets} der(x) == -z{}; }}",
+        n - 1
+    );
+    let before = codegen::lower::names_compared();
+    let errs = errors(&src);
+    let compared = codegen::lower::names_compared() - before;
+    assert_eq!(errs.len(), n - 1);
+    assert!(
+        errs.iter()
+            .all(|e| e.contains("`mas` is not defined: did you mean `mass`?")),
+        "{}",
+        errs[0]
+    );
+    assert!(
+        compared < 4 * n as u64,
+        "{compared} name comparisons for {n} `let`s"
     );
 }
 
