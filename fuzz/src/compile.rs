@@ -266,7 +266,7 @@ pub fn compile_and_compare(
         // `check` finds the modules that do not compile (cheaper than a build); once it
         // passes, one `build`.
         let verb = if checked { "build" } else { "check" };
-        let (ok, bad, why) = match cargo(verb, &dir, target_dir, &live) {
+        let CargoRun { ok, bad, why } = match cargo(verb, &dir, target_dir, &live) {
             Ok(r) => r,
             Err(e) => {
                 rep.failures
@@ -345,15 +345,23 @@ pub fn compile_and_compare(
     rep
 }
 
-/// Runs `cargo VERB` on the sample crate of `live`: whether it succeeded, the first error of
-/// each module an error names, and (when no error names a module) the first unattributed
-/// error or the end of stderr.
+/// What one cargo run over the sample crate found.
+struct CargoRun {
+    /// Whether it succeeded.
+    ok: bool,
+    /// The first error of each module an error names.
+    bad: BTreeMap<u64, String>,
+    /// On failure, the first error naming no module, or the end of stderr.
+    why: Option<String>,
+}
+
+/// Runs `cargo VERB` on the sample crate of `live`.
 fn cargo(
     verb: &str,
     dir: &Path,
     target_dir: &Path,
     live: &[&Prepared],
-) -> Result<(bool, BTreeMap<u64, String>, Option<String>), String> {
+) -> Result<CargoRun, String> {
     let lines = write_crate(dir, live)?;
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let t0 = std::time::Instant::now();
@@ -379,7 +387,11 @@ fn cargo(
         );
     }
     if out.status.success() {
-        return Ok((true, BTreeMap::new(), None));
+        return Ok(CargoRun {
+            ok: true,
+            bad: BTreeMap::new(),
+            why: None,
+        });
     }
     // `src/m_12.rs:3:5: error[E0425]: …` or `src/main.rs:9:…` → the case.
     let stderr = String::from_utf8_lossy(&out.stderr);
@@ -408,7 +420,11 @@ fn cargo(
         }
     }
     let why = unattributed.unwrap_or_else(|| abbreviate(stderr.trim(), 800));
-    Ok((false, bad, Some(why)))
+    Ok(CargoRun {
+        ok: false,
+        bad,
+        why: Some(why),
+    })
 }
 
 /// The modules of `live` (whose crate fails without an error naming a module) that fail on
@@ -430,7 +446,7 @@ fn isolate(
         }
         let (a, b) = set.split_at(set.len() / 2);
         for half in [a, b] {
-            let (ok, bad, why) = cargo(verb, dir, target_dir, half)?;
+            let CargoRun { ok, bad, why } = cargo(verb, dir, target_dir, half)?;
             if !ok {
                 if bad.is_empty() {
                     todo.push((half.to_vec(), why.unwrap_or_default()));
