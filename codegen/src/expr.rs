@@ -10,6 +10,9 @@
 //! - products are flat n-ary [`Node::Mul`] with at most one numeric coefficient (first), like
 //!   factors collected into powers (`x x^2 → x^3`), other factors sorted by id; a number times a
 //!   sum is distributed (`2 (x + y) → 2 x + 2 y`);
+//! - a sum of more than [`MAX_MERGED_TERMS`] terms is not merged into an enclosing sum, nor a
+//!   number distributed over it: it stays one term (`c S`, collected like any other), so that a
+//!   chain of `let`s each adding to a long sum costs work linear in its length, not quadratic;
 //! - `x − y` is `x + (−1) y`, `x / y` is `x y^−1`, `sqrt(x)` is `x^0.5`;
 //! - numeric subexpressions are folded when the result is finite.
 //!
@@ -19,6 +22,10 @@
 
 use std::collections::{BTreeMap, HashMap};
 use std::fmt;
+
+/// The most terms of a sum that is merged into an enclosing sum (or has a number distributed
+/// over it); a longer one stays one term of the enclosing sum.
+pub const MAX_MERGED_TERMS: usize = 64;
 
 /// The id of a node in a [`Graph`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -286,27 +293,24 @@ impl Graph {
         let mut collected: BTreeMap<ExprId, f64> = BTreeMap::new();
         let mut stack: Vec<(f64, ExprId)> = terms.iter().rev().map(|&t| (1.0, t)).collect();
         while let Some((scale, t)) = stack.pop() {
-            match self.node(t).clone() {
-                Node::Add(ts) => {
-                    for &s in ts.iter().rev() {
-                        stack.push((scale, s));
-                    }
+            if let Some(ts) = self.flat_terms(t) {
+                for &s in ts.iter().rev() {
+                    stack.push((scale, s));
                 }
-                _ => {
-                    let (c, rest) = self.split_coef(t);
-                    let c = c * scale;
-                    match rest {
-                        None => constant += c,
-                        Some(r) => {
-                            // A number times a sum, inside a sum: distribute.
-                            if let Node::Add(ts) = self.node(r).clone() {
-                                for &s in ts.iter().rev() {
-                                    stack.push((c, s));
-                                }
-                            } else {
-                                *collected.entry(r).or_insert(0.0) += c;
-                            }
+                continue;
+            }
+            let (c, rest) = self.split_coef(t);
+            let c = c * scale;
+            match rest {
+                None => constant += c,
+                Some(r) => {
+                    // A number times a sum, inside a sum: distribute.
+                    if let Some(ts) = self.flat_terms(r) {
+                        for &s in ts.iter().rev() {
+                            stack.push((c, s));
                         }
+                    } else {
+                        *collected.entry(r).or_insert(0.0) += c;
                     }
                 }
             }
@@ -347,6 +351,15 @@ impl Graph {
                 }
                 self.intern(Node::Add(all.into()))
             }
+        }
+    }
+
+    /// The terms of `id` if it is a sum short enough to be merged into an enclosing sum (or to
+    /// have a number distributed over it), see [`MAX_MERGED_TERMS`].
+    fn flat_terms(&self, id: ExprId) -> Option<Vec<ExprId>> {
+        match self.node(id) {
+            Node::Add(ts) if ts.len() <= MAX_MERGED_TERMS => Some(ts.to_vec()),
+            _ => None,
         }
     }
 
@@ -449,7 +462,7 @@ impl Graph {
         // A number times a single sum: distribute.
         if coef != 1.0
             && rest.len() == 1
-            && let Node::Add(ts) = self.node(rest[0]).clone()
+            && let Some(ts) = self.flat_terms(rest[0])
         {
             let c = self.num(coef);
             let scaled: Vec<ExprId> = ts.iter().map(|&t| self.mul(&[c, t])).collect();

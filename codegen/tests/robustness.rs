@@ -538,6 +538,31 @@ fn undefined_name_in_many_lets_is_compared_with_the_names_once() {
 }
 
 #[test]
+fn long_sum_in_a_let_chain_is_not_copied_into_every_let() {
+    // Guards: `let a_i = a_(i-1) * 0.9 + x;` after a `let` holding a polynomial of m terms
+    // distributed the 0.9 over the polynomial and merged it into every later sum: n m terms
+    // stored (35 s for m = 3,643 and 8,200 `let`s, found by the fuzzer). A long sum stays one
+    // term of the sums it is part of.
+    let (m, n) = (2000, 3000);
+    let poly: Vec<String> = (0..m)
+        .map(|i| format!("{}.25 * x^{}", i + 1, i + 2))
+        .collect();
+    let mut lets = format!("let a0 = {};", poly.join(" + "));
+    for i in 1..n {
+        lets.push_str(&format!(" let a{i} = a{} * 0.9 + x;", i - 1));
+    }
+    let src = format!("model T {{ states {{ x }} {lets} der(x) == -a{}; }}", n - 1);
+    let stored = on_rustc_stack(move || {
+        let sys = derive(&src).unwrap_or_else(|d| panic!("{d}"));
+        stored_children(&sys.lowered.graph)
+    });
+    assert!(
+        stored < 20 * (m + n),
+        "{stored} child references for a polynomial of {m} terms and {n} `let`s"
+    );
+}
+
+#[test]
 fn doubling_fn_chain_is_inlined_once_per_argument() {
     // Guards: `f_k(x) = f_{k-1}(x) ∘ f_{k-1}(x)` was inlined 2^k times (depth 30: a billion).
     let mut fns = String::from("fn f0(x) { sin(x) + x }");
