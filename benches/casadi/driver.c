@@ -4,7 +4,8 @@
  * or times them, with no Python in between.
  *
  *   driver LIB.so eval POINTFILE                 -> "rhs ..." (8) and "jacobian ..." (64)
- *   driver LIB.so time POINTFILE CALLS REPEATS   -> "rhs_ns M" and "jacobian_ns M"
+ *   driver LIB.so time POINTFILE CALLS REPEATS [rhs|jacobian]
+ *                                                -> "rhs_ns M" and "jacobian_ns M" (or one)
  *
  * POINTFILE is the format `casadi_timing point` prints (lines `names`, `x`, `u`, `p`).
  * Timing: min(REPEATS, 5) untimed warm-up batches, then REPEATS batches of CALLS calls each,
@@ -16,6 +17,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+
+#define USAGE "usage: driver LIB.so eval POINTFILE | time POINTFILE CALLS REPEATS [rhs|jacobian]"
 
 typedef long long int casadi_int; /* CasADi's default casadi_int */
 typedef int (*eval_t)(const double **arg, double **res, casadi_int *iw, double *w, int mem);
@@ -133,7 +136,7 @@ int main(int argc, char **argv) {
     FILE *fp;
     void *lib;
     fun_t rhs, jac;
-    if (argc < 4) die("usage: driver LIB.so eval POINTFILE | time POINTFILE CALLS REPEATS", NULL);
+    if (argc < 4) die(USAGE, NULL);
     fp = fopen(argv[3], "r");
     if (!fp) die("cannot open", argv[3]);
     read_line(fp, "x", x, 8);
@@ -149,14 +152,17 @@ int main(int argc, char **argv) {
         call(&jac);
         print_vec("rhs", rhs.out, 8);
         print_vec("jacobian", jac.out, 64);
-    } else if (strcmp(argv[2], "time") == 0 && argc == 6) {
+    } else if (strcmp(argv[2], "time") == 0 && (argc == 6 || argc == 7)) {
         long calls = atol(argv[4]);
         int repeats = atoi(argv[5]);
+        const char *which = argc == 7 ? argv[6] : "both";
         if (calls <= 0 || repeats <= 0) die("CALLS and REPEATS must be positive", NULL);
-        printf("rhs_ns %.2f\n", time_ns(&rhs, calls, repeats));
-        printf("jacobian_ns %.2f\n", time_ns(&jac, calls, repeats));
+        if (strcmp(which, "both") && strcmp(which, "rhs") && strcmp(which, "jacobian"))
+            die("unknown function (rhs or jacobian)", which);
+        if (strcmp(which, "jacobian")) printf("rhs_ns %.2f\n", time_ns(&rhs, calls, repeats));
+        if (strcmp(which, "rhs")) printf("jacobian_ns %.2f\n", time_ns(&jac, calls, repeats));
     } else {
-        die("usage: driver LIB.so eval POINTFILE | time POINTFILE CALLS REPEATS", NULL);
+        die(USAGE, NULL);
     }
     return 0;
 }

@@ -8,9 +8,10 @@
 //!   `x …` (8), `u …` (1), `p …` (60, in the order of `names`);
 //! - `eval FILE`: reads a point file of that format and prints `rhs …` (8) and `jacobian …`
 //!   (64, column-major: `∂f_i/∂x_j` at index `i + 8 j`);
-//! - `time FILE CALLS REPEATS`: `REPEATS` timed batches of `CALLS` calls each (after as many
-//!   untimed warm-up batches as timed ones, at most 5), `rhs_ns M` and `jacobian_ns M` = the median
-//!   over batches of the batch time / `CALLS`, in ns per call.
+//! - `time FILE CALLS REPEATS [rhs|jacobian]`: `REPEATS` timed batches of `CALLS` calls each
+//!   (after as many untimed warm-up batches as timed ones, at most 5), `rhs_ns M` and
+//!   `jacobian_ns M` = the median over batches of the batch time / `CALLS`, in ns per call; with
+//!   a last argument only that function (for instruction counts: `benches/casadi/callgrind.sh`).
 //!
 //! Build: `cargo build --release -p verify --example casadi_timing`.
 //! Its test (the point is the bench's point): `cargo test -p verify --example casadi_timing`.
@@ -150,7 +151,7 @@ fn time_ns<T>(calls: u64, repeats: usize, mut f: impl FnMut() -> T) -> f64 {
 }
 
 fn run(args: &[String]) -> Result<String, String> {
-    let usage = "usage: casadi_timing point | eval FILE | time FILE CALLS REPEATS";
+    let usage = "usage: casadi_timing point | eval FILE | time FILE CALLS REPEATS [rhs|jacobian]";
     match args {
         [cmd] if cmd == "point" => Ok(write_point(&bench_point()?)),
         [cmd, file] if cmd == "eval" => {
@@ -163,7 +164,11 @@ fn run(args: &[String]) -> Result<String, String> {
                 join(j.iter().copied())
             ))
         }
-        [cmd, file, calls, repeats] if cmd == "time" => {
+        [cmd, file, calls, repeats, which @ ..] if cmd == "time" && which.len() <= 1 => {
+            let which = which.first().map_or("both", String::as_str);
+            if !["both", "rhs", "jacobian"].contains(&which) {
+                return Err(format!("unknown function `{which}` (rhs or jacobian)"));
+            }
             let pt = read_point(Path::new(file))?;
             let calls: u64 = calls.parse().map_err(|e| format!("CALLS: {e}"))?;
             let repeats: usize = repeats.parse().map_err(|e| format!("REPEATS: {e}"))?;
@@ -171,13 +176,20 @@ fn run(args: &[String]) -> Result<String, String> {
                 return Err("CALLS and REPEATS must be positive".into());
             }
             let (x, u, p) = (pt.x, pt.u, pt.p);
-            let rhs = time_ns(calls, repeats, || {
-                Estm::rhs(black_box(&x), black_box(&u), black_box(&p))
-            });
-            let jac = time_ns(calls, repeats, || {
-                Estm::jacobian(black_box(&x), black_box(&u), black_box(&p))
-            });
-            Ok(format!("rhs_ns {rhs:.2}\njacobian_ns {jac:.2}\n"))
+            let mut out = String::new();
+            if which != "jacobian" {
+                let rhs = time_ns(calls, repeats, || {
+                    Estm::rhs(black_box(&x), black_box(&u), black_box(&p))
+                });
+                out.push_str(&format!("rhs_ns {rhs:.2}\n"));
+            }
+            if which != "rhs" {
+                let jac = time_ns(calls, repeats, || {
+                    Estm::jacobian(black_box(&x), black_box(&u), black_box(&p))
+                });
+                out.push_str(&format!("jacobian_ns {jac:.2}\n"));
+            }
+            Ok(out)
         }
         _ => Err(usage.into()),
     }
