@@ -6,7 +6,7 @@
 # Each figure is a difference of whole-program totals, (total with 2N calls − total with N
 # calls) / N, of a run that calls only that function, so it includes libm and every call
 # overhead and does not depend on how callgrind_annotate attributes inlined code to functions
-# (which changes with the working directory's path length).
+# (which changes with the working directory).
 #
 # valgrind 3.19 does not decode AVX-512, so CasADi's C is rebuilt here for x86-64-v3 (AVX2,
 # FMA) instead of -march=native; the Rust side is the same binary compare.sh times.
