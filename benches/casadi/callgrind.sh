@@ -15,7 +15,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 target=${CARGO_TARGET_DIR:-$root/target}
 work=$target/casadi
-rust=$target/release/examples/casadi_timing
+rust=$work/casadi_timing
 for f in "$work/estm_casadi.c" "$work/driver" "$work/point.txt" "$rust"; do
     [ -e "$f" ] || { echo "callgrind.sh: $f missing: run benches/casadi/compare.sh first" >&2; exit 2; }
 done

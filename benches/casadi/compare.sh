@@ -26,8 +26,10 @@ py=$work/venv/bin/python
 echo "== cargo build --release (timing program, ctc)"
 (cd "$root" && cargo build -q --release -p verify --example casadi_timing)
 (cd "$root" && cargo build -q --release -p ctc --bin ctc)
-rust=$target/release/examples/casadi_timing
-ctc=$target/release/ctc
+# Copied at once: other worktrees sharing this target directory may rebuild them.
+cp "$target/release/examples/casadi_timing" "$target/release/ctc" "$work/"
+rust=$work/casadi_timing
+ctc=$work/ctc
 
 echo "== the timing point (state and input of codegen/benches/expand.rs, models/estm.toml)"
 "$rust" point >"$work/point.txt"
