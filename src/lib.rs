@@ -9,6 +9,8 @@
 //!   their first Lyapunov coefficient, continuation of limit-cycle branches.
 //! - [`params`]: parameter sets from TOML files and `--set` overrides, with typed errors.
 //! - [`registry`]: the shipped models by name, with their default parameter files.
+//! - [`report`]: the serialisable result of every command (the JSON contract) and the builders
+//!   and policies (default speed range, Routh–Hurwitz cross-check, mode curves) that make them.
 //! - [`output`], [`plot`]: atomic output directories (CSV, JSON) and SVG plots.
 //!
 //! The `ctc` binary (`src/main.rs`, `src/cli/`) is the command line over these.
@@ -20,3 +22,4 @@ pub mod output;
 pub mod params;
 pub mod plot;
 pub mod registry;
+pub mod report;

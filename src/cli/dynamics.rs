@@ -4,12 +4,11 @@
 
 use ctc::core::kmh;
 use ctc::nonlinear::{
-    self, ContinuationSettings, Cycles, HopfKind, Input, NamedValues, NonlinearError, SimSettings,
-    SimSummary, Simulation,
+    self, ContinuationSettings, HopfKind, Input, NonlinearError, SimSettings, Simulation,
 };
 use ctc::output::{Cell, CsvTable, OutDir};
 use ctc::params::parse_assignment;
-use serde::Serialize;
+use ctc::report::{self, SimulateReport};
 
 use super::args::{CyclesArgs, SimulateArgs};
 use super::hi::{Setup, parse_range};
@@ -22,18 +21,6 @@ pub const MAX_SAMPLES: usize = 1_000_000;
 
 /// The most orbits `ctc cycles --max-points` may ask for (each is a shooting solve).
 pub const MAX_ORBITS: usize = 1_000;
-
-/// `ctc simulate --json` (and `simulation.json` in `--out`): the library's summary plus what
-/// was asked for.
-#[derive(Serialize)]
-struct SimulateJson<'a> {
-    speed_param: &'a str,
-    input: Input,
-    x0: NamedValues,
-    samples: usize,
-    #[serde(flatten)]
-    summary: SimSummary,
-}
 
 /// `ctc simulate`.
 pub fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
@@ -101,19 +88,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
     let out = open_out(&args.out)?;
     let sim = nonlinear::simulate(setup.model, params.values(), &x0, input, &settings)?;
     let info = setup.model.info();
-    let report = SimulateJson {
-        speed_param: setup.speed,
-        input,
-        x0: NamedValues(
-            info.states
-                .iter()
-                .map(|s| s.to_string())
-                .zip(x0.iter().copied())
-                .collect(),
-        ),
-        samples: sim.len(),
-        summary: sim.summary(),
-    };
+    let report = report::simulate(setup.model, &sim, &x0, input);
     let written = match out {
         Some(mut out) => {
             write_simulation(&mut out, &setup, &params, &sim, &report)?;
@@ -158,7 +133,7 @@ fn write_simulation(
     setup: &Setup,
     params: &ctc::params::ParamSet<'static>,
     sim: &Simulation,
-    report: &SimulateJson,
+    report: &SimulateReport,
 ) -> Result<(), CliError> {
     out.write_json("simulation.json", report)?;
     out.write("params.toml", params.to_toml().as_bytes())?;
@@ -264,17 +239,6 @@ fn describe_input(input: &Input) -> String {
     }
 }
 
-/// `ctc cycles --json`: the library's [`Cycles`] plus the model and the folds.
-#[derive(Serialize)]
-struct CyclesJson<'a> {
-    model: &'a str,
-    speed_param: &'a str,
-    /// Speeds where the branch turns back, with the amplitude there: `[[speed, amplitude], …]`.
-    folds: Vec<[f64; 2]>,
-    #[serde(flatten)]
-    cycles: &'a Cycles,
-}
-
 /// `ctc cycles`.
 pub fn cycles(args: &CyclesArgs) -> Result<(), CliError> {
     let setup = Setup::resolve(&args.model)?;
@@ -308,12 +272,8 @@ pub fn cycles(args: &CyclesArgs) -> Result<(), CliError> {
     }
     let out = open_out(&args.out)?;
     let cyc = nonlinear::cycles(setup.model, setup.params.values(), &settings)?;
-    let report = CyclesJson {
-        model: setup.name,
-        speed_param: setup.speed,
-        folds: cyc.folds().into_iter().map(|(v, a)| [v, a]).collect(),
-        cycles: &cyc,
-    };
+    let report = report::cycles(setup.model, setup.name, cyc);
+    let cyc = &report.cycles;
     let written = match out {
         Some(mut out) => {
             out.write_json("cycles.json", &report)?;
@@ -329,7 +289,7 @@ pub fn cycles(args: &CyclesArgs) -> Result<(), CliError> {
                 ]);
             }
             out.write_csv("branch.csv", &t)?;
-            nonlinear::plot_bifurcation(&[(setup.name, &cyc)], &out.path("bifurcation.svg")?)?;
+            nonlinear::plot_bifurcation(&[(setup.name, cyc)], &out.path("bifurcation.svg")?)?;
             Some(finish(out)?)
         }
         None => None,

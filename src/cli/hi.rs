@@ -4,6 +4,7 @@
 
 use ctc::params::{ParamSet, suggest};
 use ctc::registry::Registry;
+use ctc::report::Grid;
 use ctc_runtime::Model;
 
 use super::CliError;
@@ -119,67 +120,31 @@ impl Setup {
     }
 }
 
-/// `N ≥ 2` equally spaced values from `lo` to `hi`, parsed from `FROM:TO:N`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Grid {
-    /// First value.
-    pub lo: f64,
-    /// Last value.
-    pub hi: f64,
-    /// Number of values.
-    pub n: usize,
+/// Parses `FROM:TO:N` (`N ≥ 2` equally spaced values) given by `flag`.
+pub fn parse_grid(flag: &str, spec: &str) -> Result<Grid, CliError> {
+    let parts: Vec<&str> = spec.split(':').collect();
+    let [lo, hi, n] = parts[..] else {
+        return Err(usage(flag, spec, "expected FROM:TO:N, e.g. 10:60:251"));
+    };
+    let (lo, hi) = bounds(flag, spec, lo, hi)?;
+    let n = count(flag, spec, n)?;
+    Ok(Grid { lo, hi, n })
 }
 
-impl Grid {
-    /// Parses `FROM:TO:N` given by `flag`.
-    pub fn parse(flag: &str, spec: &str) -> Result<Self, CliError> {
-        let parts: Vec<&str> = spec.split(':').collect();
-        let [lo, hi, n] = parts[..] else {
-            return Err(usage(flag, spec, "expected FROM:TO:N, e.g. 10:60:251"));
-        };
-        let (lo, hi) = bounds(flag, spec, lo, hi)?;
-        let n = count(flag, spec, n)?;
-        Ok(Self { lo, hi, n })
-    }
-
-    /// Parses `FROM:TO:N` given by `flag` like [`Grid::parse`], and also `V:V:1`, the single
-    /// value `V`.
-    pub fn parse_or_single(flag: &str, spec: &str) -> Result<Self, CliError> {
-        let parts: Vec<&str> = spec.split(':').collect();
-        if let [lo, hi, n] = parts[..]
-            && n.trim() == "1"
-        {
-            let (lo, hi) = (number(flag, spec, lo)?, number(flag, spec, hi)?);
-            if lo != hi {
-                return Err(usage(flag, spec, "a single value (N = 1) needs FROM = TO"));
-            }
-            return Ok(Self { lo, hi, n: 1 });
+/// Parses `FROM:TO:N` given by `flag` like [`parse_grid`], and also `V:V:1`, the single
+/// value `V`.
+pub fn parse_grid_or_single(flag: &str, spec: &str) -> Result<Grid, CliError> {
+    let parts: Vec<&str> = spec.split(':').collect();
+    if let [lo, hi, n] = parts[..]
+        && n.trim() == "1"
+    {
+        let (lo, hi) = (number(flag, spec, lo)?, number(flag, spec, hi)?);
+        if lo != hi {
+            return Err(usage(flag, spec, "a single value (N = 1) needs FROM = TO"));
         }
-        Self::parse(flag, spec)
+        return Ok(Grid { lo, hi, n: 1 });
     }
-
-    /// The values, `lo` and `hi` included exactly, all between them (also when `hi - lo`
-    /// overflows, e.g. `-1e308:1e308`).
-    pub fn values(&self) -> Vec<f64> {
-        if self.n == 1 {
-            return vec![self.hi];
-        }
-        let last = (self.n - 1) as f64;
-        let step = (self.hi - self.lo) / last;
-        (0..self.n)
-            .map(|i| {
-                if i + 1 == self.n {
-                    self.hi
-                } else if step.is_finite() {
-                    self.lo + step * i as f64
-                } else {
-                    // The span is beyond f64; a convex combination of the ends never is.
-                    let s = i as f64 / last;
-                    self.lo * (1.0 - s) + self.hi * s
-                }
-            })
-            .collect()
-    }
+    parse_grid(flag, spec)
 }
 
 /// Parses a speed range `FROM:TO` given by `flag`.
@@ -207,7 +172,7 @@ pub fn parse_axis(flag: &str, spec: &str) -> Result<(String, Grid), CliError> {
             "expected NAME:FROM:TO:N, e.g. C3:0:100000:51",
         ));
     }
-    Ok((name.trim().to_owned(), Grid::parse(flag, rest)?))
+    Ok((name.trim().to_owned(), parse_grid(flag, rest)?))
 }
 
 /// Parses a variant `NAME=VALUE[,NAME=VALUE…]` into its assignments (checked later against the
@@ -265,7 +230,7 @@ mod tests {
 
     #[test]
     fn grids_parse_and_include_both_ends() {
-        let g = Grid::parse("--speeds", "10:60:251").unwrap();
+        let g = parse_grid("--speeds", "10:60:251").unwrap();
         let v = g.values();
         assert_eq!((v.len(), v[0], v[250]), (251, 10.0, 60.0));
         assert!((v[1] - 10.2).abs() < 1e-12);
@@ -278,9 +243,9 @@ mod tests {
     fn grid_spanning_beyond_f64_has_finite_values() {
         // Guards issue 9 item 13: `-1e308:1e308:3` overflowed the step to inf, so the first
         // value was inf·0 = NaN and the error named `V` = NaN instead of the value given.
-        let g = Grid::parse("--speeds", "-1e308:1e308:3").unwrap();
+        let g = parse_grid("--speeds", "-1e308:1e308:3").unwrap();
         assert_eq!(g.values(), vec![-1e308, 0.0, 1e308]);
-        let v = Grid::parse("--speeds", "-1.7e308:1.7e308:1000")
+        let v = parse_grid("--speeds", "-1.7e308:1.7e308:1000")
             .unwrap()
             .values();
         assert!(v.iter().all(|x| x.is_finite()) && v.windows(2).all(|w| w[0] < w[1]));
@@ -298,7 +263,7 @@ mod tests {
             ("10:60:2.5", "N must be an integer"),
             ("10:60:-3", "N must be an integer"),
         ] {
-            let e = Grid::parse("--speeds", spec).unwrap_err().to_string();
+            let e = parse_grid("--speeds", spec).unwrap_err().to_string();
             assert!(
                 e.starts_with(&format!("--speeds `{spec}`")) && e.contains(want),
                 "{e}"

@@ -2,19 +2,14 @@
 //! resolves its inputs, calls [`ctc::linear`], then prints a summary or JSON and, with `--out`,
 //! writes CSV tables, SVG plots, the JSON and the parameters used.
 
-use std::collections::BTreeMap;
-
 use ctc::core::{KMH_PER_MS, kmh};
-use ctc::linear::{
-    self, CriticalSettings, CriticalSpeeds, Crossing, CrossingKind, Direction, HurwitzReport,
-    Progress, Region, SpeedPoint, StabilityMap,
-};
+use ctc::linear::{self, Crossing, CrossingKind, Direction, Progress, Region};
 use ctc::output::{Cell, CsvTable, OutDir};
 use ctc::plot::{self, Curve, LineChart, LocusBranch, MapGrid, Secondary, VLine, Zone};
-use serde::Serialize;
+use ctc::report::{self, AnalyzeReport, MapReport, ModeCurve, SweepReport};
 
 use super::args::{AnalyzeArgs, CriticalArgs, MapArgs, SweepArgs};
-use super::hi::{Grid, Setup, parse_axis, parse_range, parse_variant};
+use super::hi::{Setup, parse_axis, parse_grid, parse_grid_or_single, parse_range, parse_variant};
 use super::text::{Table, fixed, num, short, sig};
 use super::{CliError, finish, open_out, print, print_json, written_text};
 
@@ -26,43 +21,15 @@ pub const MAX_MAP_CELLS: usize = 1_000_000;
 /// hundred eigenvalue problems), so this is about the work of the largest map.
 pub const MAX_SWEEP_VALUES: usize = 10_000;
 
-/// The default critical-speed search range [m/s].
-const DEFAULT_RANGE: (f64, f64) = (1.0, 100.0);
-
 // ---------------------------------------------------------------------------------------------
 // ctc analyze
-
-/// `ctc analyze --json` (and `analysis.json` in `--out`).
-#[derive(Serialize)]
-struct AnalyzeJson<'a> {
-    model: &'a str,
-    speed_param: &'a str,
-    points: &'a [SpeedPoint],
-    /// The first destabilising crossing in the speed range (the first crossing whenever the
-    /// system is stable at the lowest speed), or null.
-    critical: Option<&'a Crossing>,
-    crossings: &'a [Crossing],
-    stable_at_min: bool,
-    stable_at_max: bool,
-    hurwitz: &'a [HurwitzCheck],
-}
-
-/// Routh–Hurwitz against the eigenvalues at one speed.
-#[derive(Serialize)]
-struct HurwitzCheck {
-    speed: f64,
-    hurwitz_stable: bool,
-    eigen_stable: bool,
-    agree: bool,
-    violated: Vec<String>,
-}
 
 /// `ctc analyze`.
 pub fn analyze(args: &AnalyzeArgs) -> Result<(), CliError> {
     let setup = Setup::resolve(&args.model)?;
     let (model, p) = (setup.model, setup.params.values());
     let (grid, spec) = match (&args.speeds, args.speed) {
-        (Some(s), _) => (Grid::parse_or_single("--speeds", s)?, s.clone()),
+        (Some(s), _) => (parse_grid_or_single("--speeds", s)?, s.clone()),
         (None, Some(v)) => {
             let spec = num(v);
             if !v.is_finite() {
@@ -70,52 +37,18 @@ pub fn analyze(args: &AnalyzeArgs) -> Result<(), CliError> {
                     "--speed {spec}: give a finite speed in m/s"
                 )));
             }
-            (Grid { lo: v, hi: v, n: 1 }, spec)
+            (report::Grid { lo: v, hi: v, n: 1 }, spec)
         }
         (None, None) => {
-            let g = default_speeds(&setup)?;
+            let g = report::default_speed_grid(model, p)?;
             let spec = format!("{}:{}:{}", g.lo, g.hi, g.n);
             (g, spec)
         }
     };
-    let speeds = grid.values();
-    setup.check_values(setup.speed, &speeds, "--speeds", &spec)?;
+    setup.check_values(setup.speed, &grid.values(), "--speeds", &spec)?;
     let out = open_out(&args.out)?;
 
-    let points = linear::eigen_sweep(model, p, &speeds)?;
-    let crit = if grid.n == 1 {
-        // A single speed: no range to search, no crossing; stable as the point is.
-        let stable = points.first().is_some_and(|pt| pt.stable);
-        CriticalSpeeds {
-            crossings: Vec::new(),
-            oscillatory: Vec::new(),
-            divergent: Vec::new(),
-            speed_min: grid.lo,
-            speed_max: grid.hi,
-            stable_at_min: stable,
-            stable_at_max: stable,
-        }
-    } else {
-        let settings = CriticalSettings {
-            speed_min: grid.lo,
-            speed_max: grid.hi,
-            samples: grid.n.max(100),
-            ..CriticalSettings::default()
-        };
-        linear::critical_speeds(model, p, &settings)?
-    };
-    let hurwitz = hurwitz_checks(&setup, &points, &crit)?;
-    let report = AnalyzeJson {
-        model: setup.name,
-        speed_param: setup.speed,
-        points: &points,
-        critical: crit.first(),
-        crossings: &crit.crossings,
-        stable_at_min: crit.stable_at_min,
-        stable_at_max: crit.stable_at_max,
-        hurwitz: &hurwitz,
-    };
-
+    let report = report::analyze(model, setup.name, p, &grid)?;
     let written = match out {
         Some(mut out) => {
             write_analysis(&mut out, &setup, &report)?;
@@ -136,7 +69,11 @@ pub fn analyze(args: &AnalyzeArgs) -> Result<(), CliError> {
         fixed(kmh(grid.lo), 1),
         fixed(kmh(grid.hi), 1)
     );
-    s.push_str(&critical_text(&crit));
+    s.push_str(&critical_text(
+        &report.crossings,
+        report.critical.as_ref(),
+        report.stable_at_min,
+    ));
     s.push_str("\nModes at selected speeds (complex pairs once, Im λ ≥ 0):\n");
     let mut t = Table::new(&[
         "speed [m/s]",
@@ -147,8 +84,8 @@ pub fn analyze(args: &AnalyzeArgs) -> Result<(), CliError> {
         "f [Hz]",
         "ζ [-]",
     ]);
-    for i in sample_indices(points.len(), 5) {
-        let pt = &points[i];
+    for i in report::sample_indices(report.points.len(), 5) {
+        let pt = &report.points[i];
         for m in &pt.modes {
             t.row(vec![
                 fixed(pt.speed, 2),
@@ -162,6 +99,7 @@ pub fn analyze(args: &AnalyzeArgs) -> Result<(), CliError> {
         }
     }
     s.push_str(&t.render());
+    let hurwitz = &report.hurwitz;
     let agree = hurwitz.iter().filter(|h| h.agree).count();
     s.push_str(&format!(
         "\nRouth–Hurwitz: {} with the eigenvalues at {agree} of {} speeds checked{}.\n",
@@ -181,57 +119,7 @@ pub fn analyze(args: &AnalyzeArgs) -> Result<(), CliError> {
     print(&s)
 }
 
-/// A range around the critical speed: from a third of it to twice it, rounded outward to
-/// multiples of 5 m/s, 251 points; 1 to 100 m/s if there is no critical speed there.
-fn default_speeds(setup: &Setup) -> Result<Grid, CliError> {
-    let c = linear::critical_speed(setup.model, setup.params.values())?;
-    Ok(match c {
-        Some(c) => {
-            let lo = ((c.speed / 3.0 / 5.0).floor() * 5.0).max(DEFAULT_RANGE.0);
-            let hi = ((2.0 * c.speed / 5.0).ceil() * 5.0).max(lo + 5.0);
-            Grid { lo, hi, n: 251 }
-        }
-        None => Grid {
-            lo: DEFAULT_RANGE.0,
-            hi: DEFAULT_RANGE.1,
-            n: 199,
-        },
-    })
-}
-
-/// Routh–Hurwitz at the table speeds and on both sides of every crossing (2 % away).
-fn hurwitz_checks(
-    setup: &Setup,
-    points: &[SpeedPoint],
-    crit: &CriticalSpeeds,
-) -> Result<Vec<HurwitzCheck>, CliError> {
-    let mut speeds: Vec<f64> = sample_indices(points.len(), 5)
-        .map(|i| points[i].speed)
-        .collect();
-    for c in &crit.crossings {
-        for v in [0.98 * c.speed, 1.02 * c.speed] {
-            if v >= crit.speed_min && v <= crit.speed_max {
-                speeds.push(v);
-            }
-        }
-    }
-    speeds.sort_by(f64::total_cmp);
-    speeds
-        .into_iter()
-        .map(|v| {
-            let r: HurwitzReport = linear::hurwitz_at(setup.model, setup.params.values(), v)?;
-            Ok(HurwitzCheck {
-                speed: v,
-                hurwitz_stable: r.hurwitz_stable,
-                eigen_stable: r.eigen_stable,
-                agree: r.agree,
-                violated: r.violated,
-            })
-        })
-        .collect()
-}
-
-fn write_analysis(out: &mut OutDir, setup: &Setup, r: &AnalyzeJson) -> Result<(), CliError> {
+fn write_analysis(out: &mut OutDir, setup: &Setup, r: &AnalyzeReport) -> Result<(), CliError> {
     out.write_json("analysis.json", r)?;
     out.write("params.toml", setup.params.to_toml().as_bytes())?;
     let n = setup.model.info().n();
@@ -252,7 +140,7 @@ fn write_analysis(out: &mut OutDir, setup: &Setup, r: &AnalyzeJson) -> Result<()
         "damping_ratio",
         "share",
     ]);
-    for pt in r.points {
+    for pt in &r.points {
         let mut row = vec![Cell::Num(pt.speed), Cell::Num(pt.speed_kmh)];
         row.extend(
             pt.eigenvalues
@@ -276,9 +164,9 @@ fn write_analysis(out: &mut OutDir, setup: &Setup, r: &AnalyzeJson) -> Result<()
     }
     out.write_csv("eigenvalues.csv", &eig)?;
     out.write_csv("modes.csv", &modes)?;
-    out.write_csv("critical.csv", &crossings_csv(r.crossings))?;
+    out.write_csv("critical.csv", &crossings_csv(&r.crossings))?;
 
-    let curves = mode_curves(r.points);
+    let curves = report::mode_curves(&r.points);
     let vlines: Vec<VLine> = r
         .crossings
         .iter()
@@ -306,7 +194,7 @@ fn write_analysis(out: &mut OutDir, setup: &Setup, r: &AnalyzeJson) -> Result<()
         "damping ratio ζ [-]",
         &|m| {
             m.oscillatory()
-                .then(|| m.curve(|s| (s.im > 0.0).then_some(s.damping_ratio)))
+                .then(|| mode_curve(m, |s| (s.im > 0.0).then_some(s.damping_ratio)))
         },
         true,
     );
@@ -314,7 +202,7 @@ fn write_analysis(out: &mut OutDir, setup: &Setup, r: &AnalyzeJson) -> Result<()
     let real = chart(
         "Real part",
         "Re λ [1/s]",
-        &|m| Some(m.curve(|s| Some(s.re))),
+        &|m| Some(mode_curve(m, |s| Some(s.re))),
         true,
     );
     plot::line_chart(&out.path("real_part.svg")?, &real)?;
@@ -323,7 +211,7 @@ fn write_analysis(out: &mut OutDir, setup: &Setup, r: &AnalyzeJson) -> Result<()
         "damped natural frequency [Hz]",
         &|m| {
             m.oscillatory()
-                .then(|| m.curve(|s| (s.im > 0.0).then_some(s.frequency_hz)))
+                .then(|| mode_curve(m, |s| (s.im > 0.0).then_some(s.frequency_hz)))
         },
         false,
     );
@@ -358,140 +246,21 @@ fn write_analysis(out: &mut OutDir, setup: &Setup, r: &AnalyzeJson) -> Result<()
     Ok(())
 }
 
-/// One tracked mode across the sweep: its summary at each speed (None where the slot is not a
-/// mode there, e.g. two real eigenvalues that merged into a pair) and a legend label.
-struct ModeCurve {
-    label: String,
-    /// Palette index, the same in every chart.
-    color: usize,
-    points: Vec<(f64, Option<linear::ModeSummary>)>,
-}
-
-impl ModeCurve {
-    fn oscillatory(&self) -> bool {
-        self.points
-            .iter()
-            .any(|(_, s)| s.as_ref().is_some_and(|s| s.im > 0.0))
-    }
-    fn curve(&self, f: impl Fn(&linear::ModeSummary) -> Option<f64>) -> Curve {
-        Curve::new(
-            self.label.clone(),
-            self.points
-                .iter()
-                .map(|(v, s)| (*v, s.as_ref().and_then(&f).unwrap_or(f64::NAN)))
-                .collect(),
-        )
-        .with_color(self.color)
-    }
-}
-
-/// Groups the modes by tracked id. Each curve is labelled by its most frequent label, numbered
-/// by mean frequency when several modes share a label ("yaw 1", "yaw 2").
-fn mode_curves(points: &[SpeedPoint]) -> Vec<ModeCurve> {
-    let mut by_id: BTreeMap<usize, Vec<(f64, Option<linear::ModeSummary>)>> = BTreeMap::new();
-    for pt in points {
-        for m in &pt.modes {
-            by_id.entry(m.id).or_default();
-        }
-    }
-    for pt in points {
-        for (id, list) in by_id.iter_mut() {
-            list.push((pt.speed, pt.modes.iter().find(|m| m.id == *id).cloned()));
-        }
-    }
-    let mut curves: Vec<(String, f64, ModeCurve)> = by_id
-        .into_values()
-        .map(|points| {
-            let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
-            let mut fsum = 0.0;
-            let mut fnum = 0usize;
-            for s in points.iter().filter_map(|(_, s)| s.as_ref()) {
-                *counts.entry(s.label.as_ref()).or_default() += 1;
-                fsum += s.frequency_hz;
-                fnum += 1;
-            }
-            let label = counts
-                .iter()
-                .max_by_key(|(_, c)| **c)
-                .map_or("mode", |(l, _)| l)
-                .to_owned();
-            let mean_f = if fnum > 0 { fsum / fnum as f64 } else { 0.0 };
-            (
-                label.clone(),
-                mean_f,
-                ModeCurve {
-                    label,
-                    color: 0,
-                    points,
-                },
-            )
-        })
-        .collect();
-    curves.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
-    // Number the modes sharing a label and a character (oscillatory or real) by frequency.
-    let keys: Vec<(String, bool, f64)> = curves
-        .iter()
-        .map(|(l, f, c)| (l.clone(), c.oscillatory(), *f))
-        .collect();
-    curves
-        .into_iter()
-        .enumerate()
-        .map(|(i, (label, f, mut curve))| {
-            let osc = curve.oscillatory();
-            let same = |l: &String, o: bool| *l == label && o == osc;
-            if keys.iter().filter(|(l, o, _)| same(l, *o)).count() > 1 {
-                let k = keys
-                    .iter()
-                    .filter(|(l, o, g)| same(l, *o) && *g < f)
-                    .count()
-                    + 1;
-                curve.label = format!("{label} {k}");
-            }
-            if !osc {
-                curve.label.push_str(" (real)");
-            }
-            curve.color = i;
-            curve
-        })
-        .collect()
+/// The chart curve of mode `m`'s quantity `f`, in the mode's colour.
+fn mode_curve(m: &ModeCurve, f: impl Fn(&linear::ModeSummary) -> Option<f64>) -> Curve {
+    Curve::new(m.label.clone(), m.values(f)).with_color(m.color)
 }
 
 // ---------------------------------------------------------------------------------------------
 // ctc critical
 
-/// `ctc critical --json`.
-#[derive(Serialize)]
-struct CriticalJson<'a> {
-    model: &'a str,
-    speed_param: &'a str,
-    range: [f64; 2],
-    crossings: &'a [Crossing],
-    /// The first destabilising crossing, or null.
-    critical: Option<&'a Crossing>,
-    stable_at_min: bool,
-    stable_at_max: bool,
-}
-
 /// `ctc critical`.
 pub fn critical(args: &CriticalArgs) -> Result<(), CliError> {
     let setup = Setup::resolve(&args.model)?;
     let (lo, hi) = resolve_range(&setup, args.range.as_deref())?;
-    let settings = CriticalSettings {
-        speed_min: lo,
-        speed_max: hi,
-        ..CriticalSettings::default()
-    };
-    let crit = linear::critical_speeds(setup.model, setup.params.values(), &settings)?;
+    let report = report::critical(setup.model, setup.name, setup.params.values(), (lo, hi))?;
     if args.json {
-        return print_json(&CriticalJson {
-            model: setup.name,
-            speed_param: setup.speed,
-            range: [lo, hi],
-            crossings: &crit.crossings,
-            critical: crit.first(),
-            stable_at_min: crit.stable_at_min,
-            stable_at_max: crit.stable_at_max,
-        });
+        return print_json(&report);
     }
     print(&format!(
         "model `{}`, speed parameter `{}`, searched {} to {} m/s ({} to {} km/h)\n\n{}",
@@ -501,30 +270,31 @@ pub fn critical(args: &CriticalArgs) -> Result<(), CliError> {
         short(hi),
         fixed(kmh(lo), 1),
         fixed(kmh(hi), 1),
-        critical_text(&crit)
+        critical_text(
+            &report.crossings,
+            report.critical.as_ref(),
+            report.stable_at_min
+        )
     ))
 }
 
 fn resolve_range(setup: &Setup, spec: Option<&str>) -> Result<(f64, f64), CliError> {
     let (lo, hi) = match spec {
         Some(s) => parse_range("--range", s)?,
-        None => DEFAULT_RANGE,
+        None => report::DEFAULT_RANGE,
     };
     let spec = spec.map_or_else(|| format!("{lo}:{hi}"), str::to_owned);
     setup.check_values(setup.speed, &[lo, hi], "--range", &spec)?;
     Ok((lo, hi))
 }
 
-fn critical_text(crit: &CriticalSpeeds) -> String {
+/// The crossings as a table and the critical speed (the first destabilising crossing).
+fn critical_text(crossings: &[Crossing], first: Option<&Crossing>, stable_at_min: bool) -> String {
     let mut s = String::new();
-    if crit.crossings.is_empty() {
+    if crossings.is_empty() {
         s.push_str(&format!(
             "No stability change in the range: the system is {} throughout.\n",
-            if crit.stable_at_min {
-                "stable"
-            } else {
-                "unstable"
-            }
+            if stable_at_min { "stable" } else { "unstable" }
         ));
         return s;
     }
@@ -537,7 +307,7 @@ fn critical_text(crit: &CriticalSpeeds) -> String {
         "f [Hz]",
         "mode",
     ]);
-    for c in &crit.crossings {
+    for c in crossings {
         t.row(vec![
             fixed(c.speed, 3),
             fixed(c.speed_kmh, 2),
@@ -548,7 +318,7 @@ fn critical_text(crit: &CriticalSpeeds) -> String {
         ]);
     }
     s.push_str(&t.render());
-    match crit.first() {
+    match first {
         Some(c) => s.push_str(&format!(
             "Critical speed: {} m/s = {} km/h ({}, {} Hz, {} mode)\n",
             fixed(c.speed, 3),
@@ -605,16 +375,6 @@ fn direction_str(d: Direction) -> &'static str {
 // ---------------------------------------------------------------------------------------------
 // ctc sweep
 
-/// `ctc sweep --json`.
-#[derive(Serialize)]
-struct SweepJson<'a> {
-    model: &'a str,
-    speed_param: &'a str,
-    param: &'a str,
-    range: [f64; 2],
-    points: &'a [linear::SweepPoint],
-}
-
 /// `ctc sweep`.
 pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
     let setup = Setup::resolve(&args.model)?;
@@ -624,7 +384,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
             "--param {param}: that is the speed parameter; a sweep gives the critical speed against another parameter (for quantities against speed use `ctc analyze --speeds`)"
         )));
     }
-    let grid = Grid::parse("--values", &args.values)?;
+    let grid = parse_grid("--values", &args.values)?;
     if grid.n > MAX_SWEEP_VALUES {
         return Err(CliError::Usage(format!(
             "--values `{}`: {} values, more than the {MAX_SWEEP_VALUES} a sweep may have (each is a critical-speed search); use a smaller N",
@@ -635,26 +395,15 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
     setup.check_values(param, &values, "--values", &args.values)?;
     let (lo, hi) = resolve_range(&setup, args.range.as_deref())?;
     let out = open_out(&args.out)?;
-    let settings = CriticalSettings {
-        speed_min: lo,
-        speed_max: hi,
-        ..CriticalSettings::default()
-    };
-    let sw = linear::critical_speed_sweep_with(
+    let report = report::sweep(
         setup.model,
+        setup.name,
         setup.params.values(),
         param,
         &values,
-        &settings,
+        (lo, hi),
         Progress::Bar,
     )?;
-    let report = SweepJson {
-        model: setup.name,
-        speed_param: setup.speed,
-        param,
-        range: [lo, hi],
-        points: &sw.points,
-    };
     let written = match out {
         Some(mut out) => {
             write_sweep(&mut out, &setup, &report)?;
@@ -682,7 +431,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
         "at lowest speed",
     ]);
     let opt = |c: &Option<Crossing>| c.as_ref().map_or("-".to_owned(), |c| fixed(c.speed, 3));
-    for pt in &sw.points {
+    for pt in &report.points {
         t.row(vec![
             short(pt.value),
             opt(&pt.critical),
@@ -710,11 +459,11 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
     print(&s)
 }
 
-fn write_sweep(out: &mut OutDir, setup: &Setup, r: &SweepJson) -> Result<(), CliError> {
+fn write_sweep(out: &mut OutDir, setup: &Setup, r: &SweepReport) -> Result<(), CliError> {
     out.write_json("sweep.json", r)?;
     out.write("params.toml", setup.params.to_toml().as_bytes())?;
     let mut t = CsvTable::new([
-        r.param,
+        r.param.as_str(),
         "critical_speed",
         "critical_speed_kmh",
         "kind",
@@ -724,7 +473,7 @@ fn write_sweep(out: &mut OutDir, setup: &Setup, r: &SweepJson) -> Result<(), Cli
         "stable_at_min",
     ]);
     let speed = |c: &Option<Crossing>| Cell::Num(c.as_ref().map_or(f64::NAN, |c| c.speed));
-    for pt in r.points {
+    for pt in &r.points {
         t.push(vec![
             pt.value.into(),
             speed(&pt.critical),
@@ -748,7 +497,7 @@ fn write_sweep(out: &mut OutDir, setup: &Setup, r: &SweepJson) -> Result<(), Cli
     };
     let chart = LineChart {
         title: format!("Critical speed vs {} — {}", r.param, setup.name),
-        x_label: setup.axis_label(r.param),
+        x_label: setup.axis_label(&r.param),
         y_label: "critical speed [m/s]".into(),
         // Only the kinds that occur, so the legend lists nothing absent.
         curves: {
@@ -776,28 +525,6 @@ fn write_sweep(out: &mut OutDir, setup: &Setup, r: &SweepJson) -> Result<(), Cli
 
 // ---------------------------------------------------------------------------------------------
 // ctc map
-
-/// One map in `ctc map --json`: the base parameters or a variant.
-#[derive(Serialize)]
-struct MapVariant {
-    label: String,
-    overrides: Vec<String>,
-    regions: Vec<Vec<Region>>,
-    max_real: Vec<Vec<f64>>,
-}
-
-/// `ctc map --json`.
-#[derive(Serialize)]
-struct MapJson<'a> {
-    model: &'a str,
-    speed_param: &'a str,
-    x: &'a linear::Axis,
-    y: &'a linear::Axis,
-    /// `regions[iy][ix]` of the base parameters.
-    regions: &'a [Vec<Region>],
-    max_real: &'a [Vec<f64>],
-    variants: &'a [MapVariant],
-}
 
 /// `ctc map`.
 pub fn map(args: &MapArgs) -> Result<(), CliError> {
@@ -849,38 +576,21 @@ pub fn map(args: &MapArgs) -> Result<(), CliError> {
         variants.push((spec.clone(), overrides, probe.params));
     }
     let out = open_out(&args.out)?;
-    let settings = linear::MapSettings::default();
-    let base = linear::stability_map_with(
+    let variants = variants
+        .into_iter()
+        .map(|(label, overrides, p)| (label, overrides, p.values().to_vec()))
+        .collect();
+    let report = report::map(
         setup.model,
+        setup.name,
         setup.params.values(),
-        &x,
-        &y,
-        &settings,
+        (&x, &y),
+        variants,
         Progress::Bar,
     )?;
-    let mut maps = Vec::new();
-    for (label, overrides, p) in variants {
-        let m =
-            linear::stability_map_with(setup.model, p.values(), &x, &y, &settings, Progress::Bar)?;
-        maps.push(MapVariant {
-            label,
-            overrides,
-            regions: m.regions,
-            max_real: m.max_real,
-        });
-    }
-    let report = MapJson {
-        model: setup.name,
-        speed_param: setup.speed,
-        x: &base.x,
-        y: &base.y,
-        regions: &base.regions,
-        max_real: &base.max_real,
-        variants: &maps,
-    };
     let written = match out {
         Some(mut out) => {
-            write_map(&mut out, &setup, &base, &report)?;
+            write_map(&mut out, &setup, &report)?;
             Some(finish(out)?)
         }
         None => None,
@@ -896,8 +606,8 @@ pub fn map(args: &MapArgs) -> Result<(), CliError> {
         setup.axis_label(&y.param),
         y.values.len()
     );
-    s.push_str(&region_summary("base parameters", &base.regions));
-    for v in &maps {
+    s.push_str(&region_summary("base parameters", &report.regions));
+    for v in &report.variants {
         s.push_str(&region_summary(&format!("variant {}", v.label), &v.regions));
     }
     if x.values.len() <= 100 && y.values.len() <= 60 {
@@ -905,7 +615,7 @@ pub fn map(args: &MapArgs) -> Result<(), CliError> {
             "\nBase map ('.' stable, 'o' oscillatory, 'd' divergent, 'x' both); {} up, {} right:\n",
             y.param, x.param
         ));
-        for row in base.regions.iter().rev() {
+        for row in report.regions.iter().rev() {
             s.push_str("  ");
             s.extend(row.iter().map(|r| match r {
                 Region::Stable => '.',
@@ -934,12 +644,8 @@ fn region_summary(what: &str, regions: &[Vec<Region>]) -> String {
     )
 }
 
-fn write_map(
-    out: &mut OutDir,
-    setup: &Setup,
-    base: &StabilityMap,
-    r: &MapJson,
-) -> Result<(), CliError> {
+fn write_map(out: &mut OutDir, setup: &Setup, r: &MapReport) -> Result<(), CliError> {
+    let base = r;
     out.write_json("map.json", r)?;
     out.write("params.toml", setup.params.to_toml().as_bytes())?;
     let mut t = CsvTable::new([
@@ -949,7 +655,7 @@ fn write_map(
         "region",
         "max_real",
     ]);
-    let all = std::iter::once(("base", &base.regions, &base.max_real)).chain(
+    let all = std::iter::once(("base", &r.regions, &r.max_real)).chain(
         r.variants
             .iter()
             .map(|v| (v.label.as_str(), &v.regions, &v.max_real)),
@@ -1008,36 +714,5 @@ fn zone(r: Region) -> Zone {
         Region::Oscillatory => Zone::Oscillatory,
         Region::Divergent => Zone::Divergent,
         Region::OscillatoryDivergent => Zone::Both,
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// shared
-
-/// `count` indices spread evenly over `0..len` (first and last included), without repeats.
-fn sample_indices(len: usize, count: usize) -> impl Iterator<Item = usize> {
-    let mut v: Vec<usize> = if len <= count {
-        (0..len).collect()
-    } else {
-        (0..count)
-            .map(|k| (k * (len - 1) + (count - 1) / 2) / (count - 1))
-            .collect()
-    };
-    v.dedup();
-    v.into_iter()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn sample_indices_cover_both_ends() {
-        assert_eq!(
-            sample_indices(251, 5).collect::<Vec<_>>(),
-            vec![0, 63, 125, 188, 250]
-        );
-        assert_eq!(sample_indices(3, 5).collect::<Vec<_>>(), vec![0, 1, 2]);
-        assert_eq!(sample_indices(0, 5).count(), 0);
     }
 }
