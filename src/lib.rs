@@ -11,15 +11,25 @@
 //! - [`registry`]: the shipped models by name, with their default parameter files.
 //! - [`report`]: the serialisable result of every command (the JSON contract) and the builders
 //!   and policies (default speed range, Routh–Hurwitz cross-check, mode curves) that make them.
-//! - [`output`], [`plot`]: atomic output directories (CSV, JSON) and SVG plots.
+//! - [`render`]: text, JSON, CSV and SVG renderings of the reports, written atomically into
+//!   output directories; one plotting layer.
 //!
 //! The `ctc` binary (`src/main.rs`, `src/cli/`) is the command line over these.
 
+#![warn(clippy::too_many_lines)]
+
+// The lint's exceptions, one per module whose owner has a function over the limit to split or
+// to mark as a documented port: `core::schur::hqr2` (the Francis-QR port) and
+// `nonlinear::continue_from_hopf` (159 lines). Remove each `allow` once its function is done.
+#[allow(clippy::too_many_lines)]
 pub mod core;
 pub mod linear;
+#[allow(clippy::too_many_lines)]
 pub mod nonlinear;
-pub mod output;
 pub mod params;
-pub mod plot;
 pub mod registry;
+pub mod render;
 pub mod report;
+
+/// The output directories under their old path (`nonlinear::simulate` writes its CSV with them).
+pub use render::output;

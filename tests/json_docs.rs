@@ -65,7 +65,8 @@ fn paths(v: &Value, prefix: &str, out: &mut BTreeSet<String>) {
 
 /// Whether the actual path matches the documented one (`<state>` stands for any one name).
 fn matches(documented: &str, actual: &str) -> bool {
-    let (d, a): (Vec<&str>, Vec<&str>) = (documented.split('.').collect(), actual.split('.').collect());
+    let (d, a): (Vec<&str>, Vec<&str>) =
+        (documented.split('.').collect(), actual.split('.').collect());
     d.len() == a.len()
         && d.iter()
             .zip(&a)
@@ -87,22 +88,29 @@ fn mismatch(doc: &BTreeSet<String>, actual: &BTreeSet<String>) -> (Vec<String>, 
     (undocumented, absent)
 }
 
-/// The field paths of the recorded outputs of `cmd` (all models), and whether the ESTM's is
-/// among them.
+/// The field paths of the recorded JSON outputs of `cmd` (the cases of kind `json` in
+/// `tests/golden/cases.toml` whose argv starts with `cmd`, every model), and whether one of
+/// them is the ESTM's.
 fn recorded(cmd: &str) -> (BTreeSet<String>, bool) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
+    let manifest: toml::Value =
+        toml::from_str(&std::fs::read_to_string(dir.join("cases.toml")).expect("cases.toml"))
+            .expect("cases.toml parses");
     let mut out = BTreeSet::new();
     let mut estm = false;
-    for entry in std::fs::read_dir(&dir).expect("tests/golden") {
-        let name = entry.expect("entry").file_name().to_string_lossy().into_owned();
-        let Some(stem) = name.strip_suffix(".json") else {
-            continue;
-        };
-        if stem != cmd && !stem.starts_with(&format!("{cmd}__")) {
+    for case in manifest["case"].as_array().expect("[[case]]") {
+        let args: Vec<&str> = case["args"]
+            .as_array()
+            .expect("args")
+            .iter()
+            .filter_map(toml::Value::as_str)
+            .collect();
+        if case["kind"].as_str() != Some("json") || args.first() != Some(&cmd) {
             continue;
         }
-        estm |= stem == cmd || stem == format!("{cmd}__estm");
-        let v: Value = serde_json::from_str(&std::fs::read_to_string(dir.join(&name)).unwrap())
+        estm |= args.get(1) == Some(&"estm");
+        let name = case["file"].as_str().expect("file");
+        let v: Value = serde_json::from_str(&std::fs::read_to_string(dir.join(name)).unwrap())
             .unwrap_or_else(|e| panic!("{name}: {e}"));
         paths(&v, "", &mut out);
     }
@@ -121,7 +129,10 @@ fn json_docs_list_exactly_the_fields_of_every_command() {
     );
     for cmd in COMMANDS {
         let (actual, estm) = recorded(cmd);
-        assert!(estm, "tests/golden has no ESTM output of `ctc {cmd}`");
+        assert!(
+            estm || *cmd == "models",
+            "tests/golden has no ESTM output of `ctc {cmd}`"
+        );
         let (undocumented, absent) = mismatch(&doc[*cmd], &actual);
         assert!(
             undocumented.is_empty() && absent.is_empty(),

@@ -2,13 +2,16 @@
 //! parameter set ([`Setup`]), and the ranges and grids given as `FROM:TO[:N]` strings.
 //! Every failure is a [`CliError::Usage`] (or a typed library error) that names the flag.
 
-use ctc::params::{ParamSet, suggest};
+use ctc::linear;
+use ctc::nonlinear::{self, ContinuationSettings, Input, SimSettings};
+use ctc::params::{ParamSet, parse_assignment, suggest};
 use ctc::registry::Registry;
-use ctc::report::Grid;
+use ctc::render::text::num;
+use ctc::report::{self, Grid};
 use ctc_runtime::Model;
 
 use super::CliError;
-use super::args::ModelArgs;
+use super::args::{CyclesArgs, ModelArgs, SimulateArgs};
 
 /// The most points a grid may have (per axis), so a typo cannot ask for hours of work.
 pub const MAX_POINTS: usize = 100_000;
@@ -102,22 +105,6 @@ impl Setup {
         }
         Ok(())
     }
-
-    /// The unit of parameter `name` from its doc text (`"... [unit]"`), if given.
-    pub fn unit(&self, name: &str) -> Option<&'static str> {
-        let info = self.model.info();
-        let doc = info.params.get(info.param_index(name)?)?.doc.trim_end();
-        let open = doc.rfind('[')?;
-        doc.ends_with(']').then(|| &doc[open + 1..doc.len() - 1])
-    }
-
-    /// `"name [unit]"` (or just the name) for axis labels.
-    pub fn axis_label(&self, name: &str) -> String {
-        match self.unit(name) {
-            Some(u) => format!("{name} [{u}]"),
-            None => name.to_owned(),
-        }
-    }
 }
 
 /// Parses `FROM:TO:N` (`N ≥ 2` equally spaced values) given by `flag`.
@@ -145,6 +132,332 @@ pub fn parse_grid_or_single(flag: &str, spec: &str) -> Result<Grid, CliError> {
         return Ok(Grid { lo, hi, n: 1 });
     }
     parse_grid(flag, spec)
+}
+
+/// The most grid cells `ctc map` evaluates, over the base map and its variants together (an
+/// eigenvalue problem each; 10,000 ESTM cells take about 3 s in a debug build).
+pub const MAX_MAP_CELLS: usize = 1_000_000;
+
+/// The most values `ctc sweep --values` may have: each is a whole critical-speed search (some
+/// hundred eigenvalue problems), so this is about the work of the largest map.
+pub const MAX_SWEEP_VALUES: usize = 10_000;
+
+/// The speeds of `ctc analyze`: `--speeds FROM:TO:N` (or `V:V:1`), `--speed V`, or the default
+/// range around the critical speed ([`report::default_speed_grid`]); each admissible.
+pub fn resolve_speeds(
+    setup: &Setup,
+    speeds: Option<&str>,
+    speed: Option<f64>,
+) -> Result<Grid, CliError> {
+    let (grid, spec) = match (speeds, speed) {
+        (Some(s), _) => (parse_grid_or_single("--speeds", s)?, s.to_owned()),
+        (None, Some(v)) => {
+            let spec = num(v);
+            if !v.is_finite() {
+                return Err(CliError::Usage(format!(
+                    "--speed {spec}: give a finite speed in m/s"
+                )));
+            }
+            (Grid { lo: v, hi: v, n: 1 }, spec)
+        }
+        (None, None) => {
+            let g = report::default_speed_grid(setup.model, setup.params.values())?;
+            let spec = format!("{}:{}:{}", g.lo, g.hi, g.n);
+            (g, spec)
+        }
+    };
+    setup.check_values(setup.speed, &grid.values(), "--speeds", &spec)?;
+    Ok(grid)
+}
+
+/// The speed range of `--range FROM:TO` ([`report::DEFAULT_RANGE`] without it), admissible at
+/// both ends.
+pub fn resolve_range(setup: &Setup, spec: Option<&str>) -> Result<(f64, f64), CliError> {
+    let (lo, hi) = match spec {
+        Some(s) => parse_range("--range", s)?,
+        None => report::DEFAULT_RANGE,
+    };
+    let spec = spec.map_or_else(|| format!("{lo}:{hi}"), str::to_owned);
+    setup.check_values(setup.speed, &[lo, hi], "--range", &spec)?;
+    Ok((lo, hi))
+}
+
+/// The swept parameter (`--param`, not the speed) and its values (`--values FROM:TO:N`, at
+/// most [`MAX_SWEEP_VALUES`], each admissible).
+pub fn resolve_sweep(
+    setup: &Setup,
+    param: &str,
+    spec: &str,
+) -> Result<(&'static str, Vec<f64>), CliError> {
+    let param = setup.param_name(param, "--param")?;
+    if param == setup.speed {
+        return Err(CliError::Usage(format!(
+            "--param {param}: that is the speed parameter; a sweep gives the critical speed against another parameter (for quantities against speed use `ctc analyze --speeds`)"
+        )));
+    }
+    let grid = parse_grid("--values", spec)?;
+    if grid.n > MAX_SWEEP_VALUES {
+        return Err(CliError::Usage(format!(
+            "--values `{spec}`: {} values, more than the {MAX_SWEEP_VALUES} a sweep may have (each is a critical-speed search); use a smaller N",
+            grid.n
+        )));
+    }
+    let values = grid.values();
+    setup.check_values(param, &values, "--values", spec)?;
+    Ok((param, values))
+}
+
+/// A map's variants: `(label, overrides, parameter values)` for each `--variant`.
+pub type Variants = Vec<(String, Vec<String>, Vec<f64>)>;
+
+/// The axes of `ctc map` (`--x`, `--y`: two different parameters, at most [`MAX_MAP_CELLS`]
+/// cells over all maps) and its variants, every cell admissible for every variant.
+pub fn resolve_map(
+    setup: &Setup,
+    x_spec: &str,
+    y_spec: &str,
+    variant_specs: &[String],
+) -> Result<(linear::Axis, linear::Axis, Variants), CliError> {
+    let axis = |flag: &str, spec: &str| -> Result<linear::Axis, CliError> {
+        let (name, grid) = parse_axis(flag, spec)?;
+        let name = setup.param_name(&name, flag)?;
+        let values = grid.values();
+        setup.check_values(name, &values, flag, spec)?;
+        Ok(linear::Axis::new(name, values))
+    };
+    let (x, y) = (axis("--x", x_spec)?, axis("--y", y_spec)?);
+    let maps = 1 + variant_specs.len();
+    let cells = x.values.len().saturating_mul(y.values.len());
+    let total = cells.saturating_mul(maps);
+    if total > MAX_MAP_CELLS {
+        let count = if maps > 1 {
+            format!("{cells} cells × {maps} maps (the base and each --variant) = {total} cells")
+        } else {
+            format!("{cells} cells")
+        };
+        return Err(CliError::Usage(format!(
+            "--x {x_spec} × --y {y_spec}: {count}, more than the {MAX_MAP_CELLS} a map may have; use fewer values in --x or --y"
+        )));
+    }
+    if x.param == y.param {
+        return Err(CliError::Usage(format!(
+            "--x and --y both vary `{}`; choose two different parameters",
+            x.param
+        )));
+    }
+    let mut variants = Vec::new();
+    for spec in variant_specs {
+        let overrides = parse_variant(spec)?;
+        let mut p = setup.params.clone();
+        for o in &overrides {
+            p.apply_override(o)
+                .map_err(|e| CliError::Usage(format!("--variant {spec}: {e}")))?;
+        }
+        p.validate()
+            .map_err(|e| CliError::Usage(format!("--variant {spec}: {e}")))?;
+        let probe = Setup {
+            params: p,
+            ..setup.clone()
+        };
+        probe.check_values(&x.param, &x.values, "--x", x_spec)?;
+        probe.check_values(&y.param, &y.values, "--y", y_spec)?;
+        variants.push((spec.clone(), overrides, probe.params.values().to_vec()));
+    }
+    Ok((x, y, variants))
+}
+
+/// The most samples `ctc simulate` writes (`--t-end / --dt + 1`): a million rows of the CSV,
+/// some 150 MB for the ESTM, so a slip of the `--dt` exponent cannot fill the disk.
+pub const MAX_SAMPLES: usize = 1_000_000;
+
+/// The most orbits `ctc cycles --max-points` may ask for (each is a shooting solve).
+pub const MAX_ORBITS: usize = 1_000;
+
+/// What `ctc simulate` runs: the parameters (with the speed set), the initial state, the input
+/// and the integration settings.
+pub struct SimulationRequest {
+    /// The parameters, the speed parameter set to `--speed`.
+    pub params: ParamSet<'static>,
+    /// The full initial state.
+    pub x0: Vec<f64>,
+    /// The input.
+    pub input: Input,
+    /// End time and sample interval.
+    pub settings: SimSettings,
+}
+
+/// The flags of `ctc simulate`: `--speed` (admissible), `--x0`, `--input` (only for a model
+/// with inputs), `--t-end`, `--dt` (at most [`MAX_SAMPLES`] samples).
+pub fn resolve_simulation(
+    setup: &Setup,
+    args: &SimulateArgs,
+) -> Result<SimulationRequest, CliError> {
+    let speed = match args.speed {
+        Some(v) if !v.is_finite() => {
+            return Err(CliError::Usage(format!(
+                "--speed {v}: give a finite speed in m/s"
+            )));
+        }
+        Some(v) => {
+            let spec = num(v);
+            setup.check_values(setup.speed, &[v], "--speed", &spec)?;
+            v
+        }
+        None => setup.params.get(setup.speed).unwrap_or(f64::NAN),
+    };
+    let mut params = setup.params.clone();
+    params
+        .set(setup.speed, speed)
+        .map_err(|e| CliError::Usage(format!("--speed: {e}")))?;
+    let x0 = initial_state(setup, &args.x0)?;
+    let input = parse_input(args.input.as_deref().unwrap_or("none"))?;
+    if !input.is_none() && setup.model.info().nu() == 0 {
+        return Err(CliError::Usage(format!(
+            "--input: model `{}` has no inputs; use `--input none` and an initial state (--x0)",
+            setup.name
+        )));
+    }
+    let t_end = match args.t_end {
+        Some(t) if t.is_finite() && t > 0.0 => t,
+        Some(t) => {
+            return Err(CliError::Usage(format!(
+                "--t-end {}: give a positive, finite end time in seconds",
+                num(t)
+            )));
+        }
+        None => SimSettings::default().t_end,
+    };
+    let dt = match args.dt {
+        Some(dt) if dt.is_finite() && dt > 0.0 && dt <= t_end => dt,
+        Some(dt) => {
+            return Err(CliError::Usage(format!(
+                "--dt {}: give a positive sample interval no longer than --t-end ({} s)",
+                num(dt),
+                num(t_end)
+            )));
+        }
+        None => SimSettings::default().dt.min(t_end),
+    };
+    // `t_end / dt` may overflow to inf, which fails this test too.
+    if t_end / dt >= MAX_SAMPLES as f64 {
+        return Err(CliError::Usage(format!(
+            "--t-end {} with --dt {} gives {} samples, more than the {MAX_SAMPLES} allowed; use a larger --dt or a shorter --t-end",
+            num(t_end),
+            num(dt),
+            num((t_end / dt).floor() + 1.0)
+        )));
+    }
+    let settings = SimSettings {
+        t_end,
+        dt,
+        ..SimSettings::default()
+    };
+    Ok(SimulationRequest {
+        params,
+        x0,
+        input,
+        settings,
+    })
+}
+
+/// The flags of `ctc cycles`: `--range`, `--max-points` (2 to [`MAX_ORBITS`]),
+/// `--max-amplitude`, `--state`.
+pub fn resolve_cycles(setup: &Setup, args: &CyclesArgs) -> Result<ContinuationSettings, CliError> {
+    let mut settings = ContinuationSettings::default();
+    if let Some(spec) = &args.range {
+        let (lo, hi) = parse_range("--range", spec)?;
+        setup.check_values(setup.speed, &[lo, hi], "--range", spec)?;
+        settings.hopf.v_min = lo;
+        settings.hopf.v_max = hi;
+    }
+    if let Some(n) = args.max_points {
+        if !(2..=MAX_ORBITS).contains(&n) {
+            return Err(CliError::Usage(format!(
+                "--max-points {n}: give a number of orbits from 2 to {MAX_ORBITS}"
+            )));
+        }
+        settings.max_points = n;
+    }
+    if let Some(a) = args.max_amplitude {
+        if !(a.is_finite() && a > 0.0) {
+            return Err(CliError::Usage(format!(
+                "--max-amplitude {}: give a positive number",
+                num(a)
+            )));
+        }
+        settings.max_amplitude = a;
+    }
+    if let Some(s) = &args.state {
+        setup.state_index(s, "--state")?;
+        settings.amplitude_state = Some(s.clone());
+    }
+    Ok(settings)
+}
+
+/// `--x0 NAME=VALUE` entries as a full initial state (the rest zero).
+fn initial_state(setup: &Setup, specs: &[String]) -> Result<Vec<f64>, CliError> {
+    let mut values = Vec::with_capacity(specs.len());
+    for spec in specs {
+        let (name, value) = parse_assignment(spec).ok_or_else(|| {
+            CliError::Usage(format!(
+                "malformed --x0 `{spec}`; write --x0 STATE=VALUE, e.g. --x0 vy1=0.1"
+            ))
+        })?;
+        setup.state_index(name, "--x0")?;
+        let value = match value.parse::<f64>() {
+            Ok(v) if v.is_finite() => v,
+            _ => {
+                return Err(CliError::Usage(format!(
+                    "--x0 {spec}: `{value}` is not a finite number"
+                )));
+            }
+        };
+        values.push((name, value));
+    }
+    Ok(nonlinear::initial_state(setup.model, &values)?)
+}
+
+/// Parses `none`, `steer-pulse:AMP:DURATION` or `steer-sine:AMP:FREQ_HZ:CYCLES`.
+fn parse_input(spec: &str) -> Result<Input, CliError> {
+    let bad = |what: &str| {
+        CliError::Usage(format!(
+            "--input `{spec}`: {what}; write none, steer-pulse:AMP:DURATION or steer-sine:AMP:FREQ_HZ:CYCLES"
+        ))
+    };
+    let parts: Vec<&str> = spec.split(':').collect();
+    let nums = |k: usize| -> Result<Vec<f64>, CliError> {
+        if parts.len() != k + 1 {
+            return Err(bad(&format!("`{}` takes {k} numbers", parts[0])));
+        }
+        parts[1..]
+            .iter()
+            .map(|s| match s.trim().parse::<f64>() {
+                Ok(v) if v.is_finite() => Ok(v),
+                _ => Err(bad(&format!("`{s}` is not a finite number"))),
+            })
+            .collect()
+    };
+    let input = match parts[0] {
+        "none" if parts.len() == 1 => Input::None,
+        "steer-pulse" => {
+            let v = nums(2)?;
+            Input::SteerPulse {
+                amp: v[0],
+                duration: v[1],
+            }
+        }
+        "steer-sine" => {
+            let v = nums(3)?;
+            Input::SteerSine {
+                amp: v[0],
+                freq_hz: v[1],
+                cycles: v[2],
+            }
+        }
+        _ => return Err(bad("unknown input")),
+    };
+    input.validate().map_err(|e| bad(&e.to_string()))?;
+    Ok(input)
 }
 
 /// Parses a speed range `FROM:TO` given by `flag`.

@@ -1,10 +1,10 @@
 //! `ctc models` and `ctc params`: what is available, and the default parameter files.
 
 use ctc::registry::{Registry, RegistryError};
+use ctc::render::text::Table;
 use ctc::report::{self, doc_line};
 
 use super::args::{ModelsArgs, ParamsArgs};
-use super::text::Table;
 use super::{CliError, print, print_json};
 
 /// `ctc models`: a table of name, number of states, speed parameter and one-line description.

@@ -4,7 +4,7 @@
 //! Errors are one line on stderr, `error: ...`, naming the input at fault; exit status 2 for
 //! bad input (including clap's usage errors), 1 when an analysis fails numerically, 0 on
 //! success. Nothing panics on bad input, and `--out` is written atomically
-//! ([`ctc::output::OutDir`]), so a failed run leaves no files; an interrupted one (SIGINT,
+//! ([`ctc::render::output::OutDir`]), so a failed run leaves no files; an interrupted one (SIGINT,
 //! SIGTERM, SIGHUP) neither: the handler removes the staging directories and exits with status
 //! 128 + the signal's number.
 
@@ -13,7 +13,6 @@ mod dynamics;
 mod hi;
 mod info;
 mod stability;
-mod text;
 
 use ctc::core::CoreError;
 use std::io::{self, Write};
@@ -22,9 +21,10 @@ use std::process::ExitCode;
 use clap::error::{ContextKind, ErrorKind};
 use clap::{CommandFactory, Parser};
 use ctc::linear::LinearError;
-use ctc::output::OutputError;
-use ctc::plot::PlotError;
 use ctc::registry::RegistryError;
+use ctc::render::RenderError;
+use ctc::render::output::OutputError;
+use ctc::render::plot::PlotError;
 
 use args::{Command, LowArgs};
 
@@ -73,6 +73,15 @@ impl CliError {
     }
 }
 
+impl From<RenderError> for CliError {
+    fn from(e: RenderError) -> Self {
+        match e {
+            RenderError::Output(e) => CliError::Output(e),
+            RenderError::Plot(e) => CliError::Plot(e),
+        }
+    }
+}
+
 /// 2 for an error in what was asked for, 1 for a numerical failure.
 pub(crate) fn core_exit_code(e: &CoreError) -> u8 {
     if e.is_input_error() { 2 } else { 1 }
@@ -106,7 +115,7 @@ pub fn main() -> ExitCode {
                 .split_whitespace()
                 .collect::<Vec<_>>()
                 .join(" ");
-            let line = text::compact_numbers(&line);
+            let line = ctc::render::text::compact_numbers(&line);
             let _ = writeln!(io::stderr().lock(), "error: {line}");
             ExitCode::from(e.exit_code())
         }
@@ -199,7 +208,7 @@ fn clean_up_on_signals() {
     };
     std::thread::spawn(move || {
         if let Some(signo) = signals.forever().next() {
-            ctc::output::remove_staging_dirs();
+            ctc::render::output::remove_staging_dirs();
             std::process::exit(128 + signo);
         }
     });
@@ -225,16 +234,18 @@ pub(crate) fn print_json<T: serde::Serialize + ?Sized>(value: &T) -> Result<(), 
 
 /// The `--out` directory asked for, opened for atomic writing (before the analysis runs, so a
 /// bad target fails fast).
-pub(crate) fn open_out(args: &args::OutArgs) -> Result<Option<ctc::output::OutDir>, CliError> {
+pub(crate) fn open_out(
+    args: &args::OutArgs,
+) -> Result<Option<ctc::render::output::OutDir>, CliError> {
     Ok(args
         .out
         .as_deref()
-        .map(ctc::output::OutDir::create)
+        .map(ctc::render::output::OutDir::create)
         .transpose()?)
 }
 
 /// Commits `out` into place; the directory written.
-pub(crate) fn finish(out: ctc::output::OutDir) -> Result<std::path::PathBuf, CliError> {
+pub(crate) fn finish(out: ctc::render::output::OutDir) -> Result<std::path::PathBuf, CliError> {
     let target = out.target().to_owned();
     out.commit()?;
     Ok(target)
