@@ -9,12 +9,14 @@
 //!   their first Lyapunov coefficient, continuation of limit-cycle branches.
 //! - [`params`]: parameter sets from TOML files and `--set` overrides, with typed errors.
 //! - [`registry`]: the shipped models by name, with their default parameter files.
+//! - [`model_file`]: `.ctc` model files derived at run time, with rendered diagnostics.
 //! - [`output`], [`plot`]: atomic output directories (CSV, JSON) and SVG plots.
 //!
 //! The `ctc` binary (`src/main.rs`, `src/cli/`) is the command line over these.
 
 pub mod core;
 pub mod linear;
+pub mod model_file;
 pub mod nonlinear;
 pub mod output;
 pub mod params;

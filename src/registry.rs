@@ -1,9 +1,13 @@
 //! The shipped models by snake-case name (`estm`, `estm_printed`, `pacejka_stm`,
 //! `trailer_ex14`, and whatever else [`ctc_models::MODELS`] holds), each with its default
-//! parameter file (`models/NAME.toml`, compiled in).
+//! parameter file (`models/NAME.toml`, compiled in), and [`Resolved`]: a model named on the
+//! command line, shipped or read from a `.ctc` file ([`crate::model_file`]).
+
+use std::path::Path;
 
 use ctc_runtime::Model;
 
+use crate::model_file::{self, FitError, ModelFile, ModelFileError};
 use crate::params::{Origin, ParamSet, ParamsError, suggest};
 
 /// The model used when none is named.
@@ -87,6 +91,90 @@ pub enum RegistryError {
     /// The parameters are bad.
     #[error(transparent)]
     Params(#[from] ParamsError),
+    /// The model file cannot be read or has errors.
+    #[error(transparent)]
+    ModelFile(#[from] ModelFileError),
+    /// A model file was given without `--params`.
+    #[error(
+        "model file `{file}` has no default parameters; give them with --params FILE (`ctc params {file}` prints a starting file)"
+    )]
+    FileNeedsParams {
+        /// The model file.
+        file: String,
+    },
+    /// The parameter file does not fit the model file.
+    #[error(transparent)]
+    Fit(#[from] FitError),
+    /// `A(p)` is singular at the parameters, so `ẋ` is undefined.
+    #[error(
+        "the mass matrix of model `{model}` is singular at the given parameters, so the equations cannot be solved for the derivatives; it depends on {params}: change them in the parameter file or with --set NAME=VALUE"
+    )]
+    SingularMass {
+        /// The model's name on the command line.
+        model: String,
+        /// The parameters `A` depends on, with their values.
+        params: String,
+    },
+}
+
+/// A model named on the command line, resolved: a shipped model, or a model file derived at
+/// start-up and owned here (borrow it with [`Resolved::entry`]).
+#[derive(Debug)]
+pub enum Resolved<'m> {
+    /// A model of the registry.
+    Shipped(Entry<'m>),
+    /// A model file.
+    File(Box<ModelFile>),
+}
+
+impl Resolved<'_> {
+    /// The model as a registry entry (a model file has no default parameters).
+    pub fn entry(&self) -> Entry<'_> {
+        match self {
+            Resolved::Shipped(e) => *e,
+            Resolved::File(f) => Entry {
+                name: f.name(),
+                model: f.model(),
+                default_params: None,
+            },
+        }
+    }
+
+    /// The model file, if the model is one.
+    pub fn file(&self) -> Option<&ModelFile> {
+        match self {
+            Resolved::File(f) => Some(f),
+            Resolved::Shipped(_) => None,
+        }
+    }
+
+    /// Like [`Entry::params`], and for a model file: `file` is required and must be meant for
+    /// it ([`model_file::check_fit`]). Either way the mass matrix must be regular at the
+    /// parameters ([`model_file::singular_mass`]).
+    pub fn params(
+        &self,
+        file: Option<&Path>,
+        overrides: &[String],
+    ) -> Result<ParamSet<'_>, RegistryError> {
+        let entry = self.entry();
+        if let Resolved::File(f) = self {
+            let path = file.ok_or_else(|| RegistryError::FileNeedsParams {
+                file: f.name().to_owned(),
+            })?;
+            // Unreadable files are reported by the loader below, with its messages.
+            if let Ok(text) = std::fs::read_to_string(path) {
+                model_file::check_fit(f.model(), f.name(), path, &text)?;
+            }
+        }
+        let set = entry.params(file, overrides)?;
+        if let Some(params) = model_file::singular_mass(entry.model, set.values()) {
+            return Err(RegistryError::SingularMass {
+                model: entry.name.to_owned(),
+                params,
+            });
+        }
+        Ok(set)
+    }
 }
 
 /// A list of models by name.
@@ -123,6 +211,17 @@ impl<'m> Registry<'m> {
     }
 }
 
+impl<'m> Registry<'m> {
+    /// The model `arg` names: a `.ctc` file (a name ending in `.ctc` or containing a path
+    /// separator, [`model_file::is_model_path`]), derived now, or a model of the registry.
+    pub fn resolve(&self, arg: &str) -> Result<Resolved<'m>, RegistryError> {
+        if model_file::is_model_path(arg) {
+            return Ok(Resolved::File(Box::new(ModelFile::load(Path::new(arg))?)));
+        }
+        Ok(Resolved::Shipped(*self.get(arg)?))
+    }
+}
+
 impl Registry<'static> {
     /// Every model of [`ctc_models::MODELS`], in its order, with its shipped parameter file.
     pub fn shipped() -> Self {
@@ -137,6 +236,38 @@ impl Registry<'static> {
                 .collect(),
         )
     }
+}
+
+/// The shipped model sources (`models/*.ctc`, compiled in), by file name: what `ctc generate
+/// MODEL` derives a shipped model from.
+pub const SHIPPED_SOURCES: &[(&str, &str)] = &[
+    ("estm.ctc", include_str!("../models/estm.ctc")),
+    ("estm_mft.ctc", include_str!("../models/estm_mft.ctc")),
+    (
+        "estm_printed.ctc",
+        include_str!("../models/estm_printed.ctc"),
+    ),
+    (
+        "magic_formula.ctc",
+        include_str!("../models/magic_formula.ctc"),
+    ),
+    ("pacejka_stm.ctc", include_str!("../models/pacejka_stm.ctc")),
+    (
+        "trailer_ex14.ctc",
+        include_str!("../models/trailer_ex14.ctc"),
+    ),
+];
+
+/// The shipped model `name` derived from its compiled-in source `models/NAME.ctc`.
+pub fn shipped_model_file(name: &str) -> Option<Result<ModelFile, ModelFileError>> {
+    let file = format!("{name}.ctc");
+    let (_, text) = SHIPPED_SOURCES.iter().find(|(f, _)| *f == file)?;
+    let path = Path::new("models").join(&file);
+    Some(ModelFile::from_text(
+        &path,
+        (*text).to_owned(),
+        &model_file::Fs::Memory(SHIPPED_SOURCES),
+    ))
 }
 
 /// The shipped default parameter file of model `name`, if any.

@@ -47,6 +47,10 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// The Hopf point and the branch of limit cycles born there (amplitude, period, stability).
     Cycles(CyclesArgs),
+    /// Check a model file: every error with its source line, or a one-line summary.
+    Check(super::check::CheckArgs),
+    /// Write a model as C (header and source) or as Rust (as in generated/) into a directory.
+    Generate(super::generate::GenerateArgs),
     /// Print the help of ctc, or of one command (the same as `ctc COMMAND --help`).
     Help(HelpArgs),
 }
@@ -70,19 +74,22 @@ pub struct ModelsArgs {
 /// `ctc params`.
 #[derive(Debug, Args)]
 pub struct ParamsArgs {
-    /// The model (see `ctc models`).
-    #[arg(value_name = "MODEL")]
+    /// The model: a name (see `ctc models`), or a `.ctc` model file (a name ending in `.ctc`
+    /// or containing a path separator), for which a starting parameter file is printed.
+    #[arg(value_name = "MODEL|FILE.ctc")]
     pub model: String,
 }
 
 /// The model and its parameters, shared by the analysis commands.
 #[derive(Debug, Args)]
 pub struct ModelArgs {
-    /// The model (see `ctc models`).
-    #[arg(value_name = "MODEL", default_value = ctc::registry::DEFAULT_MODEL)]
+    /// The model: a name (see `ctc models`), or a `.ctc` model file (a name ending in `.ctc`
+    /// or containing a path separator), derived at start-up.
+    #[arg(value_name = "MODEL|FILE.ctc", default_value = ctc::registry::DEFAULT_MODEL)]
     pub model: String,
     /// A complete parameter file (flat TOML `name = value`, SI units; a regular file of at most
-    /// 1 MiB); default: the model's shipped parameters (`ctc params MODEL`).
+    /// 1 MiB); default: the model's shipped parameters (`ctc params MODEL`); required for a
+    /// model file.
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
     /// Override one parameter, e.g. `--set m2=1500`; repeatable, applied in order.

@@ -12,7 +12,7 @@ use ctc::params::parse_assignment;
 use serde::Serialize;
 
 use super::args::{CyclesArgs, SimulateArgs};
-use super::hi::{Setup, parse_range};
+use super::hi::{Setup, parse_range, resolve_model};
 use super::text::{Table, fixed, num, short};
 use super::{CliError, finish, open_out, print, print_json, written_text};
 
@@ -37,7 +37,8 @@ struct SimulateJson<'a> {
 
 /// `ctc simulate`.
 pub fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
-    let setup = Setup::resolve(&args.model)?;
+    let model = resolve_model(&args.model)?;
+    let setup = Setup::resolve(&model, &args.model)?;
     let speed = match args.speed {
         Some(v) if !v.is_finite() => {
             return Err(CliError::Usage(format!(
@@ -156,7 +157,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
 fn write_simulation(
     out: &mut OutDir,
     setup: &Setup,
-    params: &ctc::params::ParamSet<'static>,
+    params: &ctc::params::ParamSet<'_>,
     sim: &Simulation,
     report: &SimulateJson,
 ) -> Result<(), CliError> {
@@ -277,7 +278,8 @@ struct CyclesJson<'a> {
 
 /// `ctc cycles`.
 pub fn cycles(args: &CyclesArgs) -> Result<(), CliError> {
-    let setup = Setup::resolve(&args.model)?;
+    let model = resolve_model(&args.model)?;
+    let setup = Setup::resolve(&model, &args.model)?;
     let mut settings = ContinuationSettings::default();
     if let Some(spec) = &args.range {
         let (lo, hi) = parse_range("--range", spec)?;

@@ -3,7 +3,7 @@
 //! Every failure is a [`CliError::Usage`] (or a typed library error) that names the flag.
 
 use ctc::params::{ParamSet, suggest};
-use ctc::registry::Registry;
+use ctc::registry::{Registry, Resolved};
 use ctc_runtime::Model;
 
 use super::CliError;
@@ -12,26 +12,31 @@ use super::args::ModelArgs;
 /// The most points a grid may have (per axis), so a typo cannot ask for hours of work.
 pub const MAX_POINTS: usize = 100_000;
 
-/// A model with a complete, validated parameter set.
+/// A model with a complete, validated parameter set, borrowing the model from the
+/// [`Resolved`] that owns it ([`resolve_model`]).
 #[derive(Clone)]
-pub struct Setup {
-    /// The model's snake name.
-    pub name: &'static str,
+pub struct Setup<'m> {
+    /// The model's snake name, or the model file as given.
+    pub name: &'m str,
     /// The model.
-    pub model: &'static dyn Model,
+    pub model: &'m dyn Model,
     /// The parameters (validated by the model's `require` conditions).
-    pub params: ParamSet<'static>,
+    pub params: ParamSet<'m>,
     /// The name of the speed parameter.
     pub speed: &'static str,
 }
 
-impl Setup {
-    /// Looks up the model, loads the parameter file or the defaults, applies the overrides and
-    /// validates. The model must have a speed parameter.
-    pub fn resolve(args: &ModelArgs) -> Result<Self, CliError> {
-        let registry = Registry::shipped();
-        let entry = *registry.get(&args.model)?;
-        let params = entry.params(args.params.as_deref(), &args.set)?;
+/// The model the arguments name: a shipped model, or a `.ctc` file derived now.
+pub fn resolve_model(args: &ModelArgs) -> Result<Resolved<'static>, CliError> {
+    Ok(Registry::shipped().resolve(&args.model)?)
+}
+
+impl<'m> Setup<'m> {
+    /// Loads the parameter file or the defaults for `model` (from [`resolve_model`]), applies
+    /// the overrides and validates. The model must have a speed parameter.
+    pub fn resolve(model: &'m Resolved<'_>, args: &ModelArgs) -> Result<Self, CliError> {
+        let entry = model.entry();
+        let params = model.params(args.params.as_deref(), &args.set)?;
         let speed = entry.model.info().speed.ok_or_else(|| {
             CliError::Usage(format!(
                 "model `{}` has no speed parameter, so it has no speed-dependent stability to analyse",

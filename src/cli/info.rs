@@ -1,6 +1,6 @@
 //! `ctc models` and `ctc params`: what is available, and the default parameter files.
 
-use ctc::registry::{Registry, RegistryError};
+use ctc::registry::{Registry, RegistryError, Resolved};
 use serde::Serialize;
 
 use super::args::{ModelsArgs, ParamsArgs};
@@ -56,9 +56,14 @@ pub fn models(args: &ModelsArgs) -> Result<(), CliError> {
     print(&t.render())
 }
 
-/// `ctc params MODEL`: the model's shipped parameter file, verbatim.
+/// `ctc params MODEL`: the model's shipped parameter file, verbatim; `ctc params FILE.ctc`: a
+/// starting parameter file for the model file (every parameter with its doc and `require`s,
+/// each value a placeholder to fill in).
 pub fn params(args: &ParamsArgs) -> Result<(), CliError> {
     let registry = Registry::shipped();
+    if let Resolved::File(f) = registry.resolve(&args.model)? {
+        return print(&f.params_template());
+    }
     let entry = registry.get(&args.model)?;
     let text = entry
         .default_params

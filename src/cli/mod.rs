@@ -9,7 +9,9 @@
 //! 128 + the signal's number.
 
 mod args;
+mod check;
 mod dynamics;
+mod generate;
 mod hi;
 mod info;
 mod stability;
@@ -94,12 +96,19 @@ pub fn main() -> ExitCode {
         Command::Map(a) => stability::map(a),
         Command::Simulate(a) => dynamics::simulate(a),
         Command::Cycles(a) => dynamics::cycles(a),
+        Command::Check(a) => check::check(a),
+        Command::Generate(a) => generate::generate(a),
         Command::Help(a) => return help(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         // A closed pipe (`ctc analyze --json | head`) is the reader's choice, not an error.
         Err(CliError::Stdout(e)) if e.kind() == io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+        // A model file's diagnostics: rendered with their source lines, as a compiler does.
+        Err(CliError::Registry(RegistryError::ModelFile(e))) => {
+            let _ = write!(io::stderr().lock(), "{}", e.render(check::stderr_color()));
+            ExitCode::from(2)
+        }
         Err(e) => {
             let line = e
                 .to_string()

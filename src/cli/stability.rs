@@ -14,7 +14,7 @@ use ctc::plot::{self, Curve, LineChart, LocusBranch, MapGrid, Secondary, VLine, 
 use serde::Serialize;
 
 use super::args::{AnalyzeArgs, CriticalArgs, MapArgs, SweepArgs};
-use super::hi::{Grid, Setup, parse_axis, parse_range, parse_variant};
+use super::hi::{Grid, Setup, parse_axis, parse_range, parse_variant, resolve_model};
 use super::text::{Table, fixed, num, short, sig};
 use super::{CliError, finish, open_out, print, print_json, written_text};
 
@@ -59,7 +59,8 @@ struct HurwitzCheck {
 
 /// `ctc analyze`.
 pub fn analyze(args: &AnalyzeArgs) -> Result<(), CliError> {
-    let setup = Setup::resolve(&args.model)?;
+    let model = resolve_model(&args.model)?;
+    let setup = Setup::resolve(&model, &args.model)?;
     let (model, p) = (setup.model, setup.params.values());
     let (grid, spec) = match (&args.speeds, args.speed) {
         (Some(s), _) => (Grid::parse_or_single("--speeds", s)?, s.clone()),
@@ -474,7 +475,8 @@ struct CriticalJson<'a> {
 
 /// `ctc critical`.
 pub fn critical(args: &CriticalArgs) -> Result<(), CliError> {
-    let setup = Setup::resolve(&args.model)?;
+    let model = resolve_model(&args.model)?;
+    let setup = Setup::resolve(&model, &args.model)?;
     let (lo, hi) = resolve_range(&setup, args.range.as_deref())?;
     let settings = CriticalSettings {
         speed_min: lo,
@@ -617,7 +619,8 @@ struct SweepJson<'a> {
 
 /// `ctc sweep`.
 pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
-    let setup = Setup::resolve(&args.model)?;
+    let model = resolve_model(&args.model)?;
+    let setup = Setup::resolve(&model, &args.model)?;
     let param = setup.param_name(&args.param, "--param")?;
     if param == setup.speed {
         return Err(CliError::Usage(format!(
@@ -801,7 +804,8 @@ struct MapJson<'a> {
 
 /// `ctc map`.
 pub fn map(args: &MapArgs) -> Result<(), CliError> {
-    let setup = Setup::resolve(&args.model)?;
+    let model = resolve_model(&args.model)?;
+    let setup = Setup::resolve(&model, &args.model)?;
     let axis = |flag: &str, spec: &str| -> Result<linear::Axis, CliError> {
         let (name, grid) = parse_axis(flag, spec)?;
         let name = setup.param_name(&name, flag)?;
