@@ -481,3 +481,18 @@ fn generate_of_a_bad_model_writes_no_directory() {
     assert!(!d.path().join("out").exists());
     assert_eq!(listing(d.path()), ["bad.ctc"]);
 }
+
+#[test]
+fn broken_examples_render_as_docs_model_files_shows() {
+    // Guards: the captured `ctc check` output in docs/model-files.md is what the binary prints
+    // for each of docs/examples/broken/*.ctc (exit 2), so the docs cannot go stale.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let doc = std::fs::read_to_string(root.join("docs/model-files.md")).unwrap();
+    let dir = root.join("docs/examples/broken");
+    for name in ["typo.ctc", "escape.ctc", "equations.ctc"] {
+        let r = ctc_in(&dir, &["check", name]);
+        rejected(&r, name);
+        let block = format!("$ ctc check {name}\n{}$ echo $?\n2\n", r.stderr);
+        assert!(doc.contains(&block), "docs/model-files.md lacks:\n{block}");
+    }
+}
