@@ -9,6 +9,7 @@
 //!   their first Lyapunov coefficient, continuation of limit-cycle branches.
 //! - [`params`]: parameter sets from TOML files and `--set` overrides, with typed errors.
 //! - [`registry`]: the shipped models by name, with their default parameter files.
+//! - [`model_file`]: `.ctc` model files derived at run time, with rendered diagnostics.
 //! - [`report`]: the serialisable result of every command (the JSON contract) and the builders
 //!   and policies (default speed range, Routh–Hurwitz cross-check, mode curves) that make them.
 //! - [`render`]: text, JSON, CSV and SVG renderings of the reports, written atomically into
@@ -24,6 +25,7 @@
 #[allow(clippy::too_many_lines)]
 pub mod core;
 pub mod linear;
+pub mod model_file;
 #[allow(clippy::too_many_lines)]
 pub mod nonlinear;
 pub mod params;

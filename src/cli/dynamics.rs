@@ -8,12 +8,13 @@ use ctc::render::dynamics as render;
 use ctc::report;
 
 use super::args::{CyclesArgs, SimulateArgs};
-use super::hi::{self, Setup};
+use super::hi::{self, Setup, resolve_model};
 use super::{CliError, finish, open_out, print, print_json, written_text};
 
 /// `ctc simulate`.
 pub fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
-    let setup = Setup::resolve(&args.model)?;
+    let model = resolve_model(&args.model)?;
+    let setup = Setup::resolve(&model, &args.model)?;
     let req = hi::resolve_simulation(&setup, args)?;
     let out = open_out(&args.out)?;
     let sim = nonlinear::simulate(
@@ -41,7 +42,8 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
 
 /// `ctc cycles`.
 pub fn cycles(args: &CyclesArgs) -> Result<(), CliError> {
-    let setup = Setup::resolve(&args.model)?;
+    let model = resolve_model(&args.model)?;
+    let setup = Setup::resolve(&model, &args.model)?;
     let settings = hi::resolve_cycles(&setup, args)?;
     let out = open_out(&args.out)?;
     let cyc = nonlinear::cycles(setup.model, setup.params.values(), &settings)?;

@@ -5,7 +5,7 @@
 use ctc::linear;
 use ctc::nonlinear::{self, ContinuationSettings, Input, SimSettings};
 use ctc::params::{ParamSet, parse_assignment, suggest};
-use ctc::registry::Registry;
+use ctc::registry::{Registry, Resolved};
 use ctc::render::text::num;
 use ctc::report::{self, Grid};
 use ctc_runtime::Model;
@@ -16,26 +16,31 @@ use super::args::{CyclesArgs, ModelArgs, SimulateArgs};
 /// The most points a grid may have (per axis), so a typo cannot ask for hours of work.
 pub const MAX_POINTS: usize = 100_000;
 
-/// A model with a complete, validated parameter set.
+/// A model with a complete, validated parameter set, borrowing the model from the
+/// [`Resolved`] that owns it ([`resolve_model`]).
 #[derive(Clone)]
-pub struct Setup {
-    /// The model's snake name.
-    pub name: &'static str,
+pub struct Setup<'m> {
+    /// The model's snake name, or the model file as given.
+    pub name: &'m str,
     /// The model.
-    pub model: &'static dyn Model,
+    pub model: &'m dyn Model,
     /// The parameters (validated by the model's `require` conditions).
-    pub params: ParamSet<'static>,
+    pub params: ParamSet<'m>,
     /// The name of the speed parameter.
     pub speed: &'static str,
 }
 
-impl Setup {
-    /// Looks up the model, loads the parameter file or the defaults, applies the overrides and
-    /// validates. The model must have a speed parameter.
-    pub fn resolve(args: &ModelArgs) -> Result<Self, CliError> {
-        let registry = Registry::shipped();
-        let entry = *registry.get(&args.model)?;
-        let params = entry.params(args.params.as_deref(), &args.set)?;
+/// The model the arguments name: a shipped model, or a `.ctc` file derived now.
+pub fn resolve_model(args: &ModelArgs) -> Result<Resolved<'static>, CliError> {
+    Ok(Registry::shipped().resolve(&args.model)?)
+}
+
+impl<'m> Setup<'m> {
+    /// Loads the parameter file or the defaults for `model` (from [`resolve_model`]), applies
+    /// the overrides and validates. The model must have a speed parameter.
+    pub fn resolve(model: &'m Resolved<'_>, args: &ModelArgs) -> Result<Self, CliError> {
+        let entry = model.entry();
+        let params = model.params(args.params.as_deref(), &args.set)?;
         let speed = entry.model.info().speed.ok_or_else(|| {
             CliError::Usage(format!(
                 "model `{}` has no speed parameter, so it has no speed-dependent stability to analyse",
@@ -275,9 +280,9 @@ pub const MAX_ORBITS: usize = 1_000;
 
 /// What `ctc simulate` runs: the parameters (with the speed set), the initial state, the input
 /// and the integration settings.
-pub struct SimulationRequest {
+pub struct SimulationRequest<'m> {
     /// The parameters, the speed parameter set to `--speed`.
-    pub params: ParamSet<'static>,
+    pub params: ParamSet<'m>,
     /// The full initial state.
     pub x0: Vec<f64>,
     /// The input.
@@ -288,10 +293,10 @@ pub struct SimulationRequest {
 
 /// The flags of `ctc simulate`: `--speed` (admissible), `--x0`, `--input` (only for a model
 /// with inputs), `--t-end`, `--dt` (at most [`MAX_SAMPLES`] samples).
-pub fn resolve_simulation(
-    setup: &Setup,
+pub fn resolve_simulation<'m>(
+    setup: &Setup<'m>,
     args: &SimulateArgs,
-) -> Result<SimulationRequest, CliError> {
+) -> Result<SimulationRequest<'m>, CliError> {
     let speed = match args.speed {
         Some(v) if !v.is_finite() => {
             return Err(CliError::Usage(format!(

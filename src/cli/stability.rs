@@ -7,12 +7,13 @@ use ctc::render::linear as render;
 use ctc::report;
 
 use super::args::{AnalyzeArgs, CriticalArgs, MapArgs, SweepArgs};
-use super::hi::{self, Setup};
+use super::hi::{self, Setup, resolve_model};
 use super::{CliError, finish, open_out, print, print_json, written_text};
 
 /// `ctc analyze`.
 pub fn analyze(args: &AnalyzeArgs) -> Result<(), CliError> {
-    let setup = Setup::resolve(&args.model)?;
+    let model = resolve_model(&args.model)?;
+    let setup = Setup::resolve(&model, &args.model)?;
     let grid = hi::resolve_speeds(&setup, args.speeds.as_deref(), args.speed)?;
     let out = open_out(&args.out)?;
     let report = report::analyze(setup.model, setup.name, setup.params.values(), &grid)?;
@@ -32,7 +33,8 @@ pub fn analyze(args: &AnalyzeArgs) -> Result<(), CliError> {
 
 /// `ctc critical`.
 pub fn critical(args: &CriticalArgs) -> Result<(), CliError> {
-    let setup = Setup::resolve(&args.model)?;
+    let model = resolve_model(&args.model)?;
+    let setup = Setup::resolve(&model, &args.model)?;
     let range = hi::resolve_range(&setup, args.range.as_deref())?;
     let report = report::critical(setup.model, setup.name, setup.params.values(), range)?;
     if args.json {
@@ -43,7 +45,8 @@ pub fn critical(args: &CriticalArgs) -> Result<(), CliError> {
 
 /// `ctc sweep`.
 pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
-    let setup = Setup::resolve(&args.model)?;
+    let model = resolve_model(&args.model)?;
+    let setup = Setup::resolve(&model, &args.model)?;
     let (param, values) = hi::resolve_sweep(&setup, &args.param, &args.values)?;
     let range = hi::resolve_range(&setup, args.range.as_deref())?;
     let out = open_out(&args.out)?;
@@ -72,7 +75,8 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
 
 /// `ctc map`.
 pub fn map(args: &MapArgs) -> Result<(), CliError> {
-    let setup = Setup::resolve(&args.model)?;
+    let model = resolve_model(&args.model)?;
+    let setup = Setup::resolve(&model, &args.model)?;
     let (x, y, variants) = hi::resolve_map(&setup, &args.x, &args.y, &args.variant)?;
     let out = open_out(&args.out)?;
     let report = report::map(
