@@ -68,6 +68,7 @@ mod linalg;
 mod model;
 mod named;
 mod plots;
+pub mod pulse;
 mod shooting;
 mod simulate;
 
