@@ -14,7 +14,9 @@ fn shipped(name: &str) -> (&'static dyn Model, Vec<f64>) {
     let model = ctc_models::by_name(name).expect("a shipped model");
     let registry = ctc::registry::Registry::shipped();
     let entry = registry.get(name).expect("registered");
-    let set = entry.params(None, &[]).expect("its default parameters load");
+    let set = entry
+        .params(None, &[])
+        .expect("its default parameters load");
     (model, set.values().to_vec())
 }
 
@@ -135,4 +137,23 @@ fn pulse_steer_on_a_model_without_inputs_is_an_error() {
         matches!(e, PulseError::Nonlinear(NonlinearError::NoInputs { .. })),
         "{e}"
     );
+}
+
+#[test]
+fn pulse_linear_zeta_is_the_snaking_mode_not_a_less_damped_roll_mode() {
+    // Guards the choice of the linear mode: at 0.6 v_c on the ESTM a roll mode (ζ ≈ 0.272) is
+    // less damped than the snaking mode (ζ ≈ 0.311); the pulse response, and ζ, are the latter.
+    let (m, p) = shipped("estm");
+    let v = 0.6 * critical(m, &p);
+    let (zeta, f) = ctc::nonlinear::pulse::snaking_mode(m, &p, v).unwrap();
+    let roll_min = ctc::linear::modal_analysis(m, &p, v)
+        .unwrap()
+        .modes
+        .iter()
+        .filter(|md| md.summary.im > 0.0 && md.summary.label == "roll")
+        .map(|md| md.summary.damping_ratio)
+        .fold(f64::INFINITY, f64::min);
+    eprintln!("snaking zeta {zeta} at {f} Hz, least-damped roll zeta {roll_min}");
+    assert!(roll_min < zeta, "the case needs a less damped roll mode");
+    assert!((zeta - 0.3114).abs() < 1e-3, "{zeta}");
 }

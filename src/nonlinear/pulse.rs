@@ -285,8 +285,8 @@ pub struct PulseResult {
     pub yaw_rates: Vec<SignalDamping>,
     /// The smallest yaw-rate damping over the units, if any could be evaluated.
     pub min_unit_damping: Option<f64>,
-    /// The damping ratio `ζ = −Re λ / |λ|` of the least-damped oscillatory mode of the
-    /// linearisation at this speed (the snaking mode).
+    /// The damping ratio `ζ = −Re λ / |λ|` of the snaking mode of the linearisation at this
+    /// speed (see [`snaking_mode`]).
     pub linear_zeta: f64,
     /// That mode's damped frequency [Hz].
     pub linear_frequency_hz: f64,
@@ -296,21 +296,23 @@ pub struct PulseResult {
     pub completed: bool,
 }
 
-/// The damping ratio and frequency [Hz] of the least-damped oscillatory mode of the
-/// linearisation at `speed` (smallest `ζ = −Re λ / |λ|` over the eigenvalues with `Im λ > 0`).
+/// The damping ratio and frequency [Hz] of the snaking mode of the linearisation at `speed`:
+/// among the oscillatory modes (`Im λ > 0`), the one with the largest participation of the
+/// articulation angle (without an articulation state: the largest `Re λ`, the mode that
+/// crosses at the Hopf point). Not simply the smallest `ζ`: on the ESTM at 19 m/s a roll mode
+/// has `ζ = 0.272` below the snaking mode's 0.311, and the pulse response shows the latter.
 pub fn snaking_mode(model: &dyn Model, params: &[f64], speed: f64) -> Result<(f64, f64)> {
-    let j = crate::linear::jacobian(model, params, speed).map_err(LinearError::from)?;
-    let values = crate::linear::eigenvalues(&j).map_err(LinearError::from)?;
-    values
+    let ma = crate::linear::modal_analysis(model, params, speed)?;
+    let art = articulation_state(model);
+    let key = |m: &crate::linear::Mode| match art {
+        Some(k) => m.participation.get(k).copied().unwrap_or(0.0),
+        None => m.summary.re,
+    };
+    ma.modes
         .iter()
-        .filter(|l| l.im > 1e-9 * l.norm())
-        .map(|&l| {
-            (
-                crate::linear::damping_ratio(l),
-                crate::linear::frequency_hz(l),
-            )
-        })
-        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .filter(|m| m.summary.im > 0.0)
+        .max_by(|a, b| key(a).total_cmp(&key(b)))
+        .map(|m| (m.summary.damping_ratio, m.summary.frequency_hz))
         .ok_or(PulseError::NoOscillatoryMode { speed })
 }
 
@@ -351,7 +353,11 @@ pub fn yaw_rate_signals(model: &dyn Model, sim: &Simulation) -> Vec<(String, Vec
 /// The car's lateral acceleration `a_y = v̇ + V r` at every sample, from the first state named
 /// `vy1` or `v` (lateral velocity, body axes) and `r1` or `r` (yaw rate), with `v̇` from the
 /// model's right-hand side; `None` when the model lacks them or a speed.
-pub fn car_lateral_acceleration(model: &dyn Model, p: &[f64], sim: &Simulation) -> Option<Vec<f64>> {
+pub fn car_lateral_acceleration(
+    model: &dyn Model,
+    p: &[f64],
+    sim: &Simulation,
+) -> Option<Vec<f64>> {
     let info = model.info();
     let iv = ["vy1", "v"].iter().find_map(|s| info.state_index(s))?;
     let ir = ["r1", "r"].iter().find_map(|s| info.state_index(s))?;
@@ -442,7 +448,11 @@ pub fn pulse_test_with(
             ..SimSettings::default()
         },
     )?;
-    let k0 = sim.t.iter().position(|&t| t >= t_start).unwrap_or(sim.t.len());
+    let k0 = sim
+        .t
+        .iter()
+        .position(|&t| t >= t_start)
+        .unwrap_or(sim.t.len());
     let tail = |v: &[f64]| v[k0..].to_vec();
     let t = tail(&sim.t);
     let y = sim.series(&signal_name).expect("checked above");
@@ -494,7 +504,11 @@ pub fn amp_for_target_ay(
             "target lateral acceleration {target_ay} must be positive"
         )));
     }
-    let Excitation::SteerPulse { amp: amp0, duration } = settings.excitation else {
+    let Excitation::SteerPulse {
+        amp: amp0,
+        duration,
+    } = settings.excitation
+    else {
         return Err(PulseError::BadSetting(
             "a target lateral acceleration needs a steering pulse".into(),
         ));
