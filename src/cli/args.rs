@@ -47,6 +47,8 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// The Hopf point and the branch of limit cycles born there (amplitude, period, stability).
     Cycles(CyclesArgs),
+    /// Virtual pulse-steer test (ISO 9815): damping by the amplitude-ratio method vs speed.
+    PulseTest(PulseTestArgs),
     /// Print the help of ctc, or of one command (the same as `ctc COMMAND --help`).
     Help(HelpArgs),
 }
@@ -218,6 +220,38 @@ pub struct CyclesArgs {
     /// Stop when the amplitude exceeds this (default 0.5, in the state's unit).
     #[arg(long, value_name = "A", allow_hyphen_values = true)]
     pub max_amplitude: Option<f64>,
+    #[command(flatten)]
+    pub out: OutArgs,
+}
+
+/// `ctc pulse-test`.
+#[derive(Debug, Args)]
+pub struct PulseTestArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// The speeds [m/s]: N equally spaced from FROM to TO, e.g. `15:30:6` (`V:V:1`: one speed).
+    #[arg(long, value_name = "FROM:TO:N", allow_hyphen_values = true)]
+    pub speeds: String,
+    /// The steering pulse height [rad] (default 0.01).
+    #[arg(long, value_name = "RAD", allow_hyphen_values = true)]
+    pub amp: Option<f64>,
+    /// Scale the pulse so that the car's peak lateral acceleration reaches G [g], e.g. 0.2.
+    #[arg(
+        long = "target-ay",
+        value_name = "G",
+        conflicts_with = "amp",
+        allow_hyphen_values = true
+    )]
+    pub target_ay: Option<f64>,
+    /// The pulse length [s] (default 0.5).
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    pub duration: Option<f64>,
+    /// The simulated time [s] (default 60).
+    #[arg(long = "t-end", value_name = "T", allow_hyphen_values = true)]
+    pub t_end: Option<f64>,
+    /// The signal evaluated (a state or output; default: the articulation angle).
+    #[arg(long, value_name = "NAME")]
+    pub signal: Option<String>,
     #[command(flatten)]
     pub out: OutArgs,
 }

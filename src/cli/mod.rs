@@ -12,6 +12,7 @@ mod args;
 mod dynamics;
 mod hi;
 mod info;
+mod pulse;
 mod stability;
 mod text;
 
@@ -94,6 +95,7 @@ pub fn main() -> ExitCode {
         Command::Map(a) => stability::map(a),
         Command::Simulate(a) => dynamics::simulate(a),
         Command::Cycles(a) => dynamics::cycles(a),
+        Command::PulseTest(a) => pulse::pulse_test(a),
         Command::Help(a) => return help(a),
     };
     match result {
