@@ -534,7 +534,7 @@ pub fn amp_for_target_ay(
     let mut amp = if amp0 > 0.0 { amp0 } else { 0.01 };
     for _ in 0..5 {
         let a = peak(amp)?;
-        if !(a > 0.0) {
+        if a.is_nan() || a <= 0.0 {
             return Err(PulseError::NoLateralAcceleration { model: info.name });
         }
         if ((a - target_ay) / target_ay).abs() < 1e-3 {
