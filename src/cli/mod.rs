@@ -14,6 +14,7 @@ mod dynamics;
 mod generate;
 mod hi;
 mod info;
+mod pulse;
 mod stability;
 
 use ctc::core::CoreError;
@@ -107,6 +108,7 @@ pub fn main() -> ExitCode {
         Command::Cycles(a) => dynamics::cycles(a),
         Command::Check(a) => check::check(a),
         Command::Generate(a) => generate::generate(a),
+        Command::PulseTest(a) => pulse::pulse_test(a),
         Command::Help(a) => return help(a),
     };
     match result {
