@@ -139,15 +139,10 @@ impl Registry<'static> {
     }
 }
 
-/// The shipped default parameter file of model `name`, if any.
+/// The shipped default parameter file of model `name`, if any (the generator's table
+/// [`ctc_models::DEFAULT_PARAMS`]).
 pub fn default_params(name: &str) -> Option<&'static str> {
-    match name {
-        "estm" | "estm_printed" => Some(include_str!("../models/estm.toml")),
-        "estm_mft" => Some(include_str!("../models/estm_mft.toml")),
-        "pacejka_stm" => Some(include_str!("../models/pacejka_stm.toml")),
-        "trailer_ex14" => Some(include_str!("../models/trailer_ex14.toml")),
-        _ => None,
-    }
+    ctc_models::default_params(name)
 }
 
 #[cfg(test)]

@@ -4,10 +4,75 @@
 //! Shares [`crate::expand`] with the macro; only the formatting (prettyplease) and the header
 //! are added here. **Invariant:** `generated/` is written only by this module.
 
-use crate::{EmitOptions, Expansion, emit::snake_case};
+use crate::{Diagnostics, EmitOptions, Expansion, emit::snake_case};
 use proc_macro2::{TokenStream, TokenTree};
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
+
+/// Why generating the model files failed: the file concerned and the cause.
+#[derive(Debug, thiserror::Error)]
+pub enum GenerateError {
+    /// A model file could not be read.
+    #[error("cannot read {}: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A model file is not a sequence of Rust tokens (an unclosed bracket or string).
+    #[error("{}: cannot tokenize: {message}", path.display())]
+    Tokenize {
+        /// The file.
+        path: PathBuf,
+        /// The tokenizer's message.
+        message: String,
+    },
+    /// The folder of model files could not be listed.
+    #[error("cannot list {}: {source}", dir.display())]
+    List {
+        /// The folder.
+        dir: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A model has errors.
+    #[error("{}:\n{diagnostics}", path.display())]
+    Model {
+        /// The model file.
+        path: PathBuf,
+        /// The model's errors, with positions.
+        diagnostics: Diagnostics,
+    },
+    /// The emitted code of a model could not be formatted.
+    #[error("{}: {source}", path.display())]
+    Format {
+        /// The model file (or `generated/src/lib.rs` for the registry).
+        path: PathBuf,
+        /// The cause.
+        source: FormatError,
+    },
+}
+
+/// Why formatting emitted items failed.
+#[derive(Debug, thiserror::Error)]
+pub enum FormatError {
+    /// The items are not a Rust file (a bug of the emitter).
+    #[error("emitted code does not parse: {0}")]
+    Unparsable(#[from] syn::Error),
+    /// `rustfmt` could not be started.
+    #[error("cannot run rustfmt ({0}); install it with `rustup component add rustfmt`")]
+    Spawn(std::io::Error),
+    /// Talking to `rustfmt` failed.
+    #[error("rustfmt failed: {0}")]
+    Io(std::io::Error),
+    /// `rustfmt` refused the code.
+    #[error("rustfmt rejected the generated code: {0}")]
+    Rejected(String),
+    /// `rustfmt` wrote something that is not UTF-8.
+    #[error("rustfmt output is not UTF-8")]
+    NotUtf8,
+}
 
 /// The command that rewrites the generated files.
 pub const COMMAND: &str = "cargo run -p codegen -- generate";
@@ -21,10 +86,15 @@ pub fn workspace_root() -> PathBuf {
 }
 
 /// Reads a DSL file into tokens.
-pub fn read_tokens(path: &Path) -> Result<TokenStream, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    TokenStream::from_str(&text).map_err(|e| format!("{}: cannot tokenize: {e}", path.display()))
+pub fn read_tokens(path: &Path) -> Result<TokenStream, GenerateError> {
+    let text = std::fs::read_to_string(path).map_err(|source| GenerateError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    TokenStream::from_str(&text).map_err(|e| GenerateError::Tokenize {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })
 }
 
 /// Whether a token stream defines a model (rather than only shared `fn`s).
@@ -36,18 +106,24 @@ pub fn defines_model(ts: &TokenStream) -> bool {
 
 /// A resolver for `include "file";` relative to `dir`.
 pub fn file_resolver(dir: PathBuf) -> impl FnMut(&str) -> Result<TokenStream, String> {
-    move |p: &str| read_tokens(&dir.join(p))
+    move |p: &str| read_tokens(&dir.join(p)).map_err(|e| e.to_string())
 }
 
 /// The expansion of one model file, or its diagnostics as text with file positions.
-pub fn expand_file(path: &Path, opts: &EmitOptions) -> Result<(String, TokenStream), String> {
+pub fn expand_file(
+    path: &Path,
+    opts: &EmitOptions,
+) -> Result<(String, TokenStream), GenerateError> {
     let ts = read_tokens(path)?;
     let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
     let mut resolve = file_resolver(dir);
     let name = model_name(&ts).unwrap_or_default();
     match crate::expand(ts, &mut resolve, opts) {
         Expansion::Ok(t) => Ok((name, t)),
-        Expansion::Err(d, _) => Err(format!("{}:\n{d}", path.display())),
+        Expansion::Err(diagnostics, _) => Err(GenerateError::Model {
+            path: path.to_path_buf(),
+            diagnostics,
+        }),
     }
 }
 
@@ -61,13 +137,12 @@ fn model_name(ts: &TokenStream) -> Option<String> {
 
 /// Formats items as a Rust source file: prettyplease, then `rustfmt` (edition 2024) so the
 /// checked-in files are exactly what `cargo fmt` keeps.
-pub fn format_items(tokens: TokenStream) -> Result<String, String> {
-    let file: syn::File =
-        syn::parse2(tokens).map_err(|e| format!("emitted code does not parse: {e}"))?;
+pub fn format_items(tokens: TokenStream) -> Result<String, FormatError> {
+    let file: syn::File = syn::parse2(tokens)?;
     rustfmt(&prettyplease::unparse(&file))
 }
 
-fn rustfmt(src: &str) -> Result<String, String> {
+fn rustfmt(src: &str) -> Result<String, FormatError> {
     use std::io::Write;
     use std::process::{Command, Stdio};
     let mut child = Command::new(std::env::var("RUSTFMT").unwrap_or_else(|_| "rustfmt".into()))
@@ -76,25 +151,20 @@ fn rustfmt(src: &str) -> Result<String, String> {
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
-        .map_err(|e| {
-            format!("cannot run rustfmt ({e}); install it with `rustup component add rustfmt`")
-        })?;
-    child
+        .map_err(FormatError::Spawn)?;
+    let mut stdin = child
         .stdin
         .take()
-        .ok_or("rustfmt has no stdin")?
-        .write_all(src.as_bytes())
-        .map_err(|e| format!("cannot write to rustfmt: {e}"))?;
-    let out = child
-        .wait_with_output()
-        .map_err(|e| format!("rustfmt failed: {e}"))?;
+        .ok_or_else(|| FormatError::Io(std::io::Error::other("rustfmt has no standard input")))?;
+    stdin.write_all(src.as_bytes()).map_err(FormatError::Io)?;
+    drop(stdin);
+    let out = child.wait_with_output().map_err(FormatError::Io)?;
     if !out.status.success() {
-        return Err(format!(
-            "rustfmt rejected the generated code: {}",
-            String::from_utf8_lossy(&out.stderr)
+        return Err(FormatError::Rejected(
+            String::from_utf8_lossy(&out.stderr).into_owned(),
         ));
     }
-    String::from_utf8(out.stdout).map_err(|e| format!("rustfmt output is not UTF-8: {e}"))
+    String::from_utf8(out.stdout).map_err(|_| FormatError::NotUtf8)
 }
 
 /// One generated file: where it goes and what it holds.
@@ -107,10 +177,14 @@ pub struct GeneratedFile {
 }
 
 /// Generates every file of `generated/src` from the models in `root/models`, in memory.
-pub fn generate_all(root: &Path) -> Result<Vec<GeneratedFile>, String> {
+pub fn generate_all(root: &Path) -> Result<Vec<GeneratedFile>, GenerateError> {
     let models = root.join("models");
+    let list_error = |source| GenerateError::List {
+        dir: models.clone(),
+        source,
+    };
     let mut paths: Vec<PathBuf> = std::fs::read_dir(&models)
-        .map_err(|e| format!("cannot list {}: {e}", models.display()))?
+        .map_err(list_error)?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "ctc"))
         .collect();
@@ -134,30 +208,75 @@ pub fn generate_all(root: &Path) -> Result<Vec<GeneratedFile>, String> {
         let header = format!(
             "//! Generated by `{COMMAND}` from models/{file_name}; do not edit by hand.\n\n"
         );
+        let code = format_items(items).map_err(|source| GenerateError::Format {
+            path: path.clone(),
+            source,
+        })?;
         files.push(GeneratedFile {
             path: PathBuf::from(format!("generated/src/{module}.rs")),
-            contents: header + &format_items(items)?,
+            contents: header + &code,
         });
-        mods.push((module, name));
+        let defaults = default_params_file(&models, &module);
+        mods.push(Shipped {
+            module,
+            name,
+            defaults,
+        });
     }
+    let lib = PathBuf::from("generated/src/lib.rs");
+    let contents = lib_rs(&mods).map_err(|source| GenerateError::Format {
+        path: lib.clone(),
+        source,
+    })?;
     files.push(GeneratedFile {
-        path: PathBuf::from("generated/src/lib.rs"),
-        contents: lib_rs(&mods)?,
+        path: lib,
+        contents,
     });
     Ok(files)
 }
 
-fn lib_rs(mods: &[(String, String)]) -> Result<String, String> {
+/// One shipped model, as the registry in `lib.rs` lists it.
+struct Shipped {
+    /// Snake-case module name (also the model's name in the registry).
+    module: String,
+    /// The model's type name.
+    name: String,
+    /// The file name of its default parameter file in `models/`, if any.
+    defaults: Option<String>,
+}
+
+/// The default parameter file of the model in module `module`: `models/<module>.toml`; a
+/// variant `<base>_<variant>` without a file of its own takes the file of the longest `<base>`
+/// that has one (so `estm_printed` uses `estm.toml`).
+fn default_params_file(models: &Path, module: &str) -> Option<String> {
+    let mut stem = module;
+    loop {
+        let file = format!("{stem}.toml");
+        if models.join(&file).is_file() {
+            return Some(file);
+        }
+        stem = &stem[..stem.rfind('_')?];
+    }
+}
+
+fn lib_rs(mods: &[Shipped]) -> Result<String, FormatError> {
     let mut ts = TokenStream::new();
     let idents: Vec<proc_macro2::Ident> = mods
         .iter()
-        .map(|(m, _)| quote::format_ident!("{}", m))
+        .map(|m| quote::format_ident!("{}", m.module))
         .collect();
     let types: Vec<proc_macro2::Ident> = mods
         .iter()
-        .map(|(_, n)| quote::format_ident!("{}", n))
+        .map(|m| quote::format_ident!("{}", m.name))
         .collect();
-    let names: Vec<&String> = mods.iter().map(|(m, _)| m).collect();
+    let names: Vec<&String> = mods.iter().map(|m| &m.module).collect();
+    let (with_defaults, default_files): (Vec<&String>, Vec<String>) = mods
+        .iter()
+        .filter_map(|m| {
+            let file = m.defaults.as_ref()?;
+            Some((&m.module, format!("../../models/{file}")))
+        })
+        .unzip();
     ts.extend(quote::quote! {
         #(pub mod #idents;)*
 
@@ -170,10 +289,21 @@ fn lib_rs(mods: &[(String, String)]) -> Result<String, String> {
         pub fn by_name(name: &str) -> ::core::option::Option<&'static dyn ::ctc_runtime::Model> {
             MODELS.iter().find(|(n, _)| *n == name).map(|(_, m)| *m)
         }
+
+        /// The default parameter file (TOML text, `models/NAME.toml`) of each shipped model
+        /// that has one, by the model's snake-case name.
+        pub static DEFAULT_PARAMS: &[(&str, &str)] = &[
+            #((#with_defaults, include_str!(#default_files)),)*
+        ];
+
+        /// The default parameter file (TOML text) of the shipped model called `name`, if any.
+        pub fn default_params(name: &str) -> ::core::option::Option<&'static str> {
+            DEFAULT_PARAMS.iter().find(|(n, _)| *n == name).map(|(_, p)| *p)
+        }
     });
     let body = format_items(ts)?;
     Ok(format!(
-        "//! Generated by `{COMMAND}` from models/; do not edit by hand.\n//!\n//! The shipped car-trailer models as plain Rust: each module has the model's unit struct\n//! (implementing `ctc_runtime::Model`), its `Params` and statically sized evaluation\n//! functions over nalgebra.\n\n{body}"
+        "//! Generated by `{COMMAND}` from models/; do not edit by hand.\n//!\n//! The shipped car-trailer models as plain Rust: each module has the model's unit struct\n//! (implementing `ctc_runtime::Model`), its `Params` and statically sized evaluation\n//! functions over nalgebra; [`DEFAULT_PARAMS`] holds their default parameter files.\n\n{body}"
     ))
 }
 
@@ -189,7 +319,7 @@ pub fn search_resolver(
         for d in dirs.iter().rev() {
             let path = d.join(p);
             if path.is_file() {
-                let ts = read_tokens(&path)?;
+                let ts = read_tokens(&path).map_err(|e| e.to_string())?;
                 let abs = path.canonicalize().unwrap_or(path.clone());
                 if let Some(parent) = abs.parent() {
                     dirs.push(parent.to_path_buf());

@@ -92,7 +92,7 @@ fn c_command(args: &[String]) -> Result<(), String> {
     if path.is_dir() {
         return Err(format!("{file} is a directory, not a model file"));
     }
-    let ts = codegen::generate::read_tokens(path)?;
+    let ts = codegen::generate::read_tokens(path).map_err(|e| e.to_string())?;
     if !codegen::generate::defines_model(&ts) {
         return Err(format!("{file} defines no model"));
     }

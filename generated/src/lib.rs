@@ -2,7 +2,7 @@
 //!
 //! The shipped car-trailer models as plain Rust: each module has the model's unit struct
 //! (implementing `ctc_runtime::Model`), its `Params` and statically sized evaluation
-//! functions over nalgebra.
+//! functions over nalgebra; [`DEFAULT_PARAMS`] holds their default parameter files.
 
 pub mod estm;
 pub mod estm_mft;
@@ -20,4 +20,23 @@ pub static MODELS: &[(&str, &dyn ::ctc_runtime::Model)] = &[
 /// The shipped model called `name` (snake case, e.g. `"estm"`).
 pub fn by_name(name: &str) -> ::core::option::Option<&'static dyn ::ctc_runtime::Model> {
     MODELS.iter().find(|(n, _)| *n == name).map(|(_, m)| *m)
+}
+/// The default parameter file (TOML text, `models/NAME.toml`) of each shipped model
+/// that has one, by the model's snake-case name.
+pub static DEFAULT_PARAMS: &[(&str, &str)] = &[
+    ("estm", include_str!("../../models/estm.toml")),
+    ("estm_mft", include_str!("../../models/estm_mft.toml")),
+    ("estm_printed", include_str!("../../models/estm.toml")),
+    ("pacejka_stm", include_str!("../../models/pacejka_stm.toml")),
+    (
+        "trailer_ex14",
+        include_str!("../../models/trailer_ex14.toml"),
+    ),
+];
+/// The default parameter file (TOML text) of the shipped model called `name`, if any.
+pub fn default_params(name: &str) -> ::core::option::Option<&'static str> {
+    DEFAULT_PARAMS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, p)| *p)
 }

@@ -1,0 +1,480 @@
+//! Emission of plain Rust for a derived [`System`]: the `Params` struct, the model's unit struct
+//! with statically sized evaluation functions over nalgebra, and its `ctc_runtime::Model` impl.
+//!
+//! The macro and the file generator both call [`emit`]; the generator only formats the tokens.
+//! Emitted paths are fully qualified (`::ctc_runtime::...`, `::core::...`), so user code that
+//! shadows `Result`, `Option` or `Vec` does not break it, and nothing allocates on the heap.
+//! Locals are hygienic by construction ([`crate::names`]): a user's name `k` is bound as `_k`,
+//! the emitter's own locals begin with `__` or are fixed names no user name becomes.
+
+mod info;
+mod jacobian;
+mod mass;
+mod matrices;
+mod outputs;
+mod params;
+mod rhs;
+pub(crate) mod walk;
+
+use crate::cse::MAX_CHAIN;
+use crate::derive::System;
+use crate::expr::{ExprId, Func, Graph, SymId};
+use crate::lower::Lowered;
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+use std::collections::{BTreeSet, HashMap};
+use walk::{AtZero, Code, Prec, Syntax};
+
+/// Emission choices that differ between the macro and the generated crate.
+#[derive(Clone, Debug, Default)]
+pub struct EmitOptions {
+    /// Derive serde traits on `Params` behind the emitting crate's `serde` feature.
+    pub serde_feature: bool,
+}
+
+/// `PacejkaStm` → `pacejka_stm`.
+pub fn snake_case(name: &str) -> String {
+    let mut out = String::new();
+    let chars: Vec<char> = name.chars().collect();
+    for (i, &c) in chars.iter().enumerate() {
+        if c.is_uppercase() {
+            let prev_lower =
+                i > 0 && (chars[i - 1].is_lowercase() || chars[i - 1].is_ascii_digit());
+            let next_lower = chars.get(i + 1).is_some_and(|n| n.is_lowercase());
+            if i > 0 && (prev_lower || next_lower) && !out.ends_with('_') {
+                out.push('_');
+            }
+            out.extend(c.to_lowercase());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+fn wrap(c: Code<TokenStream>, min: Prec) -> TokenStream {
+    let ts = c.text;
+    if c.prec < min { quote!((#ts)) } else { ts }
+}
+
+fn lit(v: f64) -> TokenStream {
+    let l = Literal::f64_unsuffixed(v.abs());
+    if v < 0.0 { quote!(-#l) } else { quote!(#l) }
+}
+
+/// Rust's spelling of the shared walk ([`walk`]): locals by [`crate::names`], temporaries
+/// `__t0`, `__t1`, … and partial results of long chains `__s0`, … (see [`RustSyntax::chain`]).
+struct RustSyntax<'a> {
+    names: &'a HashMap<SymId, Ident>,
+    /// `let`s of partial results of long chains, written before the binding or root that
+    /// needs them.
+    pending: Vec<TokenStream>,
+    /// Partial results named so far.
+    partials: usize,
+    /// Temporaries bound so far.
+    temps: usize,
+}
+
+impl RustSyntax<'_> {
+    /// `first op₁ x₁ op₂ x₂ …` for operators of one precedence (left-associative), each of
+    /// `rest` an operator and its operand: at most [`MAX_CHAIN`] operands per expression. A
+    /// longer chain is cut into `let __sK = …;` partial results, each the first operand of the
+    /// next piece, so it is evaluated in the same order as written out at once, while rustc
+    /// (whose passes recurse along the left-deep chain) never sees it nested deeper.
+    fn chain(&mut self, first: TokenStream, rest: Vec<TokenStream>) -> TokenStream {
+        let mut acc = first;
+        let mut n = 1;
+        for r in rest {
+            if n == MAX_CHAIN {
+                let name = format_ident!("__s{}", self.partials);
+                self.partials += 1;
+                self.pending.push(quote!(let #name = #acc;));
+                acc = quote!(#name);
+                n = 1;
+            }
+            acc.extend(r);
+            n += 1;
+        }
+        acc
+    }
+}
+
+impl Syntax for RustSyntax<'_> {
+    type Text = TokenStream;
+    type Stmt = TokenStream;
+
+    fn num(&mut self, v: f64) -> TokenStream {
+        lit(v)
+    }
+
+    fn sym(&mut self, s: SymId) -> TokenStream {
+        let n = &self.names[&s];
+        quote!(#n)
+    }
+
+    fn wrap(&self, c: Code<TokenStream>, min: Prec) -> TokenStream {
+        wrap(c, min)
+    }
+
+    fn sum(&mut self, first: TokenStream, rest: Vec<(bool, TokenStream)>) -> TokenStream {
+        let rest = rest
+            .into_iter()
+            .map(|(negated, t)| if negated { quote!(- #t) } else { quote!(+ #t) })
+            .collect();
+        self.chain(first, rest)
+    }
+
+    fn product(&mut self, num: Vec<TokenStream>, mut den: Vec<TokenStream>) -> TokenStream {
+        let mut num = num.into_iter();
+        let first = num.next().expect("one factor");
+        let mut ts = self.chain(first, num.map(|n| quote!(* #n)).collect());
+        if !den.is_empty() {
+            let d = if den.len() == 1 {
+                den.pop().expect("one")
+            } else {
+                let mut den = den.into_iter();
+                let first = den.next().expect("two factors");
+                let d = self.chain(first, den.map(|x| quote!(* #x)).collect());
+                quote!((#d))
+            };
+            ts.extend(quote!(/ #d));
+        }
+        ts
+    }
+
+    fn negate_product(&mut self, t: TokenStream) -> TokenStream {
+        quote!(-#t)
+    }
+
+    fn powi(&mut self, base: Code<TokenStream>, k: f64) -> TokenStream {
+        let base = wrap(base, Prec::Atom);
+        let k = Literal::i32_unsuffixed(k as i32);
+        quote!(#base.powi(#k))
+    }
+
+    fn sqrt(&mut self, base: Code<TokenStream>) -> TokenStream {
+        let base = wrap(base, Prec::Atom);
+        quote!(#base.sqrt())
+    }
+
+    fn powf(&mut self, base: Code<TokenStream>, exponent: TokenStream) -> TokenStream {
+        let base = wrap(base, Prec::Atom);
+        quote!(#base.powf(#exponent))
+    }
+
+    fn call(&mut self, f: Func, arg: Code<TokenStream>) -> TokenStream {
+        if matches!(f, Func::Sign) {
+            let arg = arg.text;
+            quote!(::ctc_runtime::sign(#arg))
+        } else {
+            let arg = wrap(arg, Prec::Atom);
+            let m = format_ident!("{}", f.name());
+            quote!(#arg.#m())
+        }
+    }
+
+    fn switch(
+        &mut self,
+        c: Code<TokenStream>,
+        pos: Code<TokenStream>,
+        neg: Code<TokenStream>,
+        zero: AtZero<Code<TokenStream>>,
+    ) -> TokenStream {
+        let cc = wrap(c, Prec::Sum);
+        let (p, n) = (pos.text, neg.text);
+        match zero {
+            AtZero::Pos => quote!(if #cc >= 0.0 { #p } else { #n }),
+            AtZero::Neg => quote!(if #cc > 0.0 { #p } else { #n }),
+            AtZero::Own(z) => {
+                let z = z.text;
+                quote!(if #cc > 0.0 { #p } else if #cc < 0.0 { #n } else { #z })
+            }
+        }
+    }
+
+    fn bind(&mut self, value: TokenStream) -> (TokenStream, Vec<TokenStream>) {
+        let name = format_ident!("__t{}", self.temps);
+        self.temps += 1;
+        let mut out = std::mem::take(&mut self.pending);
+        out.push(quote!(let #name = #value;));
+        (quote!(#name), out)
+    }
+
+    fn finish(&mut self) -> Vec<TokenStream> {
+        std::mem::take(&mut self.pending)
+    }
+}
+
+/// One function body: bindings, then the given assembly of the root expressions.
+struct Body {
+    lets: Vec<TokenStream>,
+    roots: Vec<TokenStream>,
+    used: BTreeSet<SymId>,
+}
+
+fn body(g: &Graph, names: &HashMap<SymId, Ident>, roots: &[ExprId]) -> Body {
+    let syntax = RustSyntax {
+        names,
+        pending: Vec::new(),
+        partials: 0,
+        temps: 0,
+    };
+    let b = walk::body(g, roots, syntax);
+    Body {
+        lets: b.lets,
+        roots: b.roots.into_iter().map(|c| c.text).collect(),
+        used: b.used,
+    }
+}
+
+/// What every part of the emitted model needs: the system, its names and sizes.
+struct Ctx<'a> {
+    sys: &'a System,
+    l: &'a Lowered,
+    g: &'a Graph,
+    /// The model's unit struct.
+    name: &'a Ident,
+    /// `<Name>Params`.
+    params_ty: Ident,
+    /// Numbers of states, inputs, outputs and parameters, as literals.
+    n: Literal,
+    nu: Literal,
+    ny: Literal,
+    np: Literal,
+    /// The local name of every symbol.
+    names: HashMap<SymId, Ident>,
+    /// The parameters' names (fields of `Params`), in declaration order.
+    param_idents: Vec<&'a Ident>,
+    param_strs: Vec<String>,
+    state_strs: Vec<String>,
+}
+
+impl<'a> Ctx<'a> {
+    fn new(sys: &'a System) -> Self {
+        let l = &sys.lowered;
+        let def = &l.def;
+        // Local names (hygiene by construction, crate::names): a user name `k`, which begins
+        // with a letter, is bound as `_k`; the emitter's own locals begin with `__`
+        // (temporaries `__t0`, `__m`, `__r`, `__dr`, `__xd`, derivatives `__d_<state>`) or are
+        // fixed names that are never user names (`x`, `u`, `p`, `a`, `s`, `name`, ...). User
+        // names themselves appear only as fields of `Params` and in strings.
+        let local = |id: &Ident| format_ident!("_{}", id);
+        let mut names: HashMap<SymId, Ident> = HashMap::new();
+        for (d, &s) in def.params.iter().zip(&l.params) {
+            names.insert(s, local(&d.name));
+        }
+        for (d, &s) in def.states.iter().zip(&l.states) {
+            names.insert(s, local(&d.name));
+        }
+        for (d, &s) in def.states.iter().zip(&l.ders) {
+            names.insert(s, format_ident!("__d_{}", d.name));
+        }
+        for (d, &s) in def.inputs.iter().zip(&l.inputs) {
+            names.insert(s, local(&d.name));
+        }
+        for (d, &s) in def.unknowns.iter().zip(&l.unknowns) {
+            names.insert(s, local(&d.name));
+        }
+        let param_idents: Vec<&Ident> = def.params.iter().map(|d| &d.name).collect();
+        Self {
+            sys,
+            l,
+            g: &l.graph,
+            name: &def.name,
+            params_ty: format_ident!("{}Params", def.name),
+            n: Literal::usize_unsuffixed(l.states.len()),
+            nu: Literal::usize_unsuffixed(l.inputs.len()),
+            ny: Literal::usize_unsuffixed(l.unknowns.len()),
+            np: Literal::usize_unsuffixed(l.params.len()),
+            names,
+            param_strs: param_idents.iter().map(|i| i.to_string()).collect(),
+            param_idents,
+            state_strs: def.states.iter().map(|d| d.name.to_string()).collect(),
+        }
+    }
+
+    fn def(&self) -> &'a crate::ast::ModelDef {
+        &self.l.def
+    }
+
+    /// The destructuring of a function's inputs: only the names its body uses (`used`), from
+    /// `p`, and from `x`, `u` and `__xd` (ẋ) when asked.
+    fn bind(&self, used: &BTreeSet<SymId>, with_x: bool, with_u: bool, with_d: bool) -> TokenStream {
+        let (l, names, params_ty) = (self.l, &self.names, &self.params_ty);
+        let mut pats = Vec::new();
+        let mut vals = Vec::new();
+        let (pfields, plocals): (Vec<&Ident>, Vec<&Ident>) = l
+            .params
+            .iter()
+            .zip(&self.param_idents)
+            .filter(|(s, _)| used.contains(s))
+            .map(|(s, i)| (*i, &names[s]))
+            .unzip();
+        if !pfields.is_empty() {
+            pats.push(quote!(#params_ty { #(#pfields: #plocals,)* .. }));
+            vals.push(quote!(*p));
+        }
+        let arr = |syms: &[SymId],
+                   src: TokenStream,
+                   len: &Literal|
+         -> Option<(TokenStream, TokenStream)> {
+            if !syms.iter().any(|s| used.contains(s)) {
+                return None;
+            }
+            let pats: Vec<TokenStream> = syms
+                .iter()
+                .map(|s| {
+                    if used.contains(s) {
+                        let n = &names[s];
+                        quote!(#n)
+                    } else {
+                        quote!(_)
+                    }
+                })
+                .collect();
+            Some((quote!([#(#pats),*]), quote!(<[f64; #len]>::from(#src))))
+        };
+        if with_x && let Some((pt, v)) = arr(&l.states, quote!(*x), &self.n) {
+            pats.push(pt);
+            vals.push(v);
+        }
+        if with_u && let Some((pt, v)) = arr(&l.inputs, quote!(*u), &self.nu) {
+            pats.push(pt);
+            vals.push(v);
+        }
+        if with_d && let Some((pt, v)) = arr(&l.ders, quote!(__xd), &self.n) {
+            pats.push(pt);
+            vals.push(v);
+        }
+        match pats.len() {
+            0 => quote!(),
+            1 => {
+                let (p0, v0) = (&pats[0], &vals[0]);
+                quote!(let #p0 = #v0;)
+            }
+            _ => quote!(let (#(#pats),*) = (#(#vals),*);),
+        }
+    }
+
+    /// The input bindings and the body of a function returning the `rows × cols` matrix
+    /// `entries` (zeros not written); `xu`: whether it reads the state and input.
+    fn matrix_fn(
+        &self,
+        entries: &[Vec<ExprId>],
+        rows: &Literal,
+        cols: &Literal,
+        xu: bool,
+    ) -> (TokenStream, TokenStream) {
+        let (g, l) = (self.g, self.l);
+        let mut roots = Vec::new();
+        let mut pos = Vec::new();
+        for (i, row) in entries.iter().enumerate() {
+            for (j, &e) in row.iter().enumerate() {
+                if !g.is_num(e, 0.0) {
+                    roots.push(e);
+                    pos.push((i, j));
+                }
+            }
+        }
+        let b = body(g, &self.names, &roots);
+        // Entries with derivative symbols (∂F/∂x of a state-dependent A) need ẋ = f(x, u).
+        let needs_d = l.ders.iter().any(|s| b.used.contains(s));
+        let mut binds = if needs_d {
+            quote!(let __xd = Self::rhs(x, u, p);)
+        } else {
+            quote!()
+        };
+        binds.extend(self.bind(&b.used, xu, xu, needs_d));
+        let lets = &b.lets;
+        let sets: Vec<TokenStream> = pos
+            .iter()
+            .zip(&b.roots)
+            .map(|((i, j), code)| {
+                let (i, j) = (Literal::usize_unsuffixed(*i), Literal::usize_unsuffixed(*j));
+                quote!(__m[(#i, #j)] = #code;)
+            })
+            .collect();
+        let mutable = if sets.is_empty() {
+            quote!()
+        } else {
+            quote!(mut)
+        };
+        (
+            binds,
+            quote! {
+                #(#lets)*
+                let #mutable __m = ::ctc_runtime::nalgebra::SMatrix::<f64, #rows, #cols>::zeros();
+                #(#sets)*
+                __m
+            },
+        )
+    }
+
+    /// The input bindings and the body of a function returning the vector `entries`.
+    fn vector_fn(&self, entries: &[ExprId]) -> (TokenStream, TokenStream) {
+        let b = body(self.g, &self.names, entries);
+        let binds = self.bind(&b.used, true, true, false);
+        let lets = &b.lets;
+        let vals = &b.roots;
+        let len = Literal::usize_unsuffixed(entries.len());
+        (
+            binds,
+            quote! {
+                #(#lets)*
+                ::ctc_runtime::nalgebra::SVector::<f64, #len>::from([#(#vals),*])
+            },
+        )
+    }
+
+    /// `A X = R` for the `R` bound to `r`, with `m` columns (rhs and the Jacobians), by the
+    /// mass matrix's block structure.
+    fn solve(&self, r: &str, m: &dyn quote::ToTokens) -> TokenStream {
+        let r = Ident::new(r, Span::call_site());
+        let n = &self.n;
+        let nd = Literal::usize_unsuffixed(self.sys.mass.other_rows.len());
+        quote! {
+            ::ctc_runtime::solve_mass::<#n, #nd, #m>(
+                &Self::mass_matrix_at(x, u, p), &#r, &Self::UNIT_ROWS, &Self::OTHER_ROWS, &Self::OTHER_COLS,
+            )
+        }
+    }
+}
+
+/// Emits all items of a model: its unit struct, `Params` ([`params`]), the constants
+/// ([`info`]), the mass matrix ([`mass`]), `B`, `V` and `R` ([`matrices`]), the right-hand
+/// side ([`rhs`]), the Jacobians ([`jacobian`]), the outputs ([`outputs`]) and the
+/// `ctc_runtime::Model` impl ([`info`]).
+pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
+    let cx = Ctx::new(sys);
+    let def = cx.def();
+    let name = cx.name;
+    let vis = if def.public { quote!(pub) } else { quote!() };
+    let model_doc_lines: Vec<String> = def.doc.iter().map(|l| format!(" {l}")).collect();
+    let params = params::items(&cx, opts.serde_feature);
+    let consts = info::consts(&cx);
+    let mass = mass::items(&cx);
+    let matrices = matrices::items(&cx);
+    let rhs = rhs::items(&cx);
+    let jacobian = jacobian::items(&cx);
+    let outputs = outputs::items(&cx);
+    let model_impl = info::model_impl(&cx);
+    quote! {
+        #(#[doc = #model_doc_lines])*
+        #[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug, ::core::default::Default, ::core::cmp::PartialEq, ::core::cmp::Eq, ::core::hash::Hash)]
+        #vis struct #name;
+
+        #params
+
+        #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+        impl #name {
+            #consts
+            #mass
+            #matrices
+            #rhs
+            #jacobian
+            #outputs
+        }
+
+        #model_impl
+    }
+}
