@@ -148,7 +148,7 @@ impl Drop for Expr {
         let mut stack = vec![self.take_kind()];
         while let Some(kind) = stack.pop() {
             match kind {
-                ExprKind::Num(_) | ExprKind::Ident(_) => {}
+                ExprKind::Num(_) | ExprKind::Ident(_) | ExprKind::Error => {}
                 ExprKind::Neg(mut a) => stack.push(a.take_kind()),
                 ExprKind::Bin(_, mut a, mut b) => {
                     stack.push(a.take_kind());
@@ -255,4 +255,7 @@ pub enum ExprKind {
     Bin(BinOp, Box<Expr>, Box<Expr>),
     /// `if cond { a } else { b }`
     If(Box<Cond>, Block, Block),
+    /// An expression that did not parse (its error is already recorded): it has no value, and
+    /// the checks that follow report nothing about it.
+    Error,
 }

@@ -7,10 +7,11 @@
 //! `∂f/∂x = −A⁻¹ ∂F/∂x` and `∂f/∂u = −A⁻¹ ∂F/∂u` at `ẋ = f` — which is `−A⁻¹ ∂R/∂x` when `A`
 //! depends on the parameters only, and stays right when it depends on the state too.
 
+use crate::ast::ModelDef;
 use crate::diag::Diagnostics;
 use crate::diff::Differentiator;
 use crate::eliminate::{Eliminated, Rows, eliminate_unknowns, unmatched_columns};
-use crate::expr::{DepCache, ExprId, SymId};
+use crate::expr::{DepCache, ExprId, Graph, SymId};
 use crate::linear::Splitter;
 use crate::lower::Lowered;
 
@@ -37,6 +38,50 @@ pub struct System {
     pub state_dependent_mass: bool,
     /// The eliminated unknowns, in elimination order.
     pub outputs: Vec<Eliminated>,
+    /// The unit rows of `A` and the remaining block (see [`MassBlocks`]).
+    pub mass: MassBlocks,
+}
+
+/// The block structure of a mass matrix for `ctc_runtime::solve_mass`-style solves: the unit
+/// rows `(i, c)` (every entry a constant, one 1 and zeros, each 1 in a column of its own:
+/// kinematic equations `ẋ_c = …`), and the other rows and the columns no unit row pins.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MassBlocks {
+    /// `(row, column)` of each unit row, in row order.
+    pub unit: Vec<(usize, usize)>,
+    /// The rows that are not unit rows.
+    pub other_rows: Vec<usize>,
+    /// The columns that no unit row pins.
+    pub other_cols: Vec<usize>,
+}
+
+/// Finds the unit rows of `a` (see [`MassBlocks`]); [`derive`] stores them in
+/// [`System::mass`], which the Rust and the C emitter and the tape read.
+pub fn mass_blocks(g: &Graph, a: &[Vec<ExprId>]) -> MassBlocks {
+    let mut unit: Vec<(usize, usize)> = Vec::new();
+    for (i, row) in a.iter().enumerate() {
+        let ones: Vec<usize> = (0..row.len()).filter(|&j| g.is_num(row[j], 1.0)).collect();
+        if let [c] = ones[..]
+            && row
+                .iter()
+                .enumerate()
+                .all(|(j, &e)| j == c || g.is_num(e, 0.0))
+            && unit.iter().all(|&(_, d)| d != c)
+        {
+            unit.push((i, c));
+        }
+    }
+    let other_rows = (0..a.len())
+        .filter(|i| unit.iter().all(|u| u.0 != *i))
+        .collect();
+    let other_cols = (0..a.len())
+        .filter(|j| unit.iter().all(|u| u.1 != *j))
+        .collect();
+    MassBlocks {
+        unit,
+        other_rows,
+        other_cols,
+    }
 }
 
 /// Points at which the coefficient matrix is tested for singularity.
@@ -112,7 +157,6 @@ pub fn dependent_equation(g: &crate::expr::Graph, rows: &Rows) -> Option<usize> 
 /// (large-angle models); then the emitted code evaluates `A(x, u; p)` where it solves.
 pub fn derive(mut l: Lowered, diags: &mut Diagnostics) -> Option<System> {
     let n = l.states.len();
-    let nk = l.unknowns.len();
     let zsyms: Vec<SymId> = l.ders.iter().chain(&l.unknowns).copied().collect();
     let g = &mut l.graph;
     let mut sz = Splitter::new(g, &zsyms);
@@ -141,69 +185,7 @@ pub fn derive(mut l: Lowered, diags: &mut Diagnostics) -> Option<System> {
     if diags.count() > start {
         return None;
     }
-    let missing = unmatched_columns(g, &rows, n + nk);
-    if !missing.is_empty() {
-        let names: Vec<String> = missing
-            .iter()
-            .map(|&j| {
-                if j < n {
-                    format!("der({})", l.def.states[j].name)
-                } else {
-                    l.def.unknowns[j - n].name.to_string()
-                }
-            })
-            .collect();
-        for &j in &missing {
-            let (span, what) = if j < n {
-                (
-                    l.def.states[j].name.span(),
-                    format!("der({})", l.def.states[j].name),
-                )
-            } else {
-                (
-                    l.def.unknowns[j - n].name.span(),
-                    l.def.unknowns[j - n].name.to_string(),
-                )
-            };
-            diags.error(
-                span,
-                format!(
-                    "the coefficient matrix of the derivatives and unknowns is structurally \
-                     singular: no equation is left to determine `{what}` (undetermined: {}); each \
-                     state needs an equation containing its der(), each unknown one it enters",
-                    names.join(", ")
-                ),
-            );
-        }
-        return None;
-    }
-    if let Some(i) = dependent_equation(g, &rows) {
-        let eq = &l.def.equations[i];
-        let names: Vec<String> = (0..n + nk)
-            .filter(|&j| !g.is_num(rows.coef[i][j], 0.0))
-            .map(|j| {
-                if j < n {
-                    format!("`der({})`", l.def.states[j].name)
-                } else {
-                    format!("`{}`", l.def.unknowns[j - n].name)
-                }
-            })
-            .collect();
-        diags.error_range(
-            eq.lhs.span,
-            eq.rhs.end,
-            format!(
-                "the equations do not determine the derivatives and unknowns: the coefficient \
-                 matrix is singular, because the coefficients of {} in this equation are a \
-                 combination of those in the equations before it (for every parameter value \
-                 tried); replace this equation by one that is independent of the others",
-                if names.is_empty() {
-                    "the derivatives and unknowns".to_string()
-                } else {
-                    names.join(", ")
-                }
-            ),
-        );
+    if !check_regular(&l.def, g, &rows, &zsyms, diags) {
         return None;
     }
     let state_like: Vec<SymId> = l.states.iter().chain(&l.inputs).copied().collect();
@@ -224,57 +206,12 @@ pub fn derive(mut l: Lowered, diags: &mut Diagnostics) -> Option<System> {
     let mut xu = DepCache::new(g, |s| state_like.contains(&s));
     let state_dependent_mass = reduced.coef.iter().flatten().any(|&c| xu.depends(g, c));
     let rem = reduced.rest.clone();
-    let mut sx = Splitter::new(g, &l.states);
-    let mut b = Vec::with_capacity(n);
-    let mut v = Vec::with_capacity(n);
-    // `B = B(p)`: of a state's coefficient that depends on an input (`(k + F) * x`) only the
-    // input-free part (`k`) is an entry of `B` (`linear_matrix` takes the parameters only);
-    // the rest (`F * x`) stays in `V(x, u)`.
-    let mut su = Splitter::new(g, &l.inputs);
-    for &r in &rem {
-        let mut s = sx.split(g, r);
-        let mut rest = vec![s.constant, s.nonlinear];
-        for (j, c) in s.linear.iter_mut().enumerate() {
-            if su.depends(g, *c) {
-                let free = su.split(g, *c).constant;
-                let on_u = g.neg(free);
-                let on_u = g.add(&[*c, on_u]);
-                let xj = g.sym(l.states[j]);
-                rest.push(g.mul(&[on_u, xj]));
-                *c = free;
-            }
-        }
-        b.push(s.linear);
-        let kn = g.add(&rest);
-        v.push(g.neg(kn));
-    }
-    // F = A(x, u) ẋ + R(x, u), differentiated with ẋ held fixed: ∂f/∂x = −A⁻¹ ∂F/∂x. With a
-    // constant A the ẋ terms vanish and ∂F/∂x = ∂R/∂x.
-    let full: Vec<ExprId> = (0..n)
-        .map(|i| {
-            let mut terms = vec![rem[i]];
-            for j in 0..n {
-                let dj = g.sym(l.ders[j]);
-                terms.push(g.mul(&[reduced.coef[i][j], dj]));
-            }
-            g.add(&terms)
-        })
-        .collect();
-    let mut drem_dx = vec![Vec::with_capacity(n); n];
-    for j in 0..n {
-        let mut d = Differentiator::new(l.states[j]);
-        for (i, &r) in full.iter().enumerate() {
-            drem_dx[i].push(d.diff(g, r));
-        }
-    }
-    let mut drem_du = vec![Vec::with_capacity(l.inputs.len()); n];
-    for k in 0..l.inputs.len() {
-        let mut d = Differentiator::new(l.inputs[k]);
-        for (i, &r) in full.iter().enumerate() {
-            drem_du[i].push(d.diff(g, r));
-        }
-    }
+    let (b, v) = split_linear(g, &l.states, &l.inputs, &rem);
+    let xs = (&l.states[..], &l.inputs[..], &l.ders[..]);
+    let (drem_dx, drem_du) = jacobians(g, xs, &reduced.coef, &rem);
+    let mass = mass_blocks(g, &reduced.coef);
     Some(System {
+        mass,
         a: reduced.coef,
         b,
         v,
@@ -285,4 +222,140 @@ pub fn derive(mut l: Lowered, diags: &mut Diagnostics) -> Option<System> {
         outputs,
         lowered: l,
     })
+}
+
+/// Rule: the coefficient matrix of the derivatives and unknowns is regular: every column is
+/// matched by some equation (structural regularity), and no equation's row is a combination
+/// of the rows before it at every point tried. Reports on the undetermined names or the
+/// dependent equation; returns whether the rule holds.
+fn check_regular(
+    def: &ModelDef,
+    g: &Graph,
+    rows: &Rows,
+    zsyms: &[SymId],
+    diags: &mut Diagnostics,
+) -> bool {
+    let (n, nk) = (def.states.len(), def.unknowns.len());
+    let missing = unmatched_columns(g, rows, n + nk);
+    if !missing.is_empty() {
+        // Column j is the symbol zsyms[j]: `der(state)` for j < n, else an unknown.
+        let names: Vec<String> = missing
+            .iter()
+            .map(|&j| g.sym_name(zsyms[j]).to_string())
+            .collect();
+        for (&j, what) in missing.iter().zip(&names) {
+            let span = if j < n {
+                def.states[j].name.span()
+            } else {
+                def.unknowns[j - n].name.span()
+            };
+            diags.error(
+                span,
+                format!(
+                    "the coefficient matrix of the derivatives and unknowns is structurally \
+                     singular: no equation is left to determine `{what}` (undetermined: {}); each \
+                     state needs an equation containing its der(), each unknown one it enters",
+                    names.join(", ")
+                ),
+            );
+        }
+        return false;
+    }
+    if let Some(i) = dependent_equation(g, rows) {
+        let eq = &def.equations[i];
+        let names: Vec<String> = (0..n + nk)
+            .filter(|&j| !g.is_num(rows.coef[i][j], 0.0))
+            .map(|j| format!("`{}`", g.sym_name(zsyms[j])))
+            .collect();
+        diags.error_range(
+            eq.lhs.span,
+            eq.rhs.end,
+            format!(
+                "the equations do not determine the derivatives and unknowns: the coefficient \
+                 matrix is singular, because the coefficients of {} in this equation are a \
+                 combination of those in the equations before it (for every parameter value \
+                 tried); replace this equation by one that is independent of the others",
+                if names.is_empty() {
+                    "the derivatives and unknowns".to_string()
+                } else {
+                    names.join(", ")
+                }
+            ),
+        );
+        return false;
+    }
+    true
+}
+
+/// The `B`/`V` split of the residuals `rem`: `B(p)` the coefficients of the states in the
+/// part linear in them, `V = B x − R` the rest.
+fn split_linear(
+    g: &mut Graph,
+    states: &[SymId],
+    inputs: &[SymId],
+    rem: &[ExprId],
+) -> (Vec<Vec<ExprId>>, Vec<ExprId>) {
+    let n = states.len();
+    let mut sx = Splitter::new(g, states);
+    let mut b = Vec::with_capacity(n);
+    let mut v = Vec::with_capacity(n);
+    // `B = B(p)`: of a state's coefficient that depends on an input (`(k + F) * x`) only the
+    // input-free part (`k`) is an entry of `B` (`linear_matrix` takes the parameters only);
+    // the rest (`F * x`) stays in `V(x, u)`.
+    let mut su = Splitter::new(g, inputs);
+    for &r in rem {
+        let mut s = sx.split(g, r);
+        let mut rest = vec![s.constant, s.nonlinear];
+        for (j, c) in s.linear.iter_mut().enumerate() {
+            if su.depends(g, *c) {
+                let free = su.split(g, *c).constant;
+                let on_u = g.neg(free);
+                let on_u = g.add(&[*c, on_u]);
+                let xj = g.sym(states[j]);
+                rest.push(g.mul(&[on_u, xj]));
+                *c = free;
+            }
+        }
+        b.push(s.linear);
+        let kn = g.add(&rest);
+        v.push(g.neg(kn));
+    }
+    (b, v)
+}
+
+/// `∂F/∂x` and `∂F/∂u` for `F = A ẋ + R`, with `ẋ` held fixed.
+fn jacobians(
+    g: &mut Graph,
+    (states, inputs, ders): (&[SymId], &[SymId], &[SymId]),
+    coef: &[Vec<ExprId>],
+    rem: &[ExprId],
+) -> (Vec<Vec<ExprId>>, Vec<Vec<ExprId>>) {
+    let n = states.len();
+    // F = A(x, u) ẋ + R(x, u), differentiated with ẋ held fixed: ∂f/∂x = −A⁻¹ ∂F/∂x. With a
+    // constant A the ẋ terms vanish and ∂F/∂x = ∂R/∂x.
+    let full: Vec<ExprId> = (0..n)
+        .map(|i| {
+            let mut terms = vec![rem[i]];
+            for j in 0..n {
+                let dj = g.sym(ders[j]);
+                terms.push(g.mul(&[coef[i][j], dj]));
+            }
+            g.add(&terms)
+        })
+        .collect();
+    let mut drem_dx = vec![Vec::with_capacity(n); n];
+    for j in 0..n {
+        let mut d = Differentiator::new(states[j]);
+        for (i, &r) in full.iter().enumerate() {
+            drem_dx[i].push(d.diff(g, r));
+        }
+    }
+    let mut drem_du = vec![Vec::with_capacity(inputs.len()); n];
+    for k in 0..inputs.len() {
+        let mut d = Differentiator::new(inputs[k]);
+        for (i, &r) in full.iter().enumerate() {
+            drem_du[i].push(d.diff(g, r));
+        }
+    }
+    (drem_dx, drem_du)
 }

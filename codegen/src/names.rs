@@ -155,7 +155,7 @@ pub fn check(src: &ModelSource, diags: &mut Diagnostics) {
             stack.push(&b.value);
         } else if let Some(e) = stack.pop() {
             match &e.kind {
-                ExprKind::Num(_) | ExprKind::Ident(_) => {}
+                ExprKind::Num(_) | ExprKind::Ident(_) | ExprKind::Error => {}
                 ExprKind::Call(_, args) => stack.extend(args),
                 ExprKind::Neg(a) => stack.push(a),
                 ExprKind::Bin(_, a, b) => stack.extend([&**a, &**b]),

@@ -34,6 +34,7 @@ pub fn parse_in(g: &mut Graph, s: &str) -> ExprId {
 fn lower_free(g: &mut Graph, e: &Expr) -> Result<ExprId, String> {
     Ok(match &e.kind {
         ExprKind::Num(v) => g.num(*v),
+        ExprKind::Error => return Err("the expression does not parse".into()),
         ExprKind::Ident(id) => g.symbol(&id.to_string()),
         ExprKind::Neg(a) => {
             let a = lower_free(g, a)?;

@@ -299,7 +299,13 @@ impl<'a> Ctx<'a> {
 
     /// The destructuring of a function's inputs: only the names its body uses (`used`), from
     /// `p`, and from `x`, `u` and `__xd` (ẋ) when asked.
-    fn bind(&self, used: &BTreeSet<SymId>, with_x: bool, with_u: bool, with_d: bool) -> TokenStream {
+    fn bind(
+        &self,
+        used: &BTreeSet<SymId>,
+        with_x: bool,
+        with_u: bool,
+        with_d: bool,
+    ) -> TokenStream {
         let (l, names, params_ty) = (self.l, &self.names, &self.params_ty);
         let mut pats = Vec::new();
         let mut vals = Vec::new();
@@ -424,6 +430,16 @@ impl<'a> Ctx<'a> {
                 ::ctc_runtime::nalgebra::SVector::<f64, #len>::from([#(#vals),*])
             },
         )
+    }
+
+    /// The arguments `x, u, p` of a function of the state, input and parameters.
+    fn xup(&self) -> TokenStream {
+        let (n, nu, params_ty) = (&self.n, &self.nu, &self.params_ty);
+        quote! {
+            x: &::ctc_runtime::nalgebra::SVector<f64, #n>,
+            u: &::ctc_runtime::nalgebra::SVector<f64, #nu>,
+            p: &#params_ty,
+        }
     }
 
     /// `A X = R` for the `R` bound to `r`, with `m` columns (rhs and the Jacobians), by the

@@ -7,9 +7,17 @@
 //! Errors are collected, not thrown: after a bad statement the parser skips to the next `;`
 //! and goes on, so a user sees every syntax error of a model in one build.
 
+mod cursor;
+mod expr;
+
+pub use expr::is_placeholder;
+pub(crate) use expr::parse_standalone_expr;
+
 use crate::ast::*;
 use crate::diag::Diagnostics;
-use proc_macro2::{Delimiter, Ident, Spacing, Span, TokenStream, TokenTree};
+use cursor::Cursor;
+use expr::{parse_block, parse_cond, parse_expr, placeholder_expr, string_literal};
+use proc_macro2::{Delimiter, Ident, Span, TokenStream, TokenTree};
 
 /// The deepest nesting of one expression the parser accepts: parentheses, call arguments, `if`
 /// conditions and branches, `else if`s, unary minus operands and power exponents each add a
@@ -289,57 +297,57 @@ fn parse_model_body(
             continue;
         }
         // An equation.
-        let span = c.span();
-        let before = diags.count();
-        // A statement with `=` in it was meant as an equation: if it does not parse, a
-        // placeholder keeps the equation count right (so no "needs N equations" follows).
-        let meant_equation = c.statement_has_eq();
-        let placeholder = || Equation {
-            lhs: placeholder_expr(span),
-            rhs: placeholder_expr(span),
-            span,
-        };
-        let Some(lhs) = parse_expr(&mut c, diags, 0) else {
-            c.skip_statement();
-            if meant_equation {
-                m.equations.push(placeholder());
-            }
-            continue;
-        };
-        if c.peek_eqeq() {
-            c.next();
-            c.next();
-        } else if c.peek_punct('=') {
+        if let Some(eq) = parse_equation(&mut c, diags) {
+            m.equations.push(eq);
+        }
+    }
+    m
+}
+
+/// An equation `lhs == rhs;` at the cursor. A statement with `=` in it was meant as an
+/// equation: if it does not parse, a placeholder keeps the equation count right (so no "needs
+/// N equations" follows); `None` when nothing is to be counted.
+fn parse_equation(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Equation> {
+    let span = c.span();
+    let before = diags.count();
+    let meant_equation = c.statement_has_eq();
+    let placeholder = || Equation {
+        lhs: placeholder_expr(span),
+        rhs: placeholder_expr(span),
+        span,
+    };
+    let Some(lhs) = parse_expr(c, diags, 0) else {
+        c.skip_statement();
+        return meant_equation.then(placeholder);
+    };
+    if c.peek_eqeq() {
+        c.next();
+        c.next();
+    } else if c.peek_punct('=') {
+        let s = c.span();
+        diags.error(
+            s,
+            "an equation is written `lhs == rhs`: use `==` here (`=` is for `let` and `const`)",
+        );
+        c.next();
+    } else {
+        if diags.count() == before {
             let s = c.span();
             diags.error(
                 s,
-                "an equation is written `lhs == rhs`: use `==` here (`=` is for `let` and `const`)",
+                "expected `==` in this equation (every statement that is not a declaration or \
+                 `let` is an equation `lhs == rhs;`)",
             );
-            c.next();
-        } else {
-            if diags.count() == before {
-                let s = c.span();
-                diags.error(
-                    s,
-                    "expected `==` in this equation (every statement that is not a declaration \
-                     or `let` is an equation `lhs == rhs;`)",
-                );
-            }
-            c.skip_statement();
-            if meant_equation {
-                m.equations.push(placeholder());
-            }
-            continue;
         }
-        let Some(rhs) = parse_expr(&mut c, diags, 0) else {
-            c.skip_statement();
-            m.equations.push(placeholder());
-            continue;
-        };
-        c.end_statement(diags, "this equation");
-        m.equations.push(Equation { lhs, rhs, span });
+        c.skip_statement();
+        return meant_equation.then(placeholder);
     }
-    m
+    let Some(rhs) = parse_expr(c, diags, 0) else {
+        c.skip_statement();
+        return Some(placeholder());
+    };
+    c.end_statement(diags, "this equation");
+    Some(Equation { lhs, rhs, span })
 }
 
 fn parse_decl_list(ts: TokenStream, diags: &mut Diagnostics) -> Vec<Decl> {
@@ -461,601 +469,4 @@ fn parse_fn(c: &mut Cursor, diags: &mut Diagnostics) -> Option<FnDef> {
             Some(broken(name, args))
         }
     }
-}
-
-fn parse_block(ts: TokenStream, span: Span, diags: &mut Diagnostics, depth: u32) -> Option<Block> {
-    let mut c = Cursor::nested(ts, depth);
-    let mut lets = Vec::new();
-    let mut requires = Vec::new();
-    loop {
-        if c.peek_ident("let") {
-            c.next();
-            if let Some((name, value)) = parse_binding(&mut c, diags, "let") {
-                lets.push(Let { name, value });
-            }
-            continue;
-        }
-        if c.peek_require() {
-            let s = c.span();
-            c.next();
-            if let Some(r) = parse_require(&mut c, diags, s) {
-                requires.push(r);
-            }
-            continue;
-        }
-        break;
-    }
-    if c.at_end() {
-        diags.error(span, "this block has no value: end it with an expression");
-        return None;
-    }
-    let value = parse_expr(&mut c, diags, 0)?;
-    if !c.at_end() {
-        let s = c.span();
-        diags.error(
-            s,
-            "unexpected token after the block's value (a missing operator?)",
-        );
-        return None;
-    }
-    Some(Block {
-        lets,
-        requires,
-        value: Box::new(value),
-    })
-}
-
-fn parse_cond(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Cond> {
-    let start = c.pos;
-    let lhs = parse_expr(c, diags, 0)?;
-    let s = c.span();
-    let op = if c.peek_eqeq() {
-        diags.error(
-            s,
-            "`==` cannot be a condition (exact equality of reals); use `>=`, `>`, `<=` or `<`",
-        );
-        c.next();
-        c.next();
-        CmpOp::Ge
-    } else if c.peek_punct2('>', '=') {
-        c.next();
-        c.next();
-        CmpOp::Ge
-    } else if c.peek_punct2('<', '=') {
-        c.next();
-        c.next();
-        CmpOp::Le
-    } else if c.eat_punct('>') {
-        CmpOp::Gt
-    } else if c.eat_punct('<') {
-        CmpOp::Lt
-    } else {
-        diags.error(s, "expected a comparison (`>=`, `>`, `<=`, `<`)");
-        return None;
-    };
-    let rhs = parse_expr(c, diags, 0)?;
-    let text = c.text_since(start);
-    Some(Cond { lhs, op, rhs, text })
-}
-
-fn binop(c: &Cursor) -> Option<(BinOp, u8)> {
-    match c.peek() {
-        Some(TokenTree::Punct(p)) => match p.as_char() {
-            '+' => Some((BinOp::Add, 1)),
-            '-' => Some((BinOp::Sub, 1)),
-            '*' => Some((BinOp::Mul, 2)),
-            '/' => Some((BinOp::Div, 2)),
-            _ => None,
-        },
-        _ => None,
-    }
-}
-
-/// Precedence climbing: `+ -` (1) below `* /` (2) below unary minus below `^`.
-fn parse_expr(c: &mut Cursor, diags: &mut Diagnostics, min: u8) -> Option<Expr> {
-    let mut lhs = parse_unary(c, diags)?;
-    while let Some((op, prec)) = binop(c) {
-        if prec < min {
-            break;
-        }
-        c.next();
-        let rhs = parse_expr(c, diags, prec + 1)?;
-        let (span, end) = (lhs.span, rhs.end);
-        lhs = Expr {
-            kind: ExprKind::Bin(op, Box::new(lhs), Box::new(rhs)),
-            span,
-            end,
-        };
-    }
-    Some(lhs)
-}
-
-/// Every operand: one level deeper than the expression it is part of.
-fn parse_unary(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Expr> {
-    nested(c, diags, parse_unary_inner)
-}
-
-/// Runs `f` one nesting level deeper, or reports the [`MAX_NESTING`] limit on the next token.
-fn nested(
-    c: &mut Cursor,
-    diags: &mut Diagnostics,
-    f: fn(&mut Cursor, &mut Diagnostics) -> Option<Expr>,
-) -> Option<Expr> {
-    if c.depth > MAX_NESTING {
-        let s = c.span();
-        diags.error(
-            s,
-            format!(
-                "expression nested deeper than {MAX_NESTING} levels (of parentheses, calls, \
-                 `if`s, unary minus or powers); split it with `let`"
-            ),
-        );
-        return None;
-    }
-    c.depth += 1;
-    let r = crate::grow(|| f(c, diags));
-    c.depth -= 1;
-    r
-}
-
-fn parse_unary_inner(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Expr> {
-    if c.peek_punct('-') {
-        let span = c.span();
-        c.next();
-        let e = parse_unary(c, diags)?;
-        let end = e.end;
-        return Some(Expr {
-            kind: ExprKind::Neg(Box::new(e)),
-            span,
-            end,
-        });
-    }
-    parse_pow(c, diags)
-}
-
-fn parse_pow(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Expr> {
-    let base = parse_primary(c, diags)?;
-    if c.eat_punct('^') {
-        // Right-associative; the exponent may carry a unary minus (`x^-1`).
-        let exp = parse_unary(c, diags)?;
-        let (span, end) = (base.span, exp.end);
-        return Some(Expr {
-            kind: ExprKind::Bin(BinOp::Pow, Box::new(base), Box::new(exp)),
-            span,
-            end,
-        });
-    }
-    Some(base)
-}
-
-fn parse_primary(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Expr> {
-    crate::grow(|| parse_primary_inner(c, diags))
-}
-
-fn parse_primary_inner(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Expr> {
-    let span = c.span();
-    if c.peek_punct(';') {
-        // Not consumed: error recovery skips to this `;`, not past the next statement.
-        diags.error(
-            span,
-            "expected an expression before `;`: an operand is missing",
-        );
-        return None;
-    }
-    match c.next() {
-        Some(TokenTree::Literal(l)) => match number_literal(&l) {
-            Some(v) => Some(Expr {
-                kind: ExprKind::Num(v),
-                span,
-                end: span,
-            }),
-            None => {
-                diags.error(span, format!("`{l}` is not a number"));
-                None
-            }
-        },
-        Some(TokenTree::Ident(id)) if id == "if" => {
-            let cond = parse_cond(c, diags)?;
-            let then = match c.next() {
-                Some(TokenTree::Group(g)) if g.delimiter() == Delimiter::Brace => {
-                    parse_block(g.stream(), g.span(), diags, c.depth)?
-                }
-                _ => {
-                    diags.error(span, "expected `{ value }` after the `if` condition");
-                    return None;
-                }
-            };
-            if !c.eat_ident("else") {
-                diags.error(
-                    span,
-                    "an `if` needs an `else`: both branches must give a value",
-                );
-                return None;
-            }
-            let els = if c.peek_ident("if") {
-                let s = c.span();
-                let mut e = nested(c, diags, parse_primary)?;
-                Block {
-                    lets: vec![],
-                    requires: vec![],
-                    value: Box::new(Expr {
-                        kind: e.take_kind(),
-                        span: s,
-                        end: e.end,
-                    }),
-                }
-            } else {
-                match c.next() {
-                    Some(TokenTree::Group(g)) if g.delimiter() == Delimiter::Brace => {
-                        parse_block(g.stream(), g.span(), diags, c.depth)?
-                    }
-                    _ => {
-                        diags.error(span, "expected `{ value }` after `else`");
-                        return None;
-                    }
-                }
-            };
-            Some(Expr {
-                kind: ExprKind::If(Box::new(cond), then, els),
-                span,
-                end: c.span_prev(),
-            })
-        }
-        Some(TokenTree::Ident(id)) => {
-            if let Some(TokenTree::Group(g)) = c.peek()
-                && g.delimiter() == Delimiter::Parenthesis
-            {
-                let g = g.clone();
-                c.next();
-                let args = parse_args(g.stream(), g.span(), diags, c.depth)?;
-                return Some(Expr {
-                    kind: ExprKind::Call(id, args),
-                    span,
-                    end: g.span_close(),
-                });
-            }
-            Some(Expr {
-                kind: ExprKind::Ident(id),
-                span,
-                end: span,
-            })
-        }
-        Some(TokenTree::Group(g)) if g.delimiter() == Delimiter::Parenthesis => {
-            let mut inner = Cursor::nested(g.stream(), c.depth);
-            if inner.at_end() {
-                diags.error(g.span(), "empty parentheses");
-                return None;
-            }
-            let mut e = parse_expr(&mut inner, diags, 0)?;
-            if !inner.at_end() {
-                let s = inner.span();
-                diags.error(s, "unexpected token in parentheses (a missing operator?)");
-                return None;
-            }
-            Some(Expr {
-                kind: e.take_kind(),
-                span: g.span_open(),
-                end: g.span_close(),
-            })
-        }
-        Some(t) => {
-            diags.error(t.span(), format!("expected an expression, found `{t}`"));
-            None
-        }
-        None => {
-            diags.error(
-                c.span_prev(),
-                "expected an expression here, but the statement ended",
-            );
-            None
-        }
-    }
-}
-
-fn parse_args(
-    ts: TokenStream,
-    span: Span,
-    diags: &mut Diagnostics,
-    depth: u32,
-) -> Option<Vec<Expr>> {
-    let mut c = Cursor::nested(ts, depth);
-    let mut out = Vec::new();
-    while !c.at_end() {
-        out.push(parse_expr(&mut c, diags, 0)?);
-        if c.at_end() {
-            break;
-        }
-        if !c.eat_punct(',') {
-            let s = c.span();
-            diags.error(s, "expected `,` between arguments");
-            return None;
-        }
-    }
-    let _ = span;
-    Some(out)
-}
-
-/// The value of a string literal token, if it is one (plain `"..."` only).
-fn string_literal(l: &proc_macro2::Literal) -> Option<String> {
-    let s = l.to_string();
-    let inner = s.strip_prefix('"')?.strip_suffix('"')?;
-    // Undo the escapes `Literal`'s Display may write (it differs between the compiler's and
-    // proc-macro2's own lexer, e.g. `\'`), so doc texts are the same on both paths.
-    let mut out = String::with_capacity(inner.len());
-    let mut chars = inner.chars();
-    while let Some(c) = chars.next() {
-        if c != '\\' {
-            out.push(c);
-            continue;
-        }
-        match chars.next()? {
-            'n' => out.push('\n'),
-            't' => out.push('\t'),
-            'r' => out.push('\r'),
-            '0' => out.push('\0'),
-            'u' => {
-                let hex: String = chars.by_ref().skip(1).take_while(|&h| h != '}').collect();
-                out.push(char::from_u32(u32::from_str_radix(&hex, 16).ok()?)?);
-            }
-            '\n' => {
-                // A line continuation: skip the newline and leading white space.
-                let rest: String = chars.clone().collect();
-                let trimmed = rest.trim_start();
-                let skip = rest.chars().count() - trimmed.chars().count();
-                for _ in 0..skip {
-                    chars.next();
-                }
-            }
-            other => out.push(other),
-        }
-    }
-    Some(out)
-}
-
-/// The value of a number literal token (`2`, `0.5`, `1e-3`, `9.81_f64`).
-fn number_literal(l: &proc_macro2::Literal) -> Option<f64> {
-    let s = l.to_string().replace('_', "");
-    let s = s
-        .strip_suffix("f64")
-        .or_else(|| s.strip_suffix("f32"))
-        .unwrap_or(&s);
-    if s.starts_with('"') || s.starts_with('\'') || s.starts_with('b') {
-        return None;
-    }
-    s.parse::<f64>().ok().filter(|v| v.is_finite())
-}
-
-/// Keywords that begin a statement in a model body.
-const STATEMENT_KEYWORDS: &[&str] = &[
-    "params", "states", "inputs", "unknowns", "speed", "group", "const", "let", "fn", "require",
-];
-
-/// An expression that stands for one that did not parse (its error is already recorded): a
-/// NaN, which no literal can write. Placeholders keep the names and the number of equations of
-/// a broken model right, so the checks that follow report no follow-on errors;
-/// [`is_placeholder`] tells them apart.
-fn placeholder_expr(span: Span) -> Expr {
-    Expr {
-        kind: ExprKind::Num(f64::NAN),
-        span,
-        end: span,
-    }
-}
-
-/// Whether `e` is the placeholder of an expression that did not parse.
-pub fn is_placeholder(e: &Expr) -> bool {
-    matches!(e.kind, ExprKind::Num(v) if v.is_nan())
-}
-
-/// A cursor over one level of a token stream.
-struct Cursor {
-    toks: Vec<TokenTree>,
-    pos: usize,
-    /// The nesting level of the expression being parsed (see [`MAX_NESTING`]).
-    depth: u32,
-}
-
-impl Cursor {
-    fn new(ts: TokenStream) -> Self {
-        Self::nested(ts, 0)
-    }
-
-    /// A cursor over a group inside an expression at nesting level `depth`.
-    fn nested(ts: TokenStream, depth: u32) -> Self {
-        Self {
-            toks: ts.into_iter().collect(),
-            pos: 0,
-            depth,
-        }
-    }
-
-    fn at_end(&self) -> bool {
-        self.pos >= self.toks.len()
-    }
-
-    fn peek(&self) -> Option<&TokenTree> {
-        self.toks.get(self.pos)
-    }
-
-    fn next(&mut self) -> Option<TokenTree> {
-        let t = self.toks.get(self.pos).cloned();
-        if t.is_some() {
-            self.pos += 1;
-        }
-        t
-    }
-
-    /// The span of the next token, or of the last one at the end.
-    fn span(&self) -> Span {
-        self.toks
-            .get(self.pos)
-            .or_else(|| self.toks.last())
-            .map_or_else(Span::call_site, |t| t.span())
-    }
-
-    /// The span of the previous token.
-    fn span_prev(&self) -> Span {
-        self.toks
-            .get(self.pos.saturating_sub(1))
-            .map_or_else(Span::call_site, |t| t.span())
-    }
-
-    fn peek_ident(&self, name: &str) -> bool {
-        matches!(self.peek(), Some(TokenTree::Ident(i)) if i == name)
-    }
-
-    fn peek2_is_brace(&self) -> bool {
-        matches!(self.toks.get(self.pos + 1), Some(TokenTree::Group(g)) if g.delimiter() == Delimiter::Brace)
-    }
-
-    /// Whether a `require` statement starts here: the word `require` not followed by an
-    /// operator, `=`, `,`, `;` or the end (then it is a name, e.g. a parameter `require`, in
-    /// an equation or a block's value).
-    fn peek_require(&self) -> bool {
-        self.peek_ident("require")
-            && match self.toks.get(self.pos + 1) {
-                None => false,
-                Some(TokenTree::Punct(p)) => p.as_char() == '-',
-                Some(_) => true,
-            }
-    }
-
-    fn peek2_is_ident(&self) -> bool {
-        matches!(self.toks.get(self.pos + 1), Some(TokenTree::Ident(_)))
-    }
-
-    fn eat_ident(&mut self, name: &str) -> bool {
-        if self.peek_ident(name) {
-            self.pos += 1;
-            true
-        } else {
-            false
-        }
-    }
-
-    fn peek_punct(&self, ch: char) -> bool {
-        matches!(self.peek(), Some(TokenTree::Punct(p)) if p.as_char() == ch)
-    }
-
-    fn peek_punct2(&self, a: char, b: char) -> bool {
-        matches!(self.peek(), Some(TokenTree::Punct(p)) if p.as_char() == a && p.spacing() == Spacing::Joint)
-            && matches!(self.toks.get(self.pos + 1), Some(TokenTree::Punct(p)) if p.as_char() == b)
-    }
-
-    fn peek_eqeq(&self) -> bool {
-        self.peek_punct2('=', '=')
-    }
-
-    fn eat_punct(&mut self, ch: char) -> bool {
-        if self.peek_punct(ch) {
-            self.pos += 1;
-            true
-        } else {
-            false
-        }
-    }
-
-    fn ident(&mut self, diags: &mut Diagnostics, what: &str) -> Option<Ident> {
-        match self.peek() {
-            Some(TokenTree::Ident(i)) => {
-                let i = i.clone();
-                self.pos += 1;
-                Some(i)
-            }
-            _ => {
-                let s = self.span();
-                diags.error(s, format!("expected {what}"));
-                None
-            }
-        }
-    }
-
-    fn expect_semi(&mut self, diags: &mut Diagnostics, what: &str) {
-        if !self.eat_punct(';') {
-            let s = self.span_prev();
-            diags.error(s, format!("expected `;` {what}"));
-            self.skip_statement();
-        }
-    }
-
-    /// Whether the statement at the cursor (up to the next `;` at this level) contains `=`.
-    fn statement_has_eq(&self) -> bool {
-        self.toks[self.pos.min(self.toks.len())..]
-            .iter()
-            .take_while(|t| !matches!(t, TokenTree::Punct(p) if p.as_char() == ';'))
-            .any(|t| matches!(t, TokenTree::Punct(p) if p.as_char() == '='))
-    }
-
-    /// Ends a statement whose value has been parsed: eats its `;`. If the `;` is missing, says
-    /// so at the last token of `what`, and skips the rest only if it does not look like the
-    /// next statement (a keyword, or a statement with `=`), so one missing `;` costs no more
-    /// than one error and loses no following equation.
-    fn end_statement(&mut self, diags: &mut Diagnostics, what: &str) {
-        if self.eat_punct(';') {
-            return;
-        }
-        let s = self.span_prev();
-        diags.error(
-            s,
-            format!("expected `;` after {what}: end every statement with `;`"),
-        );
-        let next_starts_statement =
-            STATEMENT_KEYWORDS.iter().any(|k| self.peek_ident(k)) || self.statement_has_eq();
-        if !next_starts_statement {
-            self.skip_statement();
-        }
-    }
-
-    /// Skips to just after the next `;` at this level (error recovery).
-    fn skip_statement(&mut self) {
-        while let Some(t) = self.next() {
-            if matches!(&t, TokenTree::Punct(p) if p.as_char() == ';') {
-                break;
-            }
-        }
-    }
-
-    /// Doc comments (`#[doc = "..."]`) at the cursor, consumed.
-    fn docs(&mut self) -> Vec<String> {
-        let mut out = Vec::new();
-        while self.peek_punct('#') {
-            let Some(TokenTree::Group(g)) = self.toks.get(self.pos + 1) else {
-                break;
-            };
-            if g.delimiter() != Delimiter::Bracket {
-                break;
-            }
-            let inner: Vec<TokenTree> = g.stream().into_iter().collect();
-            if let [
-                TokenTree::Ident(i),
-                TokenTree::Punct(_),
-                TokenTree::Literal(l),
-            ] = &inner[..]
-                && i == "doc"
-                && let Some(s) = string_literal(l)
-            {
-                out.push(s.trim().to_string());
-            }
-            self.pos += 2;
-        }
-        out
-    }
-
-    /// The tokens from `start` to the cursor, as text.
-    fn text_since(&self, start: usize) -> String {
-        let ts: TokenStream = self.toks[start..self.pos].iter().cloned().collect();
-        ts.to_string()
-    }
-}
-
-/// Parses a whole token stream as one expression (for [`crate::text`]).
-pub(crate) fn parse_standalone_expr(ts: TokenStream, diags: &mut Diagnostics) -> Option<Expr> {
-    let mut c = Cursor::new(ts);
-    let e = parse_expr(&mut c, diags, 0)?;
-    if !c.at_end() {
-        let s = c.span();
-        diags.error(s, "unexpected token after the expression");
-        return None;
-    }
-    Some(e)
 }
