@@ -344,15 +344,15 @@ fn jacobians(
         })
         .collect();
     let mut drem_dx = vec![Vec::with_capacity(n); n];
-    for j in 0..n {
-        let mut d = Differentiator::new(states[j]);
+    for &x in states {
+        let mut d = Differentiator::new(x);
         for (i, &r) in full.iter().enumerate() {
             drem_dx[i].push(d.diff(g, r));
         }
     }
     let mut drem_du = vec![Vec::with_capacity(inputs.len()); n];
-    for k in 0..inputs.len() {
-        let mut d = Differentiator::new(inputs[k]);
+    for &u in inputs {
+        let mut d = Differentiator::new(u);
         for (i, &r) in full.iter().enumerate() {
             drem_du[i].push(d.diff(g, r));
         }
