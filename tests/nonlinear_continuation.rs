@@ -44,7 +44,7 @@ fn supercritical_branch_is_stable_and_matches_the_closed_form() {
             pt.speed > 0.0,
             "supercritical cycles exist above the Hopf point"
         );
-        assert!(pt.stable);
+        assert_eq!(pt.stable, Some(true));
         let r = (-pt.speed / a).sqrt();
         assert!(
             (pt.amplitude - r).abs() < 1e-6 * r,
@@ -68,7 +68,7 @@ fn subcritical_branch_is_unstable_and_lies_below_the_hopf_point() {
     assert!(c.branch.len() >= 10);
     for pt in &c.branch {
         assert!(pt.speed < 0.0);
-        assert!(!pt.stable);
+        assert_eq!(pt.stable, Some(false));
         let r = (-pt.speed / 0.8).sqrt();
         assert!((pt.amplitude - r).abs() < 1e-6 * r);
     }
@@ -110,7 +110,7 @@ fn rayleigh_branch_follows_averaging() {
     for pt in &c.branch {
         // Averaging: μ = x̂²/4 (1 + O(μ)). Compared on the speed, whose Newton tolerance is
         // 10⁻⁹ absolute for |μ| < 1 (the amplitude is far better conditioned than √μ).
-        assert!(pt.stable);
+        assert_eq!(pt.stable, Some(true));
         let avg = pt.amplitude * pt.amplitude / 4.0;
         assert!(
             (pt.speed - avg).abs() <= pt.speed * avg + 1e-9,
@@ -149,4 +149,50 @@ fn cycles_serialise_to_the_documented_shape_and_plot() {
     assert!(svg.contains("<svg") && svg.contains("</svg>"));
     assert!(svg.contains("unstable cycles") && svg.contains("stable cycles"));
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The first four orbits of a shipped model's branch with its default parameters (the golden
+/// case `ctc cycles NAME --max-points 4`).
+fn shipped_branch(name: &str) -> Cycles {
+    let registry = ctc::registry::Registry::shipped();
+    let entry = registry.get(name).expect("registered");
+    let p = entry.params(None, &[]).expect("defaults");
+    let s = ContinuationSettings {
+        max_points: 4,
+        ..ContinuationSettings::default()
+    };
+    cycles(entry.model, p.values(), &s).unwrap()
+}
+
+#[test]
+fn linear_model_branch_stability_is_undecided() {
+    // Guards against confident stability flags decided by noise: every cycle of the linear
+    // pacejka_stm is on a centre family (non-trivial multiplier 1 ± 10⁻¹³), so each orbit's
+    // `stable` is undecided (null in JSON) and the branch carries a warning.
+    let c = shipped_branch("pacejka_stm");
+    assert_eq!(c.branch.len(), 4);
+    for (b, o) in c.branch.iter().zip(&c.orbits) {
+        assert_eq!(b.stable, None, "at {} m/s: {:?}", b.speed, b.floquet);
+        assert!(o.floquet.neutral >= 1);
+    }
+    // Guards against folds made of noise: the centre family's speeds wiggle by 10⁻¹³.
+    assert!(c.folds().is_empty(), "{:?}", c.folds());
+    let w = c.warning.expect("a warning");
+    assert!(w.contains("4 of 4"), "{w}");
+    let v = serde_json::to_value(&c.branch[0]).unwrap();
+    assert!(v["stable"].is_null());
+}
+
+#[test]
+fn estm_branch_stability_is_decided() {
+    // Guards that the undecided band is the multipliers' accuracy, not wider: on the ESTM
+    // branch near its subcritical Hopf point the non-trivial multiplier 1 + 6·10⁻⁷ is
+    // confidently outside, and the stable part after the fold confidently inside.
+    let c = shipped_branch("estm");
+    let flags: Vec<_> = c.branch.iter().map(|b| b.stable).collect();
+    assert_eq!(flags, [Some(false), Some(false), Some(false), Some(true)]);
+    assert_eq!(c.warning, None);
+    for o in &c.orbits {
+        assert_eq!(o.floquet.neutral, 0, "{:?}", o.floquet.multipliers);
+    }
 }

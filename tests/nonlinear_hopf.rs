@@ -7,7 +7,8 @@ mod nonlinear_support;
 
 use ctc::core::CoreError;
 use ctc::nonlinear::{
-    HopfKind, HopfSettings, NonlinearError, find_hopf, first_lyapunov, spectral_abscissa,
+    C64, HopfKind, HopfSettings, NonlinearError, find_hopf, first_lyapunov, first_lyapunov_along,
+    spectral_abscissa,
 };
 use nonlinear_support::{Linear, NormalForm, Quadratic, Rayleigh, Skewed, check_jacobian};
 
@@ -146,5 +147,118 @@ fn hopf_search_agrees_with_the_linear_critical_speed() {
                 entry.name
             ),
         }
+    }
+}
+
+/// A shipped model with its default parameters at its Hopf point (found by `find_hopf`).
+fn at_hopf(name: &str) -> (&'static dyn ctc_runtime::Model, Vec<f64>, f64) {
+    let registry = ctc::registry::Registry::shipped();
+    let entry = registry.get(name).expect("registered");
+    let p = entry.params(None, &[]).expect("defaults").values().to_vec();
+    let h = find_hopf(entry.model, &p, &HopfSettings::default()).unwrap();
+    let ph = ctc::nonlinear::with_speed(entry.model, &p, h.speed).unwrap();
+    (entry.model, ph, h.first_lyapunov_coefficient)
+}
+
+#[test]
+fn l1_of_the_normal_form_is_two_a_over_omega_to_1e_10() {
+    // Guards the accuracy of the Romberg-extrapolated multilinear forms at the default step:
+    // l₁ = 2a/ω to 10⁻¹⁰ relative, with an error estimate below that.
+    let h = HopfSettings::default().fd_step;
+    for &(w, a, b) in &[(1.0, -1.0, 0.0), (2.5, 0.7, -1.3), (0.4, -0.05, 2.0)] {
+        let ly = first_lyapunov(&NormalForm, &[0.0, w, a, b], h).unwrap();
+        let exact = 2.0 * a / w;
+        assert!(
+            (ly.l1 - exact).abs() <= 1e-10 * exact.abs(),
+            "l1 = {} vs 2a/ω = {exact}",
+            ly.l1
+        );
+        assert!(ly.error <= 1e-10 * exact.abs(), "error {}", ly.error);
+    }
+}
+
+#[test]
+fn l1_is_invariant_under_a_complex_rescaling_of_the_eigenvector() {
+    // Guards the reproducibility of l₁: a complex scale of q with a rounding-level
+    // perturbation (what a different eigen solver returns) moves l₁ by at most 10⁻¹⁰ relative
+    // on the normal form and by less than its error and 10⁻⁸ on the ESTM models.
+    let h = HopfSettings::default().fd_step;
+    let (nf, p_nf) = (
+        &NormalForm as &dyn ctc_runtime::Model,
+        vec![0.0, 1.3, -0.6, 0.4],
+    );
+    let mut cases = vec![(nf, p_nf)];
+    for name in ["estm", "estm_mft"] {
+        let (m, p, _) = at_hopf(name);
+        cases.push((m, p));
+    }
+    for (m, p) in cases {
+        let ly = first_lyapunov(m, &p, h).unwrap();
+        for &(r, phi, d) in &[(1.0, 0.3, 0.0), (2.7, 1.9, 1e-15), (1e-3, -2.4, -2e-15)] {
+            let q: Vec<C64> = ly
+                .q
+                .iter()
+                .enumerate()
+                .map(|(i, z)| {
+                    C64::new(z[0], z[1]) * C64::from_polar(r, phi) * C64::new(1.0 + d * i as f64, d)
+                })
+                .collect();
+            let l = first_lyapunov_along(m, &p, &q, h).unwrap().l1;
+            // The exact (cubic) normal form to 10⁻¹⁰; the ESTM models to their error and the
+            // golden outputs' 10⁻⁸ (measured: ≤ 2·10⁻⁹).
+            let tol = if m.info().name == "HopfNormalForm" {
+                1e-10 * ly.l1.abs()
+            } else {
+                ly.error.min(1e-8 * ly.l1.abs())
+            };
+            assert!(
+                (l - ly.l1).abs() <= tol,
+                "{}: l1 {} vs {} (q × {r} e^{phi}i)",
+                m.info().name,
+                l,
+                ly.l1
+            );
+        }
+    }
+}
+
+#[test]
+fn l1_is_invariant_under_a_permutation_of_the_states() {
+    // Guards that l₁ is a property of the model, not of its state order: the ESTM with its
+    // states relabelled (a permutation similarity) has the same l₁ to its error and 10⁻⁸.
+    let (m, p, l1) = at_hopf("estm");
+    let n = m.info().n();
+    for perm in [
+        (0..n).rev().collect::<Vec<_>>(),
+        (0..n).map(|i| (3 * i + 1) % n).collect(),
+    ] {
+        let pm = nonlinear_support::Permuted::new(m, perm.clone());
+        let ly = first_lyapunov(&pm, &p, HopfSettings::default().fd_step).unwrap();
+        assert!(
+            (ly.l1 - l1).abs() <= ly.error.min(1e-8 * l1.abs()),
+            "perm {perm:?}: l1 {} vs {l1}",
+            ly.l1
+        );
+    }
+}
+
+#[test]
+fn estm_l1_agrees_between_two_step_sizes_within_its_error() {
+    // Guards that l1_error is an honest estimate: l₁ at the default step and at 0.8 times it
+    // differ by no more than the reported error, which is below 10⁻⁷ relative.
+    let h = HopfSettings::default().fd_step;
+    for name in ["estm", "estm_mft", "estm_printed"] {
+        let (m, p, _) = at_hopf(name);
+        let a = first_lyapunov(m, &p, h).unwrap();
+        let b = first_lyapunov(m, &p, 0.8 * h).unwrap();
+        assert!(
+            (a.l1 - b.l1).abs() <= a.error.max(b.error),
+            "{name}: l1 {} ± {} vs {} ± {}",
+            a.l1,
+            a.error,
+            b.l1,
+            b.error
+        );
+        assert!(a.error <= 1e-7 * a.l1.abs(), "{name}: error {}", a.error);
     }
 }

@@ -188,7 +188,7 @@ fn estm_mft_unstable_cycle_bounds_the_region_of_attraction() {
             3.6 * b.speed,
             b.amplitude,
             b.period,
-            b.stable
+            b.stable.map_or("undecided".into(), |s| s.to_string())
         );
     }
     plot_bifurcation(&[("estm_mft", &c)], &dir.join("estm_mft_bifurcation.svg")).unwrap();
@@ -196,7 +196,7 @@ fn estm_mft_unstable_cycle_bounds_the_region_of_attraction() {
     let k = c
         .branch
         .iter()
-        .position(|b| b.speed < 29.0 && !b.stable)
+        .position(|b| b.speed < 29.0 && b.stable == Some(false))
         .expect("an unstable cycle below 29 m/s");
     let orbit = &c.orbits[k];
     let pv = with_speed(m, &p, orbit.speed.unwrap()).unwrap();

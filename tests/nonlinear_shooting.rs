@@ -42,7 +42,7 @@ fn normal_form_cycle_matches_closed_form() {
         let other = f.multipliers[1 - f.trivial];
         assert!((other[0] - mu2).abs() < 1e-7 * mu2.max(1.0) && other[1].abs() < 1e-9);
         // Supercritical side (μ > 0, a < 0) stable, subcritical side unstable.
-        assert_eq!(orbit.stable(), mu > 0.0, "stability for mu = {mu}");
+        assert_eq!(orbit.stable(), Some(mu > 0.0), "stability for mu = {mu}");
         assert!(orbit.residual < 1e-9);
     }
 }
@@ -68,7 +68,7 @@ fn van_der_pol_cycle_has_unit_multiplier_and_obeys_liouville() {
         "trivial multiplier off by {}",
         f.trivial_error
     );
-    assert!(orbit.stable());
+    assert_eq!(orbit.stable(), Some(true));
     // Liouville: μ₁ μ₂ = det M = exp(∮ tr J dt), tr J = μ (1 − x²); the integral by the
     // trapezoid rule on a fine, independent time response over one period.
     let s = SimSettings {

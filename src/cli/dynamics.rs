@@ -325,7 +325,7 @@ pub fn cycles(args: &CyclesArgs) -> Result<(), CliError> {
                     kmh(b.speed).into(),
                     b.amplitude.into(),
                     b.period.into(),
-                    Cell::Text(b.stable.to_string()),
+                    Cell::Text(b.stable.map_or("undecided".into(), |v| v.to_string())),
                 ]);
             }
             out.write_csv("branch.csv", &t)?;
@@ -365,10 +365,18 @@ pub fn cycles(args: &CyclesArgs) -> Result<(), CliError> {
             fixed(kmh(b.speed), 2),
             format!("{:.4e}", b.amplitude),
             fixed(b.period, 4),
-            if b.stable { "yes" } else { "no" }.into(),
+            match b.stable {
+                Some(true) => "yes",
+                Some(false) => "no",
+                None => "undecided",
+            }
+            .into(),
         ]);
     }
     s.push_str(&t.render());
+    if let Some(w) = &cyc.warning {
+        s.push_str(&format!("Warning: {w}\n"));
+    }
     for [v, a] in &report.folds {
         s.push_str(&format!(
             "Fold (turning point) at {} m/s = {} km/h, amplitude {:.4e}\n",

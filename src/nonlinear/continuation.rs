@@ -70,14 +70,17 @@ pub struct BranchPoint {
     pub amplitude: f64,
     /// The period [s].
     pub period: f64,
-    /// Whether all non-trivial Floquet multipliers are inside the unit circle.
-    pub stable: bool,
+    /// Whether all non-trivial Floquet multipliers are inside the unit circle: `true`/`false`,
+    /// or `null` (`None`) when that is undecided because a non-trivial multiplier lies within
+    /// the multipliers' accuracy of the unit circle ([`Floquet::stable`]; e.g. on the centre
+    /// family of cycles of a linear model).
+    pub stable: Option<bool>,
     /// The Floquet multipliers `[re, im]`, by decreasing modulus.
     pub floquet: Vec<[f64; 2]>,
 }
 
 /// The limit cycles of a model: its Hopf point and the continued branch,
-/// `{"hopf": {...}, "branch": [...], "amplitude_state", "stop"}`.
+/// `{"hopf": {...}, "branch": [...], "amplitude_state", "stop", "warning"}`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Cycles {
     /// The Hopf point the branch starts at.
@@ -88,6 +91,9 @@ pub struct Cycles {
     pub amplitude_state: String,
     /// Why the continuation stopped.
     pub stop: String,
+    /// `null`, or what limits the reading of the branch: the number of orbits whose stability
+    /// is undecided (`stable: null`) and why.
+    pub warning: Option<String>,
     /// The full orbits (initial points, monodromy matrices, all amplitudes).
     #[serde(skip)]
     pub orbits: Vec<PeriodicOrbit>,
@@ -96,13 +102,16 @@ pub struct Cycles {
 impl Cycles {
     /// The speeds where the branch turns back (folds, saddle-node bifurcations of cycles):
     /// interior extrema of speed along the branch, each located by the vertex of the parabola
-    /// through the three points around it, with the amplitude interpolated there.
+    /// through the three points around it, with the amplitude interpolated there. A reversal
+    /// by less than `10⁻¹⁰ · max(|v|, 1)` on either side is the Newton noise of a branch at
+    /// constant speed (the centre family of a linear model), not a fold.
     pub fn folds(&self) -> Vec<(f64, f64)> {
         let b = &self.branch;
         let mut out = Vec::new();
         for k in 1..b.len().saturating_sub(1) {
             let (d0, d1) = (b[k].speed - b[k - 1].speed, b[k + 1].speed - b[k].speed);
-            if d0 * d1 < 0.0 {
+            let noise = 1e-10 * b[k].speed.abs().max(1.0);
+            if d0 * d1 < 0.0 && d0.abs() > noise && d1.abs() > noise {
                 // Parabola v(s) through (s−1, s0, s1) with s = arclength-like index.
                 let (va, vb, vc) = (b[k - 1].speed, b[k].speed, b[k + 1].speed);
                 let curv = va - 2.0 * vb + vc;
@@ -309,11 +318,21 @@ pub fn continue_from_hopf(
             }
         }
     }
+    let undecided = branch.iter().filter(|b| b.stable.is_none()).count();
+    let warning = (undecided > 0).then(|| {
+        format!(
+            "the stability of {undecided} of {} orbits is undecided: a non-trivial Floquet \
+             multiplier lies within the multipliers' accuracy of the unit circle (a centre \
+             family of cycles, as a linear model has)",
+            branch.len()
+        )
+    });
     Ok(Cycles {
         hopf: hopf.clone(),
         branch,
         amplitude_state: info.states[amp_idx].to_string(),
         stop,
+        warning,
         orbits,
     })
 }

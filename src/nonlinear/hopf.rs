@@ -25,13 +25,14 @@ pub struct HopfSettings {
 }
 
 impl Default for HopfSettings {
-    /// Speeds 1–100 (m/s for the car–trailer models) in 400 intervals, `fd_step = 10⁻³`.
+    /// Speeds 1–100 (m/s for the car–trailer models) in 400 intervals, `fd_step = 10⁻²` (the
+    /// step at which the ESTM models' `l₁` has the smallest error, see [`first_lyapunov`]).
     fn default() -> Self {
         HopfSettings {
             v_min: 1.0,
             v_max: 100.0,
             grid: 400,
-            fd_step: 1e-3,
+            fd_step: 1e-2,
         }
     }
 }
@@ -273,10 +274,14 @@ pub(crate) fn check_equilibrium(model: &dyn Model, p: &[f64]) -> Result<()> {
 /// unit directions `û`, `v̂` with step `h = fd_step`:
 /// `B(u, v) ≈ ‖v‖ (J(h v̂) − J(−h v̂)) u / 2h`,
 /// `C(u, v, w) ≈ ‖v‖‖w‖ (J(h(v̂+ŵ)) − J(h(v̂−ŵ)) − J(h(ŵ−v̂)) + J(−h(v̂+ŵ))) u / 4h²`,
-/// each Richardson-extrapolated from `h` and `h/2` (error `O(h⁴)`, round-off
-/// `O(ε‖J‖/h²)` for `C`). The returned value uses steps `h/2, h/4`; its error estimate is its
-/// difference from the value with `h, h/2`. (Only `f64` evaluations of the model exist, so
-/// dual numbers cannot be pushed through it.) The model must be `C³` near `x = 0`: for the
+/// each Romberg-extrapolated over the steps `h, h/2, h/4` (truncation `O(h⁶)`, round-off
+/// `O(ε‖J‖/h²)` for `C`). The returned value uses base step `fd_step/2`; its error estimate
+/// is the larger difference from the values with base steps `fd_step` and `0.35 fd_step`
+/// (one coarser, one finer: it covers both the truncation and the round-off, which one step
+/// pair alone can hide by chance). On the ESTM models at the default `fd_step = 10⁻²` the
+/// estimate is ≈ 10⁻¹⁰–10⁻⁸ relative, and a rounding-level change of `q` moves `l₁` by at most
+/// ≈ 2·10⁻⁹ relative. (Only `f64` evaluations of the model exist, so dual numbers cannot be
+/// pushed through it.) The model must be `C³` near `x = 0`: for the
 /// car–trailer models with asymmetric dampers this holds when rebound and compression share
 /// their shape factors (then the roll moment `w(F(w φ̇) − F(−w φ̇))` is odd and analytic); the
 /// shipped damper sets differ only in `D`, so it does.
@@ -302,19 +307,77 @@ pub fn first_lyapunov(model: &dyn Model, p: &[f64], fd_step: f64) -> Result<Lyap
             v_max: f64::NAN,
             detail: "the Jacobian at the equilibrium has no complex eigenvalue pair".into(),
         })?;
-    let lam = vals[k];
-    let omega = lam.im;
-    // q: normalised, phase rotated so its largest entry is real and positive.
-    let mut q = vecs[k].clone();
+    first_lyapunov_along(model, p, &vecs[k], fd_step)
+}
+
+/// [`first_lyapunov`] with a given critical eigenvector: `q` is any non-zero right eigenvector
+/// of `A = J(0)` for an eigenvalue `λ = iω`, `ω > 0`, of any complex scale and phase (it is
+/// normalised to `⟨q, q⟩ = 1` with its largest entry real and positive; `λ` is its Rayleigh
+/// quotient). Two eigenvectors that agree up to a complex factor and rounding — as those of
+/// two eigen solvers do — give the same `l₁` up to the round-off of the differences, which is
+/// how the reproducibility of `l₁` is tested.
+///
+/// # Errors
+/// Those of [`first_lyapunov`]; [`CoreError::InvalidSetting`] if `q` has the wrong length, is
+/// zero or not finite, or is not an eigenvector of `A` for an eigenvalue with `Im λ > 0`
+/// (`‖A q − λ q‖ > 10⁻⁸ ‖A‖∞ ‖q‖`).
+pub fn first_lyapunov_along(
+    model: &dyn Model,
+    p: &[f64],
+    q: &[C64],
+    fd_step: f64,
+) -> Result<Lyapunov> {
+    check_params(model, p)?;
+    check_equilibrium(model, p)?;
+    if !(fd_step.is_finite() && fd_step > 0.0) {
+        return Err(NonlinearError::Core(CoreError::InvalidSetting {
+            name: "fd_step",
+            value: fd_step,
+            reason: "must be positive",
+        }));
+    }
+    let n = model.info().n();
+    let a = jacobian0(model, &vec![0.0; n], p);
     let qn = q.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+    let bad_q = |value: f64, reason: &'static str| {
+        NonlinearError::Core(CoreError::InvalidSetting {
+            name: "critical eigenvector q",
+            value,
+            reason,
+        })
+    };
+    if q.len() != n || !(qn.is_finite() && qn > 0.0) {
+        return Err(bad_q(qn, "needs one finite entry per state, not all zero"));
+    }
+    // Unit length, phase rotated so the largest entry is real and positive: the directions
+    // Re q, Im q of the differences (hence their truncation error) do not depend on the
+    // caller's phase, only on q up to rounding.
     let big = (0..n)
         .max_by(|&i, &j| q[i].norm().total_cmp(&q[j].norm()))
         .unwrap_or(0);
     let rot = q[big].conj() / (q[big].norm() * qn);
-    for z in &mut q {
-        *z *= rot;
+    let q: Vec<C64> = q.iter().map(|z| z * rot).collect();
+    let aq: Vec<C64> = (0..n)
+        .map(|i| (0..n).map(|k| q[k] * a[i + k * n]).sum())
+        .collect();
+    let lam = cdot(&q, &aq);
+    let omega = lam.im;
+    let a_inf = (0..n)
+        .map(|i| (0..n).map(|k| a[i + k * n].abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let resid = aq
+        .iter()
+        .zip(&q)
+        .map(|(x, z)| (x - lam * z).norm_sqr())
+        .sum::<f64>()
+        .sqrt();
+    if !(omega > 0.0 && resid <= 1e-8 * a_inf) {
+        return Err(bad_q(
+            resid,
+            "is not an eigenvector of the Jacobian for an eigenvalue with Im λ > 0",
+        ));
     }
-    // p: left eigenvector, Aᵀ p = conj(λ) p.
+    // p: left eigenvector, Aᵀ p = conj(λ) p, scaled so that ⟨p, q⟩ = 1.
     let at: Vec<f64> = (0..n * n).map(|idx| a[(idx / n) + (idx % n) * n]).collect();
     let (lvals, lvecs) = eigen(&at, n, "transposed Jacobian")?;
     let kl = (0..n)
@@ -335,11 +398,11 @@ pub fn first_lyapunov(model: &dyn Model, p: &[f64], fd_step: f64) -> Result<Lyap
     for z in &mut pv {
         *z *= scale_p;
     }
-
     let ln = |h: f64| -> Result<(f64, f64)> { lyapunov_terms(model, p, &a, omega, &q, &pv, h) };
-    let (l_coarse, _) = ln(fd_step)?;
     let (l1, scale) = ln(0.5 * fd_step)?;
-    let error = (l1 - l_coarse).abs();
+    let (l_coarse, _) = ln(fd_step)?;
+    let (l_fine, _) = ln(0.35 * fd_step)?;
+    let error = (l1 - l_coarse).abs().max((l1 - l_fine).abs());
     let pack = |v: &[C64]| v.iter().map(|z| [z.re, z.im]).collect::<Vec<_>>();
     Ok(Lyapunov {
         l1,
@@ -352,7 +415,7 @@ pub fn first_lyapunov(model: &dyn Model, p: &[f64], fd_step: f64) -> Result<Lyap
     })
 }
 
-/// `(l₁, scale)` with Richardson-extrapolated differences from steps `h` and `h/2`.
+/// `(l₁, scale)` with Romberg-extrapolated differences from steps `h`, `h/2`, `h/4`.
 fn lyapunov_terms(
     model: &dyn Model,
     p: &[f64],
@@ -418,8 +481,8 @@ fn lyapunov_terms(
     Ok((l1, scale))
 }
 
-/// The multilinear forms `B`, `C` of `f` at `x = 0` by Richardson-extrapolated central
-/// differences of the Jacobian.
+/// The multilinear forms `B`, `C` of `f` at `x = 0` by Romberg-extrapolated central
+/// differences of the Jacobian (steps `h`, `h/2`, `h/4`, error `O(h⁶)`).
 struct Forms<'a> {
     model: &'a dyn Model,
     p: &'a [f64],
@@ -452,7 +515,7 @@ impl Forms<'_> {
                 .map(|(a, b)| (a - b) / (2.0 * h))
                 .collect()
         };
-        richardson(&diff(self.h), &diff(0.5 * self.h), nv)
+        romberg(&diff(self.h), &diff(0.5 * self.h), &diff(0.25 * self.h), nv)
     }
 
     /// `C(u, v, w)`.
@@ -477,15 +540,21 @@ impl Forms<'_> {
                 .map(|i| (pp[i] - pm[i] - mp[i] + mm[i]) / (4.0 * h * h))
                 .collect()
         };
-        richardson(&diff(self.h), &diff(0.5 * self.h), nv * nw)
+        romberg(
+            &diff(self.h),
+            &diff(0.5 * self.h),
+            &diff(0.25 * self.h),
+            nv * nw,
+        )
     }
 }
 
-/// `s · (4 D(h/2) − D(h)) / 3`.
-fn richardson(coarse: &[f64], fine: &[f64], s: f64) -> Vec<f64> {
-    coarse
-        .iter()
-        .zip(fine)
-        .map(|(c, f)| s * (4.0 * f - c) / 3.0)
+/// Two Romberg levels on central differences with steps `h, h/2, h/4` (error expansion in
+/// `h², h⁴, …`): `s · (64 D(h/4) − 20 D(h/2) + D(h)) / 45`, error `O(h⁶)`.
+fn romberg(d1: &[f64], d2: &[f64], d4: &[f64], s: f64) -> Vec<f64> {
+    d1.iter()
+        .zip(d2)
+        .zip(d4)
+        .map(|((a, b), c)| s * (64.0 * c - 20.0 * b + a) / 45.0)
         .collect()
 }

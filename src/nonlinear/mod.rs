@@ -30,7 +30,8 @@
 //!   PeriodicOrbit` — Newton on `φ(T, x₀) = x₀` plus a phase condition; the monodromy matrix
 //!   from the variational equations with the model's Jacobian. [`PeriodicOrbit`]: `x0`,
 //!   `period`, `monodromy`, `floquet` ([`Floquet`]: `multipliers` `[re, im]`, `trivial`,
-//!   `trivial_error`, `stable`), `amplitude` per state (half peak-to-peak).
+//!   `trivial_error`, `tolerance`, `neutral`, `stable: Option<bool>`), `amplitude` per state
+//!   (half peak-to-peak).
 //!
 //! **Hopf points** (`hopf.rs`)
 //! - [`find_hopf`]`(model, p, &HopfSettings) -> HopfPoint` — the lowest speed in
@@ -45,9 +46,11 @@
 //! - [`cycles`]`(model, p, &ContinuationSettings) -> Cycles` = [`find_hopf`] +
 //!   [`continue_from_hopf`]: pseudo-arclength continuation in speed of shooting solutions,
 //!   stability from Floquet multipliers. [`Cycles`] serialises as `{"hopf": {…}, "branch":
-//!   [{"speed", "amplitude", "period", "stable", "floquet": [[re, im], …]}, …],
-//!   "amplitude_state", "stop"}`; `orbits` (not serialised) holds the full orbits, `folds()`
-//!   the turning points (saddle-node bifurcations of cycles).
+//!   [{"speed", "amplitude", "period", "stable": true|false|null, "floquet": [[re, im], …]},
+//!   …], "amplitude_state", "stop", "warning": null|"…"}` (`stable: null` where a non-trivial
+//!   multiplier is within the multipliers' accuracy of the unit circle, counted in
+//!   `warning`); `orbits` (not serialised) holds the full orbits, `folds()` the turning points
+//!   (saddle-node bifurcations of cycles).
 //!
 //! **Plots** (`plots.rs`, SVG)
 //! - [`plot_time_responses`]`(&sim, &["theta_h", "Fyh"], path)`,
@@ -76,8 +79,8 @@ pub use error::{NonlinearError, Result};
 pub use floquet::Floquet;
 pub use flow::Tolerances;
 pub use hopf::{
-    HopfKind, HopfPoint, HopfSettings, Lyapunov, find_hopf, first_lyapunov, hopf_at,
-    spectral_abscissa,
+    HopfKind, HopfPoint, HopfSettings, Lyapunov, find_hopf, first_lyapunov, first_lyapunov_along,
+    hopf_at, spectral_abscissa,
 };
 pub use input::Input;
 pub use linalg::C64;

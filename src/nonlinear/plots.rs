@@ -288,13 +288,16 @@ pub fn plot_bifurcation(branches: &[(&str, &Cycles)], path: &Path) -> Result<()>
             ))
             .legend(move |(x, y)| Circle::new((x + 10, y), 5, col.filled()));
         // The branch, from the Hopf point on, split where stability changes.
-        let mut pts: Vec<(f64, f64, bool)> =
-            vec![(v_h, 0.0, c.branch.first().is_some_and(|b| b.stable))];
+        let mut pts: Vec<(f64, f64, bool)> = vec![(
+            v_h,
+            0.0,
+            c.branch.first().is_some_and(|b| b.stable == Some(true)),
+        )];
         pts.extend(
             c.branch
                 .iter()
                 .filter(|b| b.speed.is_finite() && b.amplitude.is_finite())
-                .map(|b| (b.speed, b.amplitude, b.stable)),
+                .map(|b| (b.speed, b.amplitude, b.stable == Some(true))),
         );
         let mut start = 0;
         let mut first_solid = true;

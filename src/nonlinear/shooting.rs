@@ -71,8 +71,8 @@ pub struct PeriodicOrbit {
 
 impl PeriodicOrbit {
     /// Whether the orbit is stable (all non-trivial Floquet multipliers inside the unit
-    /// circle).
-    pub fn stable(&self) -> bool {
+    /// circle); `None` when that is undecided (see [`Floquet`]).
+    pub fn stable(&self) -> Option<bool> {
         self.floquet.stable
     }
 }

@@ -424,3 +424,97 @@ pub fn check_jacobian(m: &dyn Model, x: &[f64], p: &[f64]) {
         }
     }
 }
+
+/// Another model with its states relabelled: `y = P x` with `y_i = x_{perm[i]}`, so
+/// `P A Pᵀ ẏ + P B Pᵀ y = P V(Pᵀ y)`, `J_y = P J Pᵀ`. Every intrinsic quantity (eigenvalues,
+/// `l₁`, Floquet multipliers) is the inner model's.
+pub struct Permuted {
+    pub inner: &'static dyn Model,
+    pub perm: Vec<usize>,
+    info: &'static ModelInfo,
+}
+
+impl Permuted {
+    /// The inner model with states `perm` (a permutation of `0..n`) in that order.
+    pub fn new(inner: &'static dyn Model, perm: Vec<usize>) -> Permuted {
+        let i = inner.info();
+        let mut sorted = perm.clone();
+        sorted.sort_unstable();
+        assert_eq!(sorted, (0..i.n()).collect::<Vec<_>>(), "a permutation");
+        let states: Vec<&'static str> = perm.iter().map(|&k| i.states[k]).collect();
+        let info = Box::leak(Box::new(ModelInfo {
+            states: Box::leak(states.into_boxed_slice()),
+            groups: &[],
+            ..*i
+        }));
+        Permuted { inner, perm, info }
+    }
+
+    /// `x = Pᵀ y`.
+    fn unpermute(&self, y: &[f64]) -> Vec<f64> {
+        let mut x = vec![0.0; y.len()];
+        for (i, &k) in self.perm.iter().enumerate() {
+            x[k] = y[i];
+        }
+        x
+    }
+
+    /// `P v` of a vector.
+    fn permute(&self, v: &[f64], out: &mut [f64]) {
+        for (i, &k) in self.perm.iter().enumerate() {
+            out[i] = v[k];
+        }
+    }
+
+    /// `P M Pᵀ` of an `n × n` column-major matrix, written by `fill`.
+    fn similar(&self, out: &mut [f64], fill: impl FnOnce(&mut [f64])) {
+        let n = self.perm.len();
+        let mut m = vec![0.0; n * n];
+        fill(&mut m);
+        for (j, &kj) in self.perm.iter().enumerate() {
+            for (i, &ki) in self.perm.iter().enumerate() {
+                out[i + j * n] = m[ki + kj * n];
+            }
+        }
+    }
+}
+
+impl Model for Permuted {
+    fn info(&self) -> &'static ModelInfo {
+        self.info
+    }
+    fn validate(&self, p: &[f64]) -> Result<(), ParamError> {
+        self.inner.validate(p)
+    }
+    fn mass_matrix(&self, p: &[f64], out: &mut [f64]) {
+        self.similar(out, |m| self.inner.mass_matrix(p, m));
+    }
+    fn linear_matrix(&self, p: &[f64], out: &mut [f64]) {
+        self.similar(out, |m| self.inner.linear_matrix(p, m));
+    }
+    fn nonlinear(&self, y: &[f64], u: &[f64], p: &[f64], out: &mut [f64]) {
+        let mut v = vec![0.0; y.len()];
+        self.inner.nonlinear(&self.unpermute(y), u, p, &mut v);
+        self.permute(&v, out);
+    }
+    fn rhs(&self, y: &[f64], u: &[f64], p: &[f64], out: &mut [f64]) {
+        let mut v = vec![0.0; y.len()];
+        self.inner.rhs(&self.unpermute(y), u, p, &mut v);
+        self.permute(&v, out);
+    }
+    fn jacobian(&self, y: &[f64], u: &[f64], p: &[f64], out: &mut [f64]) {
+        let x = self.unpermute(y);
+        self.similar(out, |m| self.inner.jacobian(&x, u, p, m));
+    }
+    fn input_jacobian(&self, y: &[f64], u: &[f64], p: &[f64], out: &mut [f64]) {
+        let (n, nu) = (y.len(), self.info.nu());
+        let mut m = vec![0.0; n * nu];
+        self.inner.input_jacobian(&self.unpermute(y), u, p, &mut m);
+        for c in 0..nu {
+            self.permute(&m[c * n..(c + 1) * n], &mut out[c * n..(c + 1) * n]);
+        }
+    }
+    fn outputs(&self, y: &[f64], u: &[f64], p: &[f64], out: &mut [f64]) {
+        self.inner.outputs(&self.unpermute(y), u, p, out);
+    }
+}
