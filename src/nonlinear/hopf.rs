@@ -278,7 +278,7 @@ pub(crate) fn check_equilibrium(model: &dyn Model, p: &[f64]) -> Result<()> {
 /// `O(ε‖J‖/h²)` for `C`). The returned value uses base step `fd_step/2`; its error estimate
 /// is the larger difference from the values with base steps `fd_step` and `0.35 fd_step`
 /// (one coarser, one finer: it covers both the truncation and the round-off, which one step
-/// pair alone can hide by chance). On the ESTM models at the default `fd_step = 10⁻²` the
+/// pair alone can hide by chance), rounded up to one significant digit. On the ESTM models at the default `fd_step = 10⁻²` the
 /// estimate is ≈ 10⁻¹⁰–10⁻⁸ relative, and a rounding-level change of `q` moves `l₁` by at most
 /// ≈ 2·10⁻⁹ relative. (Only `f64` evaluations of the model exist, so dual numbers cannot be
 /// pushed through it.) The model must be `C³` near `x = 0`: for the
@@ -402,7 +402,7 @@ pub fn first_lyapunov_along(
     let (l1, scale) = ln(0.5 * fd_step)?;
     let (l_coarse, _) = ln(fd_step)?;
     let (l_fine, _) = ln(0.35 * fd_step)?;
-    let error = (l1 - l_coarse).abs().max((l1 - l_fine).abs());
+    let error = ceil_one_digit((l1 - l_coarse).abs().max((l1 - l_fine).abs()));
     let pack = |v: &[C64]| v.iter().map(|z| [z.re, z.im]).collect::<Vec<_>>();
     Ok(Lyapunov {
         l1,
@@ -413,6 +413,16 @@ pub fn first_lyapunov_along(
         q: pack(&q),
         p: pack(&pv),
     })
+}
+
+/// `x ≥ 0` rounded up to one significant digit (`4.7·10⁻¹¹ → 5·10⁻¹¹`): an error estimate is
+/// itself a difference of round-off, whose further digits are noise.
+fn ceil_one_digit(x: f64) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return x;
+    }
+    let e = 10f64.powf(x.log10().floor());
+    (x / e).ceil() * e
 }
 
 /// `(l₁, scale)` with Romberg-extrapolated differences from steps `h`, `h/2`, `h/4`.
