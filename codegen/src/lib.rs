@@ -11,6 +11,8 @@
 //! **Invariant:** this crate never depends on `proc_macro`; it works on `proc_macro2` tokens,
 //! so it is unit-tested like any library and shared by the macro and the generator.
 
+#![warn(clippy::too_many_lines)]
+
 pub mod ast;
 pub mod cse;
 pub mod derive;
