@@ -96,7 +96,7 @@ pub enum RegistryError {
     ModelFile(#[from] ModelFileError),
     /// A model file was given without `--params`.
     #[error(
-        "model file `{file}` has no default parameters; give them with --params FILE (`ctc params {file}` prints a starting file)"
+        "model file `{file}` has no parameter file beside it; give one with --params FILE or put it next to the model with the extension .toml (`ctc params {file}` prints a starting file)"
     )]
     FileNeedsParams {
         /// The model file.
@@ -148,8 +148,9 @@ impl Resolved<'_> {
         }
     }
 
-    /// Like [`Entry::params`], and for a model file: `file` is required and must be meant for
-    /// it ([`model_file::check_fit`]). Either way the mass matrix must be regular at the
+    /// Like [`Entry::params`], and for a model file: `file` (or, without it, the parameter file
+    /// beside the model file, `NAME.toml` next to `NAME.ctc`, if there is one) is required and
+    /// must be meant for it ([`model_file::check_fit`]). Either way the mass matrix must be regular at the
     /// parameters ([`model_file::singular_mass`]).
     pub fn params(
         &self,
@@ -157,7 +158,13 @@ impl Resolved<'_> {
         overrides: &[String],
     ) -> Result<ParamSet<'_>, RegistryError> {
         let entry = self.entry();
+        let beside;
+        let mut file = file;
         if let Resolved::File(f) = self {
+            if file.is_none() {
+                beside = sibling_params(Path::new(f.name()));
+                file = beside.as_deref();
+            }
             let path = file.ok_or_else(|| RegistryError::FileNeedsParams {
                 file: f.name().to_owned(),
             })?;
@@ -175,6 +182,13 @@ impl Resolved<'_> {
         }
         Ok(set)
     }
+}
+
+/// The default parameter file of model file `model`: `NAME.toml` in the same directory as
+/// `NAME.ctc`, if it is a regular file.
+fn sibling_params(model: &Path) -> Option<std::path::PathBuf> {
+    let toml = model.with_extension("toml");
+    toml.is_file().then_some(toml)
 }
 
 /// A list of models by name.

@@ -274,7 +274,8 @@ fn singular_mass_matrix_is_an_error_naming_the_parameters() {
 
 #[test]
 fn model_file_without_params_is_refused() {
-    // Guards: a model file has no default parameters; the error says to give --params.
+    // Guards: a model file without --params and without a NAME.toml beside it is refused; the
+    // error says to give --params.
     let d = dir_with(&[("tiny.ctc", TINY)]);
     let r = ctc_in(d.path(), &["analyze", "tiny.ctc"]);
     rejected(&r, "no params");
@@ -332,6 +333,26 @@ fn estm_file_gives_the_critical_speed_of_the_shipped_estm() {
     assert_eq!(file["critical"], shipped["critical"]);
     assert_eq!(file["crossings"], shipped["crossings"]);
     assert_eq!(file["points"], shipped["points"]);
+}
+
+#[test]
+fn model_file_uses_the_parameter_file_beside_it() {
+    // Guards: `ctc analyze models/estm.ctc` without --params reads models/estm.toml (the
+    // parameter file of the same name beside the model file) and finds the shipped ESTM's
+    // critical speed; --params still takes precedence.
+    let shipped = json(&["analyze", "estm", "--json"]);
+    let file = json(&["analyze", "models/estm.ctc", "--json"]);
+    assert!(shipped["critical"]["speed"].is_number(), "{shipped}");
+    assert_eq!(file["critical"], shipped["critical"]);
+    assert_eq!(file["points"], shipped["points"]);
+    let d = dir_with(&[("tiny.ctc", TINY), ("tiny.toml", TINY_PARAMS)]);
+    let r = ctc_in(d.path(), &["critical", "tiny.ctc", "--json"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    assert!(
+        (v["critical"]["speed"].as_f64().unwrap() - 17.5).abs() < 1e-6,
+        "{v}"
+    );
 }
 
 #[test]
