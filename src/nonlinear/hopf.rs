@@ -286,15 +286,7 @@ pub(crate) fn check_equilibrium(model: &dyn Model, p: &[f64]) -> Result<()> {
 /// their shape factors (then the roll moment `w(F(w φ̇) − F(−w φ̇))` is odd and analytic); the
 /// shipped damper sets differ only in `D`, so it does.
 pub fn first_lyapunov(model: &dyn Model, p: &[f64], fd_step: f64) -> Result<Lyapunov> {
-    check_params(model, p)?;
-    check_equilibrium(model, p)?;
-    if !(fd_step.is_finite() && fd_step > 0.0) {
-        return Err(NonlinearError::Core(CoreError::InvalidSetting {
-            name: "fd_step",
-            value: fd_step,
-            reason: "must be positive",
-        }));
-    }
+    check_lyapunov_inputs(model, p, fd_step)?;
     let n = model.info().n();
     let a = jacobian0(model, &vec![0.0; n], p);
     let (vals, vecs) = eigen(&a, n, "Jacobian at the equilibrium")?;
@@ -327,15 +319,7 @@ pub fn first_lyapunov_along(
     q: &[C64],
     fd_step: f64,
 ) -> Result<Lyapunov> {
-    check_params(model, p)?;
-    check_equilibrium(model, p)?;
-    if !(fd_step.is_finite() && fd_step > 0.0) {
-        return Err(NonlinearError::Core(CoreError::InvalidSetting {
-            name: "fd_step",
-            value: fd_step,
-            reason: "must be positive",
-        }));
-    }
+    check_lyapunov_inputs(model, p, fd_step)?;
     let n = model.info().n();
     let a = jacobian0(model, &vec![0.0; n], p);
     let qn = q.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
@@ -423,6 +407,21 @@ fn ceil_one_digit(x: f64) -> f64 {
     }
     let e = 10f64.powf(x.log10().floor());
     (x / e).ceil() * e
+}
+
+/// The checks before a first Lyapunov coefficient: valid parameters, `x = 0` an equilibrium, a
+/// positive finite difference step.
+fn check_lyapunov_inputs(model: &dyn Model, p: &[f64], fd_step: f64) -> Result<()> {
+    check_params(model, p)?;
+    check_equilibrium(model, p)?;
+    if !(fd_step.is_finite() && fd_step > 0.0) {
+        return Err(NonlinearError::Core(CoreError::InvalidSetting {
+            name: "fd_step",
+            value: fd_step,
+            reason: "must be positive",
+        }));
+    }
+    Ok(())
 }
 
 /// `(l₁, scale)` with Romberg-extrapolated differences from steps `h`, `h/2`, `h/4`.
