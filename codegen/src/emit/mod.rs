@@ -372,16 +372,7 @@ impl<'a> Ctx<'a> {
         xu: bool,
     ) -> (TokenStream, TokenStream) {
         let (g, l) = (self.g, self.l);
-        let mut roots = Vec::new();
-        let mut pos = Vec::new();
-        for (i, row) in entries.iter().enumerate() {
-            for (j, &e) in row.iter().enumerate() {
-                if !g.is_num(e, 0.0) {
-                    roots.push(e);
-                    pos.push((i, j));
-                }
-            }
-        }
+        let (roots, pos) = crate::emit::walk::nonzero_entries(g, entries);
         let b = body(g, &self.names, &roots);
         // Entries with derivative symbols (∂F/∂x of a state-dependent A) need ẋ = f(x, u).
         let needs_d = l.ders.iter().any(|s| b.used.contains(s));

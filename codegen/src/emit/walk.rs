@@ -85,6 +85,25 @@ pub(crate) trait Syntax {
     fn finish(&mut self) -> Vec<Self::Stmt>;
 }
 
+/// The entries of a matrix that are not the number 0 (the ones an emitter writes), with their
+/// `(row, column)` positions, in row-major order.
+pub(crate) fn nonzero_entries(
+    g: &Graph,
+    entries: &[Vec<ExprId>],
+) -> (Vec<ExprId>, Vec<(usize, usize)>) {
+    let mut roots = Vec::new();
+    let mut pos = Vec::new();
+    for (i, row) in entries.iter().enumerate() {
+        for (j, &e) in row.iter().enumerate() {
+            if !g.is_num(e, 0.0) {
+                roots.push(e);
+                pos.push((i, j));
+            }
+        }
+    }
+    (roots, pos)
+}
+
 /// A term as (numeric coefficient, other factors).
 pub(crate) fn coef_factors(g: &Graph, t: ExprId) -> (f64, Vec<ExprId>) {
     match g.node(t) {

@@ -232,16 +232,7 @@ impl<'a> Gen<'a> {
         let g = self.g;
         let rows = entries.len();
         let cols = entries.first().map_or(0, Vec::len);
-        let mut roots = Vec::new();
-        let mut pos = Vec::new();
-        for (i, row) in entries.iter().enumerate() {
-            for (j, &e) in row.iter().enumerate() {
-                if !g.is_num(e, 0.0) {
-                    roots.push(e);
-                    pos.push((i, j));
-                }
-            }
-        }
+        let (roots, pos) = crate::emit::walk::nonzero_entries(g, entries);
         let b = self.body(&roots, next);
         let mut lines = b.lets;
         let states: Vec<String> = self
