@@ -14,6 +14,7 @@ use crate::eliminate::{Eliminated, Rows, eliminate_unknowns, unmatched_columns};
 use crate::expr::{DepCache, ExprId, Graph, SymId};
 use crate::linear::Splitter;
 use crate::lower::Lowered;
+use crate::output_jacobian::{OutputJacobians, closed_outputs, output_jacobians};
 
 /// The derived system of one model, all entries expressions in `lowered.graph`.
 #[derive(Clone, Debug)]
@@ -38,8 +39,47 @@ pub struct System {
     pub state_dependent_mass: bool,
     /// The eliminated unknowns, in elimination order.
     pub outputs: Vec<Eliminated>,
+    /// The partial derivatives of every output (unknowns, then named outputs) in closed form
+    /// (see [`OutputJacobians`]).
+    pub output_jacobians: OutputJacobians,
     /// The unit rows of `A` and the remaining block (see [`MassBlocks`]).
     pub mass: MassBlocks,
+    /// The parameter derivatives of the linearisation at the equilibrium (see
+    /// [`ParamDerivatives`]).
+    pub param_derivatives: ParamDerivatives,
+}
+
+/// The derivatives, with respect to every parameter `p_k`, of the two matrices of the
+/// linearisation at the equilibrium `x = 0, u = 0` (with `ẋ = 0` there): `∂A/∂p_k` and
+/// `∂B_eff/∂p_k`, where `B_eff = ∂F/∂x` (`F = A ẋ + R`) is the linearised stiffness and damping
+/// (`B` and the linear part of `−V`), so that the Jacobian there is `J = −A⁻¹ B_eff` and the
+/// eigenvalues solve `(λ A + B_eff) v = 0`. Each entry is an expression in the parameters only.
+#[derive(Clone, Debug, Default)]
+pub struct ParamDerivatives {
+    /// `da[k][i][j] = ∂A_ij/∂p_k` at the equilibrium.
+    pub da: Vec<Vec<Vec<ExprId>>>,
+    /// `db[k][i][j] = ∂(B_eff)_ij/∂p_k` at the equilibrium.
+    pub db: Vec<Vec<Vec<ExprId>>>,
+}
+
+impl ParamDerivatives {
+    /// The entries that are not the number 0, as `(k, i, j, expression)` with `which` 0 for
+    /// `∂A/∂p_k` and 1 for `∂B_eff/∂p_k`, in `(which, k, i, j)` order: what an emitter writes.
+    pub fn nonzero(&self, g: &Graph) -> Vec<(usize, usize, usize, usize, ExprId)> {
+        let mut out = Vec::new();
+        for (which, m) in [&self.da, &self.db].into_iter().enumerate() {
+            for (k, mk) in m.iter().enumerate() {
+                for (i, row) in mk.iter().enumerate() {
+                    for (j, &e) in row.iter().enumerate() {
+                        if !g.is_num(e, 0.0) {
+                            out.push((which, k, i, j, e));
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
 }
 
 /// The block structure of a mass matrix for `ctc_runtime::solve_mass`-style solves: the unit
@@ -210,8 +250,16 @@ pub fn derive(mut l: Lowered, diags: &mut Diagnostics) -> Option<System> {
     let xs = (&l.states[..], &l.inputs[..], &l.ders[..]);
     let (drem_dx, drem_du) = jacobians(g, xs, &reduced.coef, &rem);
     let mass = mass_blocks(g, &reduced.coef);
+    let syms = [&l.states[..], &l.inputs[..], &l.ders[..]];
+    let param_derivatives = param_derivatives(g, syms, &l.params, &reduced.coef, &drem_dx);
+    let mut g = std::mem::take(&mut l.graph);
+    let ys = closed_outputs(&mut g, &l, &outputs);
+    let output_jacobians = output_jacobians(&mut g, &l, &ys);
+    l.graph = g;
     Some(System {
+        output_jacobians,
         mass,
+        param_derivatives,
         a: reduced.coef,
         b,
         v,
@@ -321,6 +369,38 @@ fn split_linear(
         v.push(g.neg(kn));
     }
     (b, v)
+}
+
+/// [`ParamDerivatives`] of `A` (`coef`) and `B_eff = ∂F/∂x` (`drem_dx`): the states, inputs
+/// and derivatives set to 0 (the equilibrium, where `ẋ = f(0, 0) = 0`), then each entry
+/// differentiated by every parameter (a piecewise term switching at the equilibrium is taken
+/// at its switching value, as the Jacobian there takes it).
+fn param_derivatives(
+    g: &mut Graph,
+    at_rest: [&[SymId]; 3],
+    params: &[SymId],
+    coef: &[Vec<ExprId>],
+    drem_dx: &[Vec<ExprId>],
+) -> ParamDerivatives {
+    let zero = g.zero();
+    let at_rest: Vec<SymId> = at_rest.concat();
+    let n = coef.len();
+    let flat: Vec<ExprId> = coef.iter().chain(drem_dx).flatten().copied().collect();
+    let at_eq = g.substitute(&flat, &|s| at_rest.contains(&s).then_some(zero));
+    let (a0, b0) = at_eq.split_at(n * n);
+    let mut da = Vec::with_capacity(params.len());
+    let mut db = Vec::with_capacity(params.len());
+    for &p in params {
+        let mut d = Differentiator::new(p);
+        let mut each = |m: &[ExprId]| -> Vec<Vec<ExprId>> {
+            m.chunks(n.max(1))
+                .map(|row| row.iter().map(|&e| d.diff(g, e)).collect())
+                .collect()
+        };
+        da.push(each(a0));
+        db.push(each(b0));
+    }
+    ParamDerivatives { da, db }
 }
 
 /// `∂F/∂x` and `∂F/∂u` for `F = A ẋ + R`, with `ẋ` held fixed.

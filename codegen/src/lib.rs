@@ -21,11 +21,14 @@ pub mod diff;
 pub mod eliminate;
 pub mod emit;
 pub mod emit_c;
+pub mod equations;
 pub mod expr;
+pub mod families;
 pub mod generate;
 pub mod linear;
 pub mod lower;
 pub mod names;
+pub mod output_jacobian;
 pub mod parse;
 pub mod tape;
 pub mod text;
@@ -74,8 +77,17 @@ pub fn derive_source(
     input: TokenStream,
     resolve: &mut Resolver<'_>,
 ) -> Result<derive::System, Diagnostics> {
+    derive_source_with(input, resolve, &[])
+}
+
+/// [`derive_source`] with new values for some of the model's `const`s (`--const N=4`).
+pub fn derive_source_with(
+    input: TokenStream,
+    resolve: &mut Resolver<'_>,
+    consts: &[(String, f64)],
+) -> Result<derive::System, Diagnostics> {
     let mut diags = Diagnostics::new();
-    let src = parse::parse_source(input, resolve, &mut diags);
+    let src = parse::parse_source_with(input, resolve, consts, &mut diags);
     let sys = src
         .filter(|_| !diags.has_errors())
         .and_then(|s| lower::lower(&s, &mut diags))

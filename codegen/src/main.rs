@@ -1,12 +1,14 @@
 //! `cargo run -p codegen -- generate`: rewrites `generated/src` from `models/`
 //! (`check` instead reports stale files and exits 1); `c FILE.ctc --out DIR [--params
-//! FILE.toml]` writes the model's C (header and source, [`codegen::emit_c`]) into `DIR`.
+//! FILE.toml]` writes the model's C (header and source, [`codegen::emit_c`]) into `DIR`;
+//! `equations FILE.ctc [--latex]` prints the derived equations of motion
+//! ([`codegen::equations`]).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 const USAGE: &str = "usage: cargo run -p codegen -- generate | check | c FILE.ctc --out DIR \
-                     [--params FILE.toml]";
+                     [--params FILE.toml] | equations FILE.ctc [--latex]";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -14,6 +16,18 @@ fn main() -> ExitCode {
     if mode == Some("c") {
         return match c_command(&args[1..]) {
             Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        };
+    }
+    if mode == Some("equations") {
+        return match equations_command(&args[1..]) {
+            Ok(text) => {
+                print!("{text}");
+                ExitCode::SUCCESS
+            }
             Err(e) => {
                 eprintln!("error: {e}");
                 ExitCode::from(2)
@@ -88,21 +102,7 @@ fn c_command(args: &[String]) -> Result<(), String> {
     }
     let file = file.ok_or_else(|| format!("no model file given; {USAGE}"))?;
     let out = PathBuf::from(out.ok_or_else(|| format!("`--out DIR` is missing; {USAGE}"))?);
-    let path = Path::new(&file);
-    if path.is_dir() {
-        return Err(format!("{file} is a directory, not a model file"));
-    }
-    let ts = codegen::generate::read_tokens(path).map_err(|e| e.to_string())?;
-    if !codegen::generate::defines_model(&ts) {
-        return Err(format!("{file} defines no model"));
-    }
-    let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
-    let mut resolve = codegen::generate::file_resolver(dir);
-    let sys = codegen::derive_source(ts, &mut resolve).map_err(|d| {
-        format!("{file}: the model has errors:\n{d}")
-            .trim_end()
-            .to_string()
-    })?;
+    let sys = derive_file(&file)?;
     let command = format!("cargo run -p codegen -- c {}", args.join(" "));
     let c = match &params {
         None => codegen::emit_c::generate_c(&sys, &file, &command),
@@ -151,6 +151,50 @@ fn c_command(args: &[String]) -> Result<(), String> {
         println!("wrote {}", p.display());
     }
     Ok(())
+}
+
+/// `equations FILE.ctc [--latex]`: the model's derived equations of motion.
+fn equations_command(args: &[String]) -> Result<String, String> {
+    let (mut file, mut latex) = (None, false);
+    for a in args {
+        match a.as_str() {
+            "--latex" => latex = true,
+            f if f.starts_with('-') => return Err(format!("unknown flag `{f}`; {USAGE}")),
+            f if file.is_none() => file = Some(f.to_string()),
+            f => {
+                return Err(format!(
+                    "unexpected argument `{f}` (one model file); {USAGE}"
+                ));
+            }
+        }
+    }
+    let file = file.ok_or_else(|| format!("no model file given; {USAGE}"))?;
+    let sys = derive_file(&file)?;
+    let syntax = if latex {
+        codegen::equations::Syntax::Latex
+    } else {
+        codegen::equations::Syntax::Dsl
+    };
+    Ok(codegen::equations::equations(&sys, syntax))
+}
+
+/// Derives the model in `file`; errors as one text.
+fn derive_file(file: &str) -> Result<codegen::derive::System, String> {
+    let path = Path::new(file);
+    if path.is_dir() {
+        return Err(format!("{file} is a directory, not a model file"));
+    }
+    let ts = codegen::generate::read_tokens(path).map_err(|e| e.to_string())?;
+    if !codegen::generate::defines_model(&ts) {
+        return Err(format!("{file} defines no model"));
+    }
+    let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let mut resolve = codegen::generate::file_resolver(dir);
+    codegen::derive_source(ts, &mut resolve).map_err(|d| {
+        format!("{file}: the model has errors:\n{d}")
+            .trim_end()
+            .to_string()
+    })
 }
 
 /// A flat parameter file (`name = value`, as `models/NAME.toml`).

@@ -113,6 +113,12 @@ pub fn check(src: &ModelSource, diags: &mut Diagnostics) {
     for d in &m.states {
         one(&d.name, "a state");
     }
+    for d in &m.coordinates {
+        one(&d.name, "a coordinate");
+    }
+    for o in &m.outputs {
+        one(&o.name, "an output");
+    }
     for d in &m.inputs {
         one(&d.name, "an input");
     }
@@ -143,6 +149,7 @@ pub fn check(src: &ModelSource, diags: &mut Diagnostics) {
         stack.extend([&e.lhs, &e.rhs]);
     }
     stack.extend(m.lets.iter().map(|l| &l.value));
+    stack.extend(m.energies.iter().map(|e| &e.value));
     stack.extend(m.consts.iter().map(|(_, e)| e));
     stack.extend(m.requires.iter().flat_map(|r| [&r.cond.lhs, &r.cond.rhs]));
     loop {
@@ -157,7 +164,8 @@ pub fn check(src: &ModelSource, diags: &mut Diagnostics) {
             match &e.kind {
                 ExprKind::Num(_) | ExprKind::Ident(_) | ExprKind::Error => {}
                 ExprKind::Call(_, args) => stack.extend(args),
-                ExprKind::Neg(a) => stack.push(a),
+                ExprKind::Neg(a) | ExprKind::Index(_, a) => stack.push(a),
+                ExprKind::Sum(s) => stack.extend([&s.range.lo, &s.range.hi, &s.body]),
                 ExprKind::Bin(_, a, b) => stack.extend([&**a, &**b]),
                 ExprKind::If(c, t, f) => {
                     stack.extend([&c.lhs, &c.rhs]);

@@ -35,6 +35,9 @@ fn lower_free(g: &mut Graph, e: &Expr) -> Result<ExprId, String> {
     Ok(match &e.kind {
         ExprKind::Num(v) => g.num(*v),
         ExprKind::Error => return Err("the expression does not parse".into()),
+        ExprKind::Index(..) | ExprKind::Sum(..) => {
+            return Err("indexed names and `sum` are not supported in free expressions".into());
+        }
         ExprKind::Ident(id) => g.symbol(&id.to_string()),
         ExprKind::Neg(a) => {
             let a = lower_free(g, a)?;

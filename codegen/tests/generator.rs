@@ -72,15 +72,20 @@ fn generate_error_carries_the_model_diagnostics() {
 fn default_params_table_gives_each_shipped_model_its_file() {
     // Guards the generated table that replaced the hand-written match of `ctc`'s registry:
     // every shipped model with a parameter file `models/NAME.toml` has it (a variant without
-    // its own file, `estm_printed`, has its base model's), and nothing else is listed.
+    // its own file, `estm_printed` or `estm_lagrange`, has its base model's), and nothing else is listed.
     let models = workspace_root().join("models");
     let read = |f: &str| std::fs::read_to_string(models.join(f)).expect("parameter file");
     let want = [
+        ("car_trailer_large_angle", "car_trailer_large_angle.toml"),
         ("estm", "estm.toml"),
+        ("estm_lagrange", "estm.toml"),
         ("estm_mft", "estm_mft.toml"),
         ("estm_printed", "estm.toml"),
+        ("pacejka_lagrange", "pacejka_lagrange.toml"),
         ("pacejka_stm", "pacejka_stm.toml"),
+        ("road_train", "road_train.toml"),
         ("trailer_ex14", "trailer_ex14.toml"),
+        ("trailer_ex14_lagrange", "trailer_ex14_lagrange.toml"),
     ];
     let names: Vec<&str> = ctc_models::DEFAULT_PARAMS.iter().map(|(n, _)| *n).collect();
     assert_eq!(names, want.map(|(n, _)| n));

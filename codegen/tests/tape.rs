@@ -25,22 +25,8 @@ fn from_text(src: &str, file: &Path) -> RuntimeModel {
 
 /// The values of a parameter file, in the model's parameter order.
 fn params(model: &dyn Model, toml_file: &str) -> Vec<f64> {
-    let path = root().join("models").join(toml_file);
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{toml_file}: {e}"));
-    let table: toml::Table = text.parse().unwrap_or_else(|e| panic!("{toml_file}: {e}"));
-    model
-        .info()
-        .params
-        .iter()
-        .map(|p| {
-            let v = table
-                .get(p.name)
-                .unwrap_or_else(|| panic!("{toml_file}: no `{}`", p.name));
-            v.as_float()
-                .or(v.as_integer().map(|i| i as f64))
-                .unwrap_or_else(|| panic!("{toml_file}: `{}` is not a number", p.name))
-        })
-        .collect()
+    let pairs = ctc_test_support::param_pairs(ctc_test_support::models_dir().join(toml_file));
+    ctc_test_support::in_order(&pairs, model.info().params.iter().map(|p| p.name))
 }
 
 /// Every shipped model: its file, its parameter file and its name in `ctc_models`.
@@ -52,17 +38,7 @@ const SHIPPED: &[(&str, &str, &str)] = &[
     ("trailer_ex14.ctc", "trailer_ex14.toml", "trailer_ex14"),
 ];
 
-/// A seeded xorshift generator of uniform numbers in `[lo, hi)`.
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
+use ctc_test_support::Rng;
 
 /// Asserts `got` equals `want` entry by entry to 1e-12 relative (equal NaNs count as equal);
 /// returns whether they were bitwise equal.
@@ -112,7 +88,94 @@ fn same_at(rt: &RuntimeModel, cm: &dyn Model, x: &[f64], u: &[f64], p: &[f64]) -
     rt.outputs(x, u, p, &mut a);
     cm.outputs(x, u, p, &mut b);
     bitwise &= close(&format!("outputs {at}"), &a, &b);
+    let (mut a, mut b) = (vec![0.0; ny * n], vec![0.0; ny * n]);
+    assert!(rt.output_jacobian(x, u, p, &mut a));
+    assert!(cm.output_jacobian(x, u, p, &mut b));
+    bitwise &= close(&format!("output_jacobian {at}"), &a, &b);
+    let (mut a, mut b) = (vec![0.0; ny * nu], vec![0.0; ny * nu]);
+    assert!(rt.output_input_jacobian(x, u, p, &mut a));
+    assert!(cm.output_input_jacobian(x, u, p, &mut b));
+    bitwise &= close(&format!("output_input_jacobian {at}"), &a, &b);
+    let len = info.np() * n * n;
+    let (mut da, mut db) = (vec![0.0; len], vec![0.0; len]);
+    let (mut ea, mut eb) = (vec![0.0; len], vec![0.0; len]);
+    assert!(rt.param_derivatives(p, &mut da, &mut db));
+    assert!(cm.param_derivatives(p, &mut ea, &mut eb));
+    bitwise &= close(&format!("param_derivatives dA {at}"), &da, &ea);
+    bitwise &= close(&format!("param_derivatives dB {at}"), &db, &eb);
     bitwise
+}
+
+/// `A` and `B_eff = −A J` at the equilibrium (column-major), of a model at `p`.
+fn a_and_b_eff(m: &dyn Model, p: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let info = m.info();
+    let n = info.n();
+    let (x, u) = (vec![0.0; n], vec![0.0; info.nu()]);
+    let (mut a, mut j) = (vec![0.0; n * n], vec![0.0; n * n]);
+    m.mass_matrix(p, &mut a);
+    m.jacobian(&x, &u, p, &mut j);
+    let am = nalgebra::DMatrix::from_column_slice(n, n, &a);
+    let jm = nalgebra::DMatrix::from_column_slice(n, n, &j);
+    let b = -(am * jm);
+    (a, b.as_slice().to_vec())
+}
+
+/// The symbolic `∂A/∂p_k`, `∂B_eff/∂p_k` of `m` against central differences of `A` and
+/// `B_eff = −A J` (relative step 1e-6): agreement to `tol` relative to each matrix's largest
+/// entry; whether the derivative of parameter `k` is structurally zero is not checked here.
+fn derivatives_match_differences(m: &dyn Model, p0: &[f64], tol: f64) {
+    let info = m.info();
+    let n = info.n();
+    let nn = n * n;
+    let (mut da, mut db) = (vec![0.0; info.np() * nn], vec![0.0; info.np() * nn]);
+    assert!(m.param_derivatives(p0, &mut da, &mut db));
+    for k in 0..info.np() {
+        let h = 1e-6 * p0[k].abs().max(1e-3);
+        let (mut pp, mut pm) = (p0.to_vec(), p0.to_vec());
+        pp[k] += h;
+        pm[k] -= h;
+        let ((ap, bp), (am, bm)) = (a_and_b_eff(m, &pp), a_and_b_eff(m, &pm));
+        let (a0, b0) = a_and_b_eff(m, p0);
+        for (what, sym, plus, minus, base) in [
+            ("dA", &da[k * nn..(k + 1) * nn], &ap, &am, &a0),
+            ("dB_eff", &db[k * nn..(k + 1) * nn], &bp, &bm, &b0),
+        ] {
+            let fd: Vec<f64> = plus
+                .iter()
+                .zip(minus)
+                .map(|(a, b)| (a - b) / (2.0 * h))
+                .collect();
+            // The scale of a derivative: the matrix's size per unit of the parameter.
+            let scale = base.iter().fold(0.0f64, |s, v| s.max(v.abs())) / p0[k].abs().max(1e-3);
+            for (e, (s, f)) in sym.iter().zip(&fd).enumerate() {
+                assert!(
+                    (s - f).abs() <= tol * scale.max(f.abs()),
+                    "{}: {what}/d{} entry ({}, {}): symbolic {s} vs differences {f}",
+                    info.name,
+                    info.params[k].name,
+                    e % n,
+                    e / n
+                );
+            }
+        }
+    }
+}
+
+/// Guards the parameter derivatives of issue 14 (the sensitivities' input): for every shipped
+/// model at its parameter file (speed 20 m/s), `∂A/∂p_k` and `∂B_eff/∂p_k` of every parameter
+/// equal central differences of `A` and of `B_eff = −A J` at the equilibrium.
+#[test]
+fn param_derivatives_equal_finite_differences() {
+    for &(file, toml_file, name) in SHIPPED {
+        let rt = load(file);
+        let cm = ctc_models::by_name(name).unwrap_or_else(|| panic!("no generated `{name}`"));
+        let mut p0 = params(cm, toml_file);
+        if let Some(s) = cm.info().speed_index() {
+            p0[s] = 20.0;
+        }
+        derivatives_match_differences(&rt, &p0, 1e-6);
+        derivatives_match_differences(cm, &p0, 1e-6);
+    }
 }
 
 /// Guards the run-time evaluation of every shipped model: at 200 seeded random states, inputs
@@ -372,6 +435,15 @@ fn test_only_state_dependent_mass_matches_hand_computation() {
     rt.mass_matrix_at(&[0.0; 4], &[0.0], &p, &mut at);
     assert_eq!(a, at);
     assert!(a.contains(&(m * l)) && a.contains(&(mc + m)) && a.contains(&(m * l * l)));
+}
+
+/// Guards the parameter derivatives of a state-dependent mass: `A(x)` and `∂F/∂x` (with its
+/// `∂A/∂x ẋ` terms) are taken at the equilibrium before differentiating by the parameters, and
+/// the result equals central differences of `A` and `B_eff = −A J` there.
+#[test]
+fn test_only_state_dependent_mass_param_derivatives_equal_differences() {
+    let rt = from_text(CART_PENDULUM, Path::new("cart.ctc"));
+    derivatives_match_differences(&rt, &[1.5, 0.4, 0.8, 0.3], 1e-6);
 }
 
 /// Guards include resolution: a model file's `include "…";` is read relative to the file's

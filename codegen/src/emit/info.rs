@@ -18,7 +18,18 @@ pub(super) fn consts(cx: &Ctx<'_>) -> TokenStream {
     let (l, def) = (cx.l, cx.def());
     let (param_strs, state_strs) = (&cx.param_strs, &cx.state_strs);
     let input_strs: Vec<String> = def.inputs.iter().map(|d| d.name.to_string()).collect();
-    let output_strs: Vec<String> = def.unknowns.iter().map(|d| d.name.to_string()).collect();
+    let output_strs: Vec<String> = def
+        .unknowns
+        .iter()
+        .map(|d| d.name.to_string())
+        .chain(l.outputs.iter().map(|o| o.name.clone()))
+        .collect();
+    let output_docs: Vec<String> = def
+        .unknowns
+        .iter()
+        .map(|d| d.doc.clone())
+        .chain(l.outputs.iter().map(|o| o.doc.clone()))
+        .collect();
     let param_docs: Vec<String> = def.params.iter().map(|d| d.doc.clone()).collect();
     let model_doc: String = def
         .doc
@@ -47,7 +58,7 @@ pub(super) fn consts(cx: &Ctx<'_>) -> TokenStream {
             pub const N: usize = #n;
             /// Number of inputs.
             pub const NU: usize = #nu;
-            /// Number of outputs (eliminated unknowns).
+            /// Number of outputs (eliminated unknowns, then named outputs).
             pub const NY: usize = #ny;
             /// Number of parameters.
             pub const NP: usize = #np;
@@ -57,6 +68,8 @@ pub(super) fn consts(cx: &Ctx<'_>) -> TokenStream {
             pub const INPUTS: [&'static str; #nu] = [#(#input_strs),*];
             /// Output names.
             pub const OUTPUTS: [&'static str; #ny] = [#(#output_strs),*];
+            /// The doc comment of each output (often `description [unit]`), as [`Self::OUTPUTS`].
+            pub const OUTPUT_DOCS: [&'static str; #ny] = [#(#output_docs),*];
             /// The speed parameter, if any.
             pub const SPEED: ::core::option::Option<&'static str> = #speed;
             /// Names and metadata.
@@ -116,6 +129,20 @@ pub(super) fn model_impl(cx: &Ctx<'_>) -> TokenStream {
             fn outputs(&self, x: &[f64], u: &[f64], p: &[f64], out: &mut [f64]) {
                 let (x, u) = (::ctc_runtime::nalgebra::SVector::<f64, #n>::from_column_slice(x), ::ctc_runtime::nalgebra::SVector::<f64, #nu>::from_column_slice(u));
                 out.copy_from_slice(#name::outputs(&x, &u, &#params_ty::from_slice(p)).as_slice());
+            }
+            fn output_jacobian(&self, x: &[f64], u: &[f64], p: &[f64], out: &mut [f64]) -> bool {
+                let (x, u) = (::ctc_runtime::nalgebra::SVector::<f64, #n>::from_column_slice(x), ::ctc_runtime::nalgebra::SVector::<f64, #nu>::from_column_slice(u));
+                out.copy_from_slice(#name::output_jacobian(&x, &u, &#params_ty::from_slice(p)).as_slice());
+                true
+            }
+            fn output_input_jacobian(&self, x: &[f64], u: &[f64], p: &[f64], out: &mut [f64]) -> bool {
+                let (x, u) = (::ctc_runtime::nalgebra::SVector::<f64, #n>::from_column_slice(x), ::ctc_runtime::nalgebra::SVector::<f64, #nu>::from_column_slice(u));
+                out.copy_from_slice(#name::output_input_jacobian(&x, &u, &#params_ty::from_slice(p)).as_slice());
+                true
+            }
+            fn param_derivatives(&self, p: &[f64], da: &mut [f64], db: &mut [f64]) -> bool {
+                #name::param_derivatives(&#params_ty::from_slice(p), da, db);
+                true
             }
         }
     }

@@ -11,9 +11,11 @@ mod info;
 mod jacobian;
 mod mass;
 mod matrices;
+mod output_jacobian;
 mod outputs;
 mod params;
 mod rhs;
+mod sensitivity;
 pub(crate) mod walk;
 
 use crate::cse::MAX_CHAIN;
@@ -60,6 +62,22 @@ fn wrap(c: Code<TokenStream>, min: Prec) -> TokenStream {
 fn lit(v: f64) -> TokenStream {
     let l = Literal::f64_unsuffixed(v.abs());
     if v < 0.0 { quote!(-#l) } else { quote!(#l) }
+}
+
+/// The receiver of a method call (`base.powf(e)`, `arg.sin()`), wrapped to an atom. A bare
+/// number literal is written with its type (`2f64`, `(-2f64)`): `2.0.powf(m)` does not compile
+/// ("can't call method `powf` on ambiguous numeric type `{float}`"), and a constant base with
+/// a symbolic exponent (`2 ^ m`) cannot be folded.
+fn receiver(c: Code<TokenStream>) -> TokenStream {
+    let text = c.text.to_string();
+    let bare = text.trim_matches(|ch: char| ch == '(' || ch == ')' || ch.is_whitespace());
+    match bare.replace(' ', "").parse::<f64>() {
+        Ok(v) if v.is_finite() => {
+            let l = Literal::f64_suffixed(v.abs());
+            if v < 0.0 { quote!((-#l)) } else { quote!(#l) }
+        }
+        _ => wrap(c, Prec::Atom),
+    }
 }
 
 /// Rust's spelling of the shared walk ([`walk`]): locals by [`crate::names`], temporaries
@@ -147,18 +165,18 @@ impl Syntax for RustSyntax<'_> {
     }
 
     fn powi(&mut self, base: Code<TokenStream>, k: f64) -> TokenStream {
-        let base = wrap(base, Prec::Atom);
+        let base = receiver(base);
         let k = Literal::i32_unsuffixed(k as i32);
         quote!(#base.powi(#k))
     }
 
     fn sqrt(&mut self, base: Code<TokenStream>) -> TokenStream {
-        let base = wrap(base, Prec::Atom);
+        let base = receiver(base);
         quote!(#base.sqrt())
     }
 
     fn powf(&mut self, base: Code<TokenStream>, exponent: TokenStream) -> TokenStream {
-        let base = wrap(base, Prec::Atom);
+        let base = receiver(base);
         quote!(#base.powf(#exponent))
     }
 
@@ -167,7 +185,7 @@ impl Syntax for RustSyntax<'_> {
             let arg = arg.text;
             quote!(::ctc_runtime::sign(#arg))
         } else {
-            let arg = wrap(arg, Prec::Atom);
+            let arg = receiver(arg);
             let m = format_ident!("{}", f.name());
             quote!(#arg.#m())
         }
@@ -275,6 +293,9 @@ impl<'a> Ctx<'a> {
         for (d, &s) in def.unknowns.iter().zip(&l.unknowns) {
             names.insert(s, local(&d.name));
         }
+        for o in &l.outputs {
+            names.insert(o.sym, format_ident!("_{}", o.name));
+        }
         let param_idents: Vec<&Ident> = def.params.iter().map(|d| &d.name).collect();
         Self {
             sys,
@@ -284,7 +305,7 @@ impl<'a> Ctx<'a> {
             params_ty: format_ident!("{}Params", def.name),
             n: Literal::usize_unsuffixed(l.states.len()),
             nu: Literal::usize_unsuffixed(l.inputs.len()),
-            ny: Literal::usize_unsuffixed(l.unknowns.len()),
+            ny: Literal::usize_unsuffixed(l.unknowns.len() + l.outputs.len()),
             np: Literal::usize_unsuffixed(l.params.len()),
             names,
             param_strs: param_idents.iter().map(|i| i.to_string()).collect(),
@@ -449,7 +470,9 @@ impl<'a> Ctx<'a> {
 
 /// Emits all items of a model: its unit struct, `Params` ([`params`]), the constants
 /// ([`info`]), the mass matrix ([`mass`]), `B`, `V` and `R` ([`matrices`]), the right-hand
-/// side ([`rhs`]), the Jacobians ([`jacobian`]), the outputs ([`outputs`]) and the
+/// side ([`rhs`]), the Jacobians ([`jacobian`]), the outputs ([`outputs`]) and their
+/// Jacobians ([`output_jacobian`]), the parameter
+/// derivatives at the equilibrium ([`sensitivity`]) and the
 /// `ctc_runtime::Model` impl ([`info`]).
 pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
     let cx = Ctx::new(sys);
@@ -464,6 +487,8 @@ pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
     let rhs = rhs::items(&cx);
     let jacobian = jacobian::items(&cx);
     let outputs = outputs::items(&cx);
+    let output_jacobian = output_jacobian::items(&cx);
+    let sensitivity = sensitivity::items(&cx);
     let model_impl = info::model_impl(&cx);
     quote! {
         #(#[doc = #model_doc_lines])*
@@ -480,6 +505,8 @@ pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
             #rhs
             #jacobian
             #outputs
+            #output_jacobian
+            #sensitivity
         }
 
         #model_impl

@@ -1,4 +1,5 @@
-//! The outputs: the eliminated unknowns, back-substituted in reverse elimination order.
+//! The outputs: the eliminated unknowns, back-substituted in reverse elimination order, then
+//! the named `output`s (which may use the unknowns and `der(state)`), in source order.
 
 use super::{Ctx, body};
 use proc_macro2::{Ident, TokenStream};
@@ -12,10 +13,16 @@ pub(super) fn items(cx: &Ctx<'_>) -> TokenStream {
     let (sys, l, names) = (cx.sys, cx.l, &cx.names);
     let mut out_stmts = Vec::new();
     let mut out_used = BTreeSet::new();
-    for e in sys.outputs.iter().rev() {
-        let b = body(cx.g, names, &[e.value]);
+    let unknowns = sys
+        .outputs
+        .iter()
+        .rev()
+        .map(|e| (e.value, l.unknowns[e.unknown]));
+    let named = l.outputs.iter().map(|o| (o.value, o.sym));
+    for (value, sym) in unknowns.chain(named) {
+        let b = body(cx.g, names, &[value]);
         out_used.extend(b.used.iter().copied());
-        let id = &names[&l.unknowns[e.unknown]];
+        let id = &names[&sym];
         let lets = &b.lets;
         let v = &b.roots[0];
         if lets.is_empty() {
@@ -24,19 +31,24 @@ pub(super) fn items(cx: &Ctx<'_>) -> TokenStream {
             out_stmts.push(quote!(let #id = { #(#lets)* #v };));
         }
     }
-    for &s in &l.unknowns {
+    for &s in l.unknowns.iter().chain(l.outputs.iter().map(|o| &o.sym)) {
         out_used.remove(&s);
     }
     let y_bind = cx.bind(&out_used, true, true, true);
-    let y_idents: Vec<&Ident> = l.unknowns.iter().map(|s| &names[s]).collect();
+    let y_idents: Vec<&Ident> = l
+        .unknowns
+        .iter()
+        .chain(l.outputs.iter().map(|o| &o.sym))
+        .map(|s| &names[s])
+        .collect();
     let needs_xd = l.ders.iter().any(|s| out_used.contains(s));
     let xd_stmt = if needs_xd {
         quote!(let __xd = Self::rhs(x, u, p);)
     } else {
         quote!()
     };
-    let doc_y =
-        " The eliminated unknowns (outputs), in declaration order, at the state `x` and input `u`.";
+    let doc_y = " The outputs at the state `x` and input `u`: the eliminated unknowns in declaration \
+         order, then the named `output`s in source order.";
     quote! {
             #[doc = #doc_y]
             pub fn outputs(

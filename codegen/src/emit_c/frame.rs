@@ -67,6 +67,12 @@ impl Gen<'_> {
         );
         table(
             &mut s,
+            "named_output",
+            "NO",
+            l.outputs.iter().map(|o| o.name.clone()).collect(),
+        );
+        table(
+            &mut s,
             "param",
             "NP",
             def.params.iter().map(|d| d.name.to_string()).collect(),
@@ -132,52 +138,11 @@ impl Gen<'_> {
             .replace("@P@", &self.pfx)
     }
 
-    pub(super) fn header(
-        &self,
-        source_name: &str,
-        command: &str,
-        defaults: bool,
-        name: &str,
-    ) -> String {
-        let l = &self.sys.lowered;
-        let def = &l.def;
-        let (pfx, upfx) = (&self.pfx, &self.upfx);
-        let pty = format!("{pfx}_params");
-        let mut h = String::new();
-        let _ = writeln!(h, "{}", self.banner(source_name, command, "header"));
-        let _ = writeln!(h, "#ifndef {upfx}_H\n#define {upfx}_H\n");
-        let _ = writeln!(h, "#ifdef __cplusplus\nextern \"C\" {{\n#endif\n");
-        let _ = writeln!(
-            h,
-            "/* Number of states. */\n#define {upfx}_N {}",
-            l.states.len()
-        );
-        let _ = writeln!(
-            h,
-            "/* Number of inputs. */\n#define {upfx}_NU {}",
-            l.inputs.len()
-        );
-        let _ = writeln!(
-            h,
-            "/* Number of outputs (eliminated unknowns). */\n#define {upfx}_NY {}",
-            l.unknowns.len()
-        );
-        let _ = writeln!(
-            h,
-            "/* Number of parameters. */\n#define {upfx}_NP {}",
-            l.params.len()
-        );
-        let _ = writeln!(
-            h,
-            "/* Number of `require` conditions ({pfx}_validate). */\n#define {upfx}_NREQ {}",
-            l.requires.len()
-        );
-        if defaults {
-            let _ = writeln!(
-                h,
-                "/* {pfx}_default_params() exists. */\n#define {upfx}_HAS_DEFAULTS 1"
-            );
-        }
+    /// The header's `typedef struct { double field; ... } PFX_params;`: one field per
+    /// parameter in declaration order, its doc (and DSL name, if renamed) as a comment.
+    fn params_struct(&self, h: &mut String, name: &str) {
+        let def = &self.sys.lowered.def;
+        let pty = format!("{}_params", self.pfx);
         let _ = writeln!(
             h,
             "\n/* The parameters of `{name}`, in declaration order (a name C cannot take as a \
@@ -203,6 +168,60 @@ impl Gen<'_> {
             }
         }
         let _ = writeln!(h, "}} {pty};\n");
+    }
+
+    pub(super) fn header(
+        &self,
+        source_name: &str,
+        command: &str,
+        defaults: bool,
+        name: &str,
+    ) -> String {
+        let l = &self.sys.lowered;
+        let (pfx, upfx) = (&self.pfx, &self.upfx);
+        let pty = format!("{pfx}_params");
+        let mut h = String::new();
+        let _ = writeln!(h, "{}", self.banner(source_name, command, "header"));
+        let _ = writeln!(h, "#ifndef {upfx}_H\n#define {upfx}_H\n");
+        let _ = writeln!(h, "#ifdef __cplusplus\nextern \"C\" {{\n#endif\n");
+        let _ = writeln!(
+            h,
+            "/* Number of states. */\n#define {upfx}_N {}",
+            l.states.len()
+        );
+        let _ = writeln!(
+            h,
+            "/* Number of inputs. */\n#define {upfx}_NU {}",
+            l.inputs.len()
+        );
+        let _ = writeln!(
+            h,
+            "/* Number of outputs (eliminated unknowns). */\n#define {upfx}_NY {}",
+            l.unknowns.len()
+        );
+        let _ = writeln!(
+            h,
+            "/* Number of named outputs (`output NAME = ...;`), after the NY unknowns in the \
+             output Jacobians. */\n#define {upfx}_NO {}",
+            l.outputs.len()
+        );
+        let _ = writeln!(
+            h,
+            "/* Number of parameters. */\n#define {upfx}_NP {}",
+            l.params.len()
+        );
+        let _ = writeln!(
+            h,
+            "/* Number of `require` conditions ({pfx}_validate). */\n#define {upfx}_NREQ {}",
+            l.requires.len()
+        );
+        if defaults {
+            let _ = writeln!(
+                h,
+                "/* {pfx}_default_params() exists. */\n#define {upfx}_HAS_DEFAULTS 1"
+            );
+        }
+        self.params_struct(&mut h, name);
         let _ = writeln!(
             h,
             "/* Names, NULL-terminated: states (x order), inputs (u order), outputs (y order),\n   \
@@ -212,6 +231,7 @@ impl Gen<'_> {
             ("state", "N"),
             ("input", "NU"),
             ("output", "NY"),
+            ("named_output", "NO"),
             ("param", "NP"),
         ] {
             let _ = writeln!(
@@ -262,7 +282,7 @@ impl Gen<'_> {
                 ),
             ),
         ];
-        for (doc, d) in decls {
+        for (doc, d) in decls.into_iter().chain(self.output_decls(&sig)) {
             let _ = writeln!(h, "/* {doc} */\n{d}");
         }
         if defaults {

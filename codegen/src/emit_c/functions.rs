@@ -5,13 +5,12 @@ use super::syntax::{comment, negate, num, string, wrap};
 use super::{Gen, indent};
 use crate::emit::walk::Prec;
 use crate::expr::ExprId;
-use std::collections::BTreeSet;
 use std::fmt::Write as _;
 
 impl Gen<'_> {
     /// The model's prefix, the prefix in capitals, the parameter struct's type and the
     /// signature `x, u, p` of the evaluation functions.
-    fn signature_parts(&self) -> (String, String, String, String) {
+    pub(super) fn signature_parts(&self) -> (String, String, String, String) {
         let (pfx, upfx) = (self.pfx.clone(), self.upfx.clone());
         let pty = format!("{pfx}_params");
         let sig_xup = format!("const double *x, const double *u, const {pty} *p");
@@ -25,7 +24,9 @@ impl Gen<'_> {
         self.linear_fn(&mut fns);
         self.rhs_fn(&mut fns);
         self.jacobian_fns(&mut fns);
-        self.outputs_fn(&mut fns);
+        self.outputs_fn(&mut fns, false);
+        self.outputs_fn(&mut fns, true);
+        self.output_jacobian_fns(&mut fns);
         self.validate_fn(&mut fns);
         self.message_fn(&mut fns);
         self.param_fns(&mut fns, defaults);
@@ -148,54 +149,6 @@ impl Gen<'_> {
         fns.push(format!(
             "/* The input Jacobian df/du = -A^-1 dF/du (row-major N x NU); all NaN if A is \
              singular. */\nvoid {pfx}_input_jacobian({sig_xup}, double *J)\n{{\n{}}}\n",
-            indent(&pre)
-        ));
-    }
-
-    /// The outputs (eliminated unknowns).
-    fn outputs_fn(&mut self, fns: &mut Vec<String>) {
-        let l = &self.sys.lowered;
-        let (pfx, upfx, _, sig_xup) = self.signature_parts();
-        let ny = self.sys.lowered.unknowns.len();
-        // Outputs: the eliminated unknowns, back-substituted in reverse elimination order.
-        let pre = if ny == 0 {
-            Self::voids(&[("x", false), ("u", false), ("p", false), ("y", false)])
-        } else {
-            let mut next = 0;
-            let mut stmts = Vec::new();
-            let mut used = BTreeSet::new();
-            for e in self.sys.outputs.clone().iter().rev() {
-                let b = self.body(&[e.value], &mut next);
-                used.extend(b.used.iter().copied());
-                stmts.extend(b.lets);
-                let yname = &self.names[&l.unknowns[e.unknown]];
-                stmts.push(format!("const double {yname} = {};", b.roots[0].text));
-            }
-            for s in &l.unknowns {
-                used.remove(s);
-            }
-            let needs_d = Self::uses_any(&used, &l.ders);
-            let mut pre = Vec::new();
-            if needs_d {
-                pre.push(format!("double xd[{upfx}_N];"));
-                pre.push(format!("{pfx}_rhs(x, u, p, xd);"));
-            } else {
-                pre.extend(Self::voids(&[
-                    ("x", Self::uses_any(&used, &l.states)),
-                    ("u", Self::uses_any(&used, &l.inputs)),
-                    ("p", Self::uses_any(&used, &l.params)),
-                ]));
-            }
-            pre.extend(self.locals(&used));
-            pre.extend(stmts);
-            for (k, s) in l.unknowns.iter().enumerate() {
-                pre.push(format!("y[{k}] = {};", self.names[s]));
-            }
-            pre
-        };
-        fns.push(format!(
-            "/* The eliminated unknowns (outputs), in declaration order, at the state x and \
-             input u. */\nvoid {pfx}_outputs({sig_xup}, double *y)\n{{\n{}}}\n",
             indent(&pre)
         ));
     }

@@ -14,7 +14,8 @@
 //!   keyword, an object-like macro of `<math.h>` or a compiler's predefined macro
 //!   (`linux`, `unix`), or one of the header's own macros (`ESTM_N`, …): then it is the name
 //!   with `_` appended (`int_`), or `_2`, `_3`, … until it is free ([`c_field_names`]);
-//! - states, inputs, derivatives and unknowns are the locals `x_k`, `u_k`, `xd_k`, `y_k`;
+//! - states, inputs, derivatives, unknowns and named outputs are the locals `x_k`, `u_k`,
+//!   `xd_k`, `y_k`, `o_k`;
 //! - the emitter's temporaries are `t0`, `t1`, … and its other locals are fixed names without
 //!   an underscore in second position (`a`, `r`, `dr`, `xd`, `k`), so no user local can equal
 //!   them, a keyword or a `<math.h>` name;
@@ -23,6 +24,7 @@
 mod frame;
 mod functions;
 mod names;
+mod outputs;
 mod syntax;
 
 pub use names::c_field_names;
@@ -153,6 +155,9 @@ impl<'a> Gen<'a> {
         }
         for (d, &s) in def.unknowns.iter().zip(&l.unknowns) {
             names.insert(s, format!("y_{}", d.name));
+        }
+        for o in &l.outputs {
+            names.insert(o.sym, format!("o_{}", o.name));
         }
         Self {
             sys,

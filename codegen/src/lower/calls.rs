@@ -6,7 +6,6 @@ use super::suggest::{did_you_mean, find_ident};
 use super::walk::{Lower, span_key};
 use super::{Requirement, plural};
 use crate::ast::*;
-use crate::diff::Differentiator;
 use crate::expr::{DepCache, ExprId, Func, SymId};
 use proc_macro2::{Ident, Span};
 use std::collections::HashMap;
@@ -220,13 +219,15 @@ impl Lower<'_, '_> {
             }
             LetState::Todo => {
                 self.scope.let_vals[i] = LetState::InProgress;
-                // A model-level let sees no function-local names.
+                // A model-level let sees no function-local names, and is no virtual work.
                 let saved = std::mem::take(&mut self.scope.scopes);
+                let in_vw = std::mem::take(&mut self.lag.in_virtual_work);
                 let m = self.m;
                 self.scope.let_stack.push(i);
                 let v = self.expr(&m.lets[i].value);
                 self.scope.let_stack.pop();
                 self.scope.scopes = saved;
+                self.lag.in_virtual_work = in_vw;
                 if self.scope.let_vals[i] == LetState::InProgress {
                     self.scope.let_vals[i] = LetState::Done(v);
                 }
@@ -266,6 +267,8 @@ impl Lower<'_, '_> {
         }
     }
 
+    /// A call: a built-in (`der`, `delta` in a model from energies, `sqrt`, the functions of
+    /// `Func`) with its arity and linearity checks, else a user `fn` ([`Self::user_call`]).
     pub(super) fn call(
         &mut self,
         name: &Ident,
@@ -295,6 +298,22 @@ impl Lower<'_, '_> {
             }
             return self.der(&args[0], span);
         }
+        if s == "delta" && !self.m.coordinates.is_empty() {
+            if !builtin_arity(1, self) {
+                return None;
+            }
+            if !self.lag.in_virtual_work {
+                self.err_range(
+                    span,
+                    end,
+                    "`delta()` is a variation, which only a `virtual_work` statement may contain \
+                     (not a `let`, an energy or a condition): move this term into \
+                     `virtual_work ... * delta(...);`",
+                );
+                return None;
+            }
+            return self.variation(&args[0]);
+        }
         if s == "sqrt" {
             if !builtin_arity(1, self) {
                 return None;
@@ -316,25 +335,16 @@ impl Lower<'_, '_> {
             }
             return Some(self.g.call(f, a));
         }
+        self.user_call(name, args)
+    }
+
+    /// A call of a user `fn`: resolved (with "did you mean" for an unknown name), its arity and
+    /// recursion checked, then inlined with its arguments bound (once per argument values and
+    /// outermost call site).
+    fn user_call(&mut self, name: &Ident, args: &[Expr]) -> Option<ExprId> {
+        let s = name.to_string();
         let Some(f) = self.scope.fns.get(&s).copied() else {
-            let builtins = [
-                "sin", "cos", "tan", "atan", "exp", "ln", "sqrt", "abs", "sign", "der",
-            ];
-            let cands = builtins
-                .into_iter()
-                .chain(self.inline.fn_names.iter().map(String::as_str));
-            let hint = match did_you_mean(&s, cands) {
-                Some(best) => format!("did you mean `{best}`? Otherwise define"),
-                None => "define".to_string(),
-            };
-            self.err(
-                name.span(),
-                format!(
-                    "unknown function `{s}`: {hint} it with `fn {s}(...) {{ ... }}`; the built-in \
-                     functions are {}",
-                    builtins.join(", ")
-                ),
-            );
+            self.unknown_function(name);
             return None;
         };
         if crate::parse::is_placeholder(&f.body.value) {
@@ -407,6 +417,29 @@ impl Lower<'_, '_> {
         v
     }
 
+    /// Reports a call of a function that is neither built in nor defined, with "did you mean".
+    fn unknown_function(&mut self, name: &Ident) {
+        let s = name.to_string();
+        let builtins = [
+            "sin", "cos", "tan", "atan", "exp", "ln", "sqrt", "abs", "sign", "der",
+        ];
+        let cands = builtins
+            .into_iter()
+            .chain(self.inline.fn_names.iter().map(String::as_str));
+        let hint = match did_you_mean(&s, cands) {
+            Some(best) => format!("did you mean `{best}`? Otherwise define"),
+            None => "define".to_string(),
+        };
+        self.err(
+            name.span(),
+            format!(
+                "unknown function `{s}`: {hint} it with `fn {s}(...) {{ ... }}`; the built-in \
+                 functions are {}",
+                builtins.join(", ")
+            ),
+        );
+    }
+
     pub(super) fn der(&mut self, arg: &Expr, span: Span) -> Option<ExprId> {
         let e = self.expr(arg)?;
         if self.u(e) {
@@ -446,16 +479,8 @@ impl Lower<'_, '_> {
             self.err_range(arg.span, arg.end, msg);
             return None;
         }
-        let mut terms = Vec::new();
-        for i in 0..self.syms.states.len() {
-            let mut d = Differentiator::new(self.syms.states[i]);
-            let de = d.diff(&mut self.g, e);
-            if !self.g.is_num(de, 0.0) {
-                let ds = self.g.sym(self.syms.ders[i]);
-                terms.push(self.g.mul(&[de, ds]));
-            }
-        }
+        let d = self.time_derivative(e);
         let _ = span;
-        Some(self.g.add(&terms))
+        Some(d)
     }
 }

@@ -10,6 +10,7 @@
 //! arguments is not inlined again, so the work stays near linear in the model's size.
 
 mod calls;
+pub mod lagrange;
 mod suggest;
 mod walk;
 
@@ -97,6 +98,22 @@ pub struct Lowered {
     pub requires: Vec<Requirement>,
     /// State groups, by state index.
     pub groups: Vec<(String, Vec<usize>)>,
+    /// The named outputs (`output NAME = expr;`), in source order.
+    pub outputs: Vec<LoweredOutput>,
+}
+
+/// A named output, lowered: `value` is an expression in the parameters, states, inputs,
+/// derivatives `der(state)` and unknowns.
+#[derive(Clone, Debug)]
+pub struct LoweredOutput {
+    /// The output's name.
+    pub name: String,
+    /// Its doc comment (often `description [unit]`).
+    pub doc: String,
+    /// A symbol of its own (named like the output), by which the emitters bind its value.
+    pub sym: SymId,
+    /// Its value.
+    pub value: ExprId,
 }
 
 /// Checks `src` and lowers it; `None` if any error was recorded in `diags`.
@@ -106,8 +123,17 @@ pub struct Lowered {
 /// arity, linearity, recursion, finiteness) are checked while lowering, in [`walk`] and
 /// [`calls`].
 pub fn lower(src: &ModelSource, diags: &mut Diagnostics) -> Option<Lowered> {
-    let m = &src.model;
     let start = diags.count();
+    let lagrangian = lagrange::is_lagrangian(&src.model);
+    lagrange::check_energies_have_coordinates(&src.model, diags);
+    let with_states;
+    let src = if lagrangian {
+        with_states = lagrange::with_velocity_states(src, diags);
+        &with_states
+    } else {
+        src
+    };
+    let m = &src.model;
     // Identifier rules (reserved `_` prefix, ASCII, keywords, model name): crate::names.
     crate::names::check(src, diags);
     let decl = check_declarations(src, diags);
@@ -115,25 +141,57 @@ pub fn lower(src: &ModelSource, diags: &mut Diagnostics) -> Option<Lowered> {
     let syms = Symbols::new(m, &mut g);
     let speed = check_speed(m, &decl.names, diags);
     let mut lw = Lower::new(g, diags, m, &decl, syms.clone());
-    let (residuals, incomplete) = lw.lower_all();
-    check_equation_count(m, lw.diags);
+    let (mut residuals, incomplete) = lw.lower_all();
+    let mut lag_rows = None;
+    if lagrangian {
+        lag_rows = lw.lagrange();
+        if let Some(rows) = &lag_rows {
+            residuals = rows.residuals.clone();
+        }
+    } else if !src.incomplete {
+        check_equation_count(m, lw.diags);
+    }
     check_has_states(m, lw.diags);
     // Every unknown must appear (known only when every equation lowered).
     if !incomplete {
         check_unknowns_appear(m, &lw.g, &syms.unknowns, &residuals, lw.diags);
     }
     let requires = lw.requires;
-    let g = lw.g;
-    let groups = check_groups(m, &decl.names, diags);
+    let output_values = std::mem::take(&mut lw.output_values);
+    let mut g = lw.g;
+    let mut groups = check_groups(m, &decl.names, diags);
+    check_outputs(m, &decl.names, diags);
     if diags.count() > start {
         return None;
     }
+    let (mut def, mut states, mut ders) = (m.clone(), syms.states, syms.ders);
+    if let Some(rows) = &lag_rows {
+        let keep = lagrange::finish(&mut def, &mut states, &mut ders, rows);
+        groups = lagrange::renumber_groups(m, groups, &keep, diags);
+        if diags.count() > start {
+            return None;
+        }
+    }
+    let outputs = m
+        .outputs
+        .iter()
+        .zip(output_values)
+        .filter_map(|(o, v)| {
+            Some(LoweredOutput {
+                name: o.name.to_string(),
+                doc: o.doc.clone(),
+                sym: g.sym_id(&o.name.to_string()),
+                value: v?,
+            })
+        })
+        .collect();
     Some(Lowered {
-        def: m.clone(),
+        outputs,
+        def,
         speed,
         graph: g,
-        states: syms.states,
-        ders: syms.ders,
+        states,
+        ders,
         inputs: syms.inputs,
         params: syms.params,
         unknowns: syms.unknowns,
@@ -164,6 +222,9 @@ pub(crate) struct Symbols {
     pub states: Vec<SymId>,
     /// `der(state)`, in state order.
     pub ders: Vec<SymId>,
+    /// What `der()` makes of each state, in state order: its derivative symbol, or for a
+    /// coordinate `q` of a model written from energies, its velocity state `q_dot`.
+    pub rates: Vec<SymId>,
     pub inputs: Vec<SymId>,
     pub unknowns: Vec<SymId>,
     /// The derivatives, then the unknowns: what every equation must be linear in.
@@ -189,10 +250,19 @@ impl Symbols {
             .map(|d| g.sym_id(&d.name.to_string()))
             .collect();
         let z_syms = ders.iter().chain(&unknowns).copied().collect();
+        // Coordinates come as pairs (q, q_dot) (lagrange::with_velocity_states): der(q) is q_dot.
+        let rates = if m.coordinates.is_empty() {
+            ders.clone()
+        } else {
+            (0..states.len())
+                .map(|i| if i % 2 == 0 { states[i + 1] } else { ders[i] })
+                .collect()
+        };
         Self {
             params,
             states,
             ders,
+            rates,
             inputs,
             unknowns,
             z_syms,
@@ -426,9 +496,9 @@ fn check_groups(
     names: &HashMap<String, (Role, Span)>,
     diags: &mut Diagnostics,
 ) -> Vec<(String, Vec<usize>)> {
-    let group = |(name, sts): &(Ident, Vec<Ident>), diags: &mut Diagnostics| {
+    let group = |(name, sts): &(Ident, Vec<Decl>), diags: &mut Diagnostics| {
         let mut idx = Vec::new();
-        for s in sts {
+        for s in sts.iter().map(|d| &d.name) {
             let Some(i) = m.states.iter().position(|d| d.name == *s) else {
                 let what = match names.get(&s.to_string()) {
                     Some((role, _)) => format!("{}, not a state", role.noun()),
@@ -447,6 +517,35 @@ fn check_groups(
         Some((name.to_string(), idx))
     };
     m.groups.iter().filter_map(|g| group(g, diags)).collect()
+}
+
+/// Rule: an output's name is its own: not declared twice as an output, and not the name of a
+/// state (nor of a parameter, input, unknown, const or `fn`), so that `y` in a table of
+/// outputs and states means one thing. An output may take the name of a `let` (publishing a
+/// definition: `output ay1 = ay1;`).
+fn check_outputs(m: &ModelDef, names: &HashMap<String, (Role, Span)>, diags: &mut Diagnostics) {
+    for (i, o) in m.outputs.iter().enumerate() {
+        let s = o.name.to_string();
+        if m.outputs[..i].iter().any(|p| p.name == s) {
+            diags.error(
+                o.name.span(),
+                format!("output `{s}` is declared twice: remove one of them or rename it"),
+            );
+        } else if let Some((role, _)) = names.get(&s).filter(|(r, _)| *r != Role::Let) {
+            let fix = if *role == Role::State {
+                format!(
+                    "a state is already an output of the simulation; name the output \
+                     differently (e.g. `{s}_out`)"
+                )
+            } else {
+                format!("give the output another name (e.g. `{s}_out`)")
+            };
+            diags.error(
+                o.name.span(),
+                format!("output `{s}` has the name of {} `{s}`: {fix}", role.noun()),
+            );
+        }
+    }
 }
 
 pub(crate) fn plural(n: usize) -> &'static str {

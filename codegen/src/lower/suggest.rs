@@ -13,6 +13,8 @@ fn find_ident_in(e: &Expr, name: &str) -> Option<Span> {
     match &e.kind {
         ExprKind::Ident(id) if id == name => Some(id.span()),
         ExprKind::Num(_) | ExprKind::Ident(_) | ExprKind::Error => None,
+        ExprKind::Index(_, a) => find_ident(a, name),
+        ExprKind::Sum(s) => find_ident(&s.body, name),
         ExprKind::Neg(a) => find_ident(a, name),
         ExprKind::Bin(_, a, b) => find_ident(a, name).or_else(|| find_ident(b, name)),
         ExprKind::Call(_, args) => args.iter().find_map(|a| find_ident(a, name)),

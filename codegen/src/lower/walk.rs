@@ -93,6 +93,14 @@ pub(super) struct Lower<'a, 'd> {
     pub report: Reporting,
     /// The `require` conditions found so far, deduplicated.
     pub requires: Vec<Requirement>,
+    /// The variations of a model written from energies.
+    pub lag: super::lagrange::LagrangeScope,
+    /// Whether an output is being lowered: an output `y = g(x, ẋ, u)` may use the
+    /// derivatives nonlinearly (it is evaluated, not solved for), so no linearity error.
+    pub in_output: bool,
+    /// The value of each `output`, in source order (`None`: it did not lower), filled by
+    /// [`Lower::lower_all`].
+    pub output_values: Vec<Option<ExprId>>,
 }
 
 /// Where a span is, comparable (`Span` itself is not).
@@ -132,7 +140,17 @@ impl<'a, 'd> Lower<'a, 'd> {
             globals.insert(id.to_string(), Global::Const(i));
         }
         let deps = Deps::new(&g, &syms);
+        let mut g = g;
+        let lag = super::lagrange::LagrangeScope {
+            deltas: m
+                .coordinates
+                .iter()
+                .map(|q| g.sym_id(&format!("delta({})", q.name)))
+                .collect(),
+            in_virtual_work: false,
+        };
         Self {
+            lag,
             g,
             diags,
             m,
@@ -160,6 +178,8 @@ impl<'a, 'd> Lower<'a, 'd> {
                 all_names: decl.order.clone(),
             },
             requires: Vec::new(),
+            in_output: false,
+            output_values: Vec::new(),
         }
     }
 
@@ -179,6 +199,11 @@ impl<'a, 'd> Lower<'a, 'd> {
                 _ => incomplete = true,
             }
         }
+        // After the equations, so a `let` they use is checked for linearity there; one only
+        // an output uses may use the derivatives nonlinearly.
+        self.in_output = true;
+        self.output_values = m.outputs.iter().map(|o| self.expr(&o.value)).collect();
+        self.in_output = false;
         for r in &m.requires {
             self.require(r);
         }
@@ -189,6 +214,7 @@ impl<'a, 'd> Lower<'a, 'd> {
             self.const_value(i, id.span());
         }
         // Likewise check the functions no equation calls, then forget what that added.
+        // (Outputs are lowered before, so a function only an output calls counts as called.)
         self.check_uncalled_fns();
         (residuals, incomplete)
     }
@@ -263,6 +289,9 @@ impl<'a, 'd> Lower<'a, 'd> {
     /// "`der(v)` ..." (e.g. "is raised to a power"). Inside an inlined `fn`, the error is put on
     /// the outermost call, where the user's equation is.
     pub(super) fn nonlinear(&mut self, (span, end): (Span, Span), e: ExprId, how: &str) {
+        if self.in_output {
+            return;
+        }
         let name = self.z_name(e);
         let kind = if self.z_is_der(e) {
             "the derivatives of the states"
@@ -464,6 +493,15 @@ impl<'a, 'd> Lower<'a, 'd> {
                 Some(self.g.switch(c, t, zero, f))
             }
             ExprKind::Call(name, args) => self.call(name, args, e.span, e.end),
+            // Written out by `crate::families::expand` before lowering; a tree that skipped
+            // the expansion gets an error, not a panic.
+            ExprKind::Index(..) | ExprKind::Sum(..) => {
+                self.err(
+                    e.span,
+                    "internal: an indexed name or `sum` reached lowering unexpanded (call                      `families::expand` first)",
+                );
+                None
+            }
         }
     }
 

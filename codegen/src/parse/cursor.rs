@@ -100,6 +100,23 @@ impl Cursor {
             && matches!(self.toks.get(self.pos + 1), Some(TokenTree::Punct(p)) if p.as_char() == b)
     }
 
+    /// Whether `..` (of `a..=b` or a mistaken `a..b`) is at the cursor.
+    pub(super) fn peek_dotdot(&self) -> bool {
+        self.peek_punct2('.', '.')
+    }
+
+    /// Eats `..=` if it is at the cursor.
+    pub(super) fn eat_dotdoteq(&mut self) -> bool {
+        let eq =
+            matches!(self.toks.get(self.pos + 2), Some(TokenTree::Punct(p)) if p.as_char() == '=');
+        if self.peek_dotdot() && eq {
+            self.pos += 3;
+            true
+        } else {
+            false
+        }
+    }
+
     pub(super) fn peek_eqeq(&self) -> bool {
         self.peek_punct2('=', '=')
     }

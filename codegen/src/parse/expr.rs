@@ -20,7 +20,11 @@ pub(super) fn parse_block(
         if c.peek_ident("let") {
             c.next();
             if let Some((name, value)) = parse_binding(&mut c, diags, "let") {
-                lets.push(Let { name, value });
+                lets.push(Let {
+                    name,
+                    index: None,
+                    value,
+                });
             }
             continue;
         }
@@ -252,6 +256,33 @@ pub(super) fn parse_primary_inner(c: &mut Cursor, diags: &mut Diagnostics) -> Op
         }
         Some(TokenTree::Ident(id)) => {
             if let Some(TokenTree::Group(g)) = c.peek()
+                && g.delimiter() == Delimiter::Bracket
+            {
+                // `name[e]`: a member of a family.
+                let g = g.clone();
+                c.next();
+                let index = parse_bracketed(&g, diags, c.depth)?;
+                return Some(Expr {
+                    kind: ExprKind::Index(id, Box::new(index)),
+                    span,
+                    end: g.span_close(),
+                });
+            }
+            if id == "sum"
+                && let Some(TokenTree::Group(g)) = c.peek()
+                && g.delimiter() == Delimiter::Parenthesis
+                && is_sum_args(g)
+            {
+                let g = g.clone();
+                c.next();
+                let sum = parse_sum(&g, diags, c.depth)?;
+                return Some(Expr {
+                    kind: ExprKind::Sum(Box::new(sum)),
+                    span,
+                    end: g.span_close(),
+                });
+            }
+            if let Some(TokenTree::Group(g)) = c.peek()
                 && g.delimiter() == Delimiter::Parenthesis
             {
                 let g = g.clone();
@@ -324,6 +355,112 @@ pub(super) fn parse_args(
     Some(out)
 }
 
+/// The one expression inside `[ ... ]` (an index).
+pub(super) fn parse_bracketed(
+    g: &proc_macro2::Group,
+    diags: &mut Diagnostics,
+    depth: u32,
+) -> Option<Expr> {
+    let mut inner = Cursor::nested(g.stream(), depth);
+    if inner.at_end() {
+        diags.error(
+            g.span(),
+            "empty index: write the member's index, e.g. `m[1]` or `m[i + 1]`",
+        );
+        return None;
+    }
+    let e = parse_expr(&mut inner, diags, 0)?;
+    if !inner.at_end() {
+        let s = inner.span();
+        diags.error(
+            s,
+            "unexpected token in this index (one integer expression, e.g. `m[i + 1]`)",
+        );
+        return None;
+    }
+    Some(e)
+}
+
+/// An inclusive range `lo..=hi` at the cursor.
+pub(super) fn parse_range(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Range> {
+    let lo = parse_expr(c, diags, 0)?;
+    if !c.eat_dotdoteq() {
+        let s = c.span();
+        if !c.peek_dotdot() {
+            diags.error(
+                s,
+                "expected `..=` in this range: write `a..=b`, e.g. `1..=N`",
+            );
+            return None;
+        }
+        diags.error(
+            s,
+            "ranges are inclusive and written `a..=b` (`1..=N` is 1, 2, …, N): add `=` after \
+             `..`",
+        );
+        // Recovered as Rust's `a..b`, `a..=b-1`, so the members used give no follow-on errors.
+        c.next();
+        c.next();
+        let hi = parse_expr(c, diags, 0)?;
+        let (span, end) = (hi.span, hi.end);
+        let one = Expr {
+            kind: ExprKind::Num(1.0),
+            span,
+            end,
+        };
+        let hi = Expr {
+            kind: ExprKind::Bin(BinOp::Sub, Box::new(hi), Box::new(one)),
+            span,
+            end,
+        };
+        return Some(Range { lo, hi });
+    }
+    let hi = parse_expr(c, diags, 0)?;
+    Some(Range { lo, hi })
+}
+
+/// Whether the arguments of `sum( ... )` are `i in ...` (else `sum` is an ordinary call).
+fn is_sum_args(g: &proc_macro2::Group) -> bool {
+    let mut it = g.stream().into_iter();
+    matches!(
+        (it.next(), it.next()),
+        (Some(TokenTree::Ident(_)), Some(TokenTree::Ident(k))) if k == "in"
+    )
+}
+
+/// `i in a..=b, EXPR` inside `sum( ... )`.
+fn parse_sum(g: &proc_macro2::Group, diags: &mut Diagnostics, depth: u32) -> Option<Sum> {
+    let mut c = Cursor::nested(g.stream(), depth);
+    let var = c.ident(diags, "the summation index")?;
+    c.next(); // `in`, checked by is_sum_args
+    let range = parse_range(&mut c, diags)?;
+    if !c.eat_punct(',') {
+        let s = c.span();
+        diags.error(
+            s,
+            "expected `,` after the range: `sum(i in 1..=N, expression)`",
+        );
+        return None;
+    }
+    if c.at_end() {
+        diags.error(
+            g.span_close(),
+            "`sum` needs a summand after the range: `sum(i in 1..=N, expression)`",
+        );
+        return None;
+    }
+    let body = parse_expr(&mut c, diags, 0)?;
+    if !c.at_end() {
+        let s = c.span();
+        diags.error(
+            s,
+            "unexpected token after the summand (a missing operator?)",
+        );
+        return None;
+    }
+    Some(Sum { var, range, body })
+}
+
 /// The value of a string literal token, if it is one (plain `"..."` only).
 pub(super) fn string_literal(l: &proc_macro2::Literal) -> Option<String> {
     let s = l.to_string();
@@ -376,7 +513,22 @@ pub(super) fn number_literal(l: &proc_macro2::Literal) -> Option<f64> {
 
 /// Keywords that begin a statement in a model body.
 pub(super) const STATEMENT_KEYWORDS: &[&str] = &[
-    "params", "states", "inputs", "unknowns", "speed", "group", "const", "let", "fn", "require",
+    "params",
+    "states",
+    "inputs",
+    "unknowns",
+    "speed",
+    "group",
+    "const",
+    "let",
+    "fn",
+    "require",
+    "for",
+    "coordinates",
+    "kinetic",
+    "potential",
+    "dissipation",
+    "virtual_work",
 ];
 
 /// An expression that stands for one that did not parse (its error is already recorded): an

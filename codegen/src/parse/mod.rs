@@ -16,7 +16,10 @@ pub(crate) use expr::parse_standalone_expr;
 use crate::ast::*;
 use crate::diag::Diagnostics;
 use cursor::Cursor;
-use expr::{parse_block, parse_cond, parse_expr, placeholder_expr, string_literal};
+use expr::{
+    parse_block, parse_bracketed, parse_cond, parse_expr, parse_range, placeholder_expr,
+    string_literal,
+};
 use proc_macro2::{Delimiter, Ident, Span, TokenStream, TokenTree};
 
 /// The deepest nesting of one expression the parser accepts: parentheses, call arguments, `if`
@@ -31,8 +34,48 @@ pub const MAX_NESTING: u32 = 256;
 pub type Resolver<'a> = dyn FnMut(&str) -> Result<TokenStream, String> + 'a;
 
 /// Parses a model source: `include "file";` lines, top-level `fn`s, then one
-/// `[pub] model Name { ... }`.
+/// `[pub] model Name { ... }`; families, `for`s and `sum`s come out expanded
+/// ([`crate::families`]).
 pub fn parse_source(
+    tokens: TokenStream,
+    resolve: &mut Resolver<'_>,
+    diags: &mut Diagnostics,
+) -> Option<ModelSource> {
+    parse_source_with(tokens, resolve, &[], diags)
+}
+
+/// [`parse_source`] with new values for some of the model's `const`s (a tool's
+/// `--const N=4`), applied after those of `include ... with`.
+pub fn parse_source_with(
+    tokens: TokenStream,
+    resolve: &mut Resolver<'_>,
+    consts: &[(String, f64)],
+    diags: &mut Diagnostics,
+) -> Option<ModelSource> {
+    let mut src = parse_unexpanded(tokens, resolve, diags)?;
+    for (name, v) in consts {
+        let span = Span::call_site();
+        let is_ident = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
+            && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+        if !is_ident {
+            diags.error(
+                span,
+                format!("`{name}` cannot name a `const` (a name is a letter, then letters, digits or `_`): give the name of one of the model's consts"),
+            );
+            continue;
+        }
+        let value = Expr {
+            kind: ExprKind::Num(*v),
+            span,
+            end: span,
+        };
+        src.overrides.push((Ident::new(name, span), value));
+    }
+    Some(crate::families::expand(src, diags))
+}
+
+/// The syntax tree as written (families and `for`s not yet expanded).
+pub fn parse_unexpanded(
     tokens: TokenStream,
     resolve: &mut Resolver<'_>,
     diags: &mut Diagnostics,
@@ -41,13 +84,17 @@ pub fn parse_source(
     let mut includes = Vec::new();
     let mut model = None;
     let mut stack = IncludeStack::default();
+    let mut overrides = Vec::new();
     parse_items(
         tokens,
         resolve,
         diags,
-        &mut fns,
-        &mut includes,
-        &mut model,
+        &mut Items {
+            fns: &mut fns,
+            includes: &mut includes,
+            model: &mut model,
+            overrides: &mut overrides,
+        },
         &mut stack,
     );
     match model {
@@ -55,6 +102,8 @@ pub fn parse_source(
             fns,
             model,
             includes,
+            overrides,
+            incomplete: false,
         }),
         None => {
             if !diags.has_errors() {
@@ -80,15 +129,67 @@ struct IncludeStack {
     stopped: bool,
 }
 
+/// What the top level of a source collects.
+struct Items<'a> {
+    fns: &'a mut Vec<FnDef>,
+    includes: &'a mut Vec<String>,
+    model: &'a mut Option<ModelDef>,
+    overrides: &'a mut Vec<(Ident, Expr)>,
+}
+
+/// `with N = 4, M = 2 as Name` after `include "file"`: new values for the included model's
+/// consts, and a new name for it.
+#[derive(Default)]
+struct Instance {
+    consts: Vec<(Ident, Expr)>,
+    rename: Option<Ident>,
+    span: Option<Span>,
+}
+
+fn parse_instance(c: &mut Cursor, diags: &mut Diagnostics) -> Instance {
+    let mut inst = Instance::default();
+    if c.peek_ident("with") {
+        inst.span = Some(c.span());
+        c.next();
+        while let Some(id) = c.ident(diags, "a const's name after `with`: `with N = 4`") {
+            if !c.eat_punct('=') {
+                let s = c.span();
+                diags.error(s, format!("expected `=` after `{id}`: `with {id} = 4`"));
+                break;
+            }
+            let Some(e) = parse_expr(c, diags, 0) else {
+                break;
+            };
+            inst.consts.push((id, e));
+            if !c.eat_punct(',') {
+                break;
+            }
+        }
+    }
+    if c.peek_ident("as") {
+        inst.span.get_or_insert(c.span());
+        c.next();
+        inst.rename = c.ident(
+            diags,
+            "the instance's model name after `as`: `as RoadTrain4`",
+        );
+    }
+    inst
+}
+
 fn parse_items(
     tokens: TokenStream,
     resolve: &mut Resolver<'_>,
     diags: &mut Diagnostics,
-    fns: &mut Vec<FnDef>,
-    includes: &mut Vec<String>,
-    model: &mut Option<ModelDef>,
+    items: &mut Items<'_>,
     stack: &mut IncludeStack,
 ) {
+    let Items {
+        fns,
+        includes,
+        model,
+        overrides,
+    } = items;
     let mut c = Cursor::new(tokens);
     loop {
         let doc = c.docs();
@@ -107,6 +208,7 @@ fn parse_items(
                             continue;
                         }
                     };
+                    let inst = parse_instance(&mut c, diags);
                     c.expect_semi(diags, "after `include \"...\"`");
                     if stack.stopped {
                         continue;
@@ -141,9 +243,17 @@ fn parse_items(
                     match resolve(&path) {
                         Ok(ts) => {
                             includes.push(path.clone());
-                            stack.paths.push(path);
-                            parse_items(ts, resolve, diags, fns, includes, model, stack);
+                            stack.paths.push(path.clone());
+                            let had_model = model.is_some();
+                            let mut inner = Items {
+                                fns,
+                                includes,
+                                model,
+                                overrides,
+                            };
+                            parse_items(ts, resolve, diags, &mut inner, stack);
                             stack.paths.pop();
+                            apply_instance(inst, &path, had_model, model, overrides, diags);
                         }
                         Err(e) => diags.error(l.span(), format!("cannot include `{path}`: {e}")),
                     }
@@ -173,7 +283,7 @@ fn parse_items(
                     if model.is_some() {
                         diags.error(m.name.span(), "only one model per `model!` or file");
                     } else {
-                        *model = Some(m);
+                        **model = Some(m);
                     }
                 }
                 _ => diags.error(name.span(), "expected `{ ... }` after the model name"),
@@ -186,6 +296,34 @@ fn parse_items(
             "expected `model Name { ... }`, `fn`, or `include \"file\";` at the top level",
         );
         return;
+    }
+}
+
+/// Gives the model an included file just defined the consts and the name of `inst`.
+fn apply_instance(
+    inst: Instance,
+    path: &str,
+    had_model: bool,
+    model: &mut Option<ModelDef>,
+    overrides: &mut Vec<(Ident, Expr)>,
+    diags: &mut Diagnostics,
+) {
+    let Some(span) = inst.span else {
+        return;
+    };
+    match model {
+        Some(m) if !had_model => {
+            overrides.extend(inst.consts);
+            if let Some(name) = inst.rename {
+                m.name = name;
+            }
+        }
+        _ => diags.error(
+            span,
+            format!(
+                "`{path}` defines no model, so `with`/`as` have nothing to apply to: include a                  model file, or drop `with ...`/`as ...`"
+            ),
+        ),
     }
 }
 
@@ -212,15 +350,30 @@ fn parse_model_body(
         lets: vec![],
         requires: vec![],
         equations: vec![],
+        coordinates: vec![],
+        energies: vec![],
+        fors: vec![],
+        outputs: vec![],
         body_span,
     };
     let mut c = Cursor::new(body);
     loop {
-        let _doc = c.docs();
+        let doc = c.docs();
         if c.at_end() {
             break;
         }
-        let list_kw = ["params", "states", "inputs", "unknowns"];
+        if c.peek_ident("output") && c.peek2_is_ident() {
+            c.next();
+            if let Some((name, value)) = parse_binding(&mut c, diags, "output") {
+                m.outputs.push(crate::ast::OutputDef {
+                    doc: doc.join("\n"),
+                    name,
+                    value,
+                });
+            }
+            continue;
+        }
+        let list_kw = ["params", "states", "inputs", "unknowns", "coordinates"];
         if let Some(kw) = list_kw
             .iter()
             .find(|k| c.peek_ident(k) && c.peek2_is_brace())
@@ -234,6 +387,7 @@ fn parse_model_body(
                 "params" => m.params.extend(decls),
                 "states" => m.states.extend(decls),
                 "inputs" => m.inputs.extend(decls),
+                "coordinates" => m.coordinates.extend(decls),
                 _ => m.unknowns.extend(decls),
             }
             continue;
@@ -257,10 +411,7 @@ fn parse_model_body(
             };
             match c.next() {
                 Some(TokenTree::Group(g)) if g.delimiter() == Delimiter::Brace => {
-                    let names = parse_decl_list(g.stream(), diags)
-                        .into_iter()
-                        .map(|d| d.name)
-                        .collect();
+                    let names = parse_decl_list(g.stream(), diags);
                     m.groups.push((id, names));
                 }
                 _ => diags.error(id.span(), "expected `{ state, ... }` after the group name"),
@@ -274,13 +425,6 @@ fn parse_model_body(
             }
             continue;
         }
-        if c.peek_ident("let") {
-            c.next();
-            if let Some((name, value)) = parse_binding(&mut c, diags, "let") {
-                m.lets.push(Let { name, value });
-            }
-            continue;
-        }
         if c.peek_ident("fn") {
             c.next();
             if let Some(f) = parse_fn(&mut c, diags) {
@@ -288,20 +432,165 @@ fn parse_model_body(
             }
             continue;
         }
-        if c.peek_require() {
-            let span = c.span();
-            c.next();
-            if let Some(r) = parse_require(&mut c, diags, span) {
-                m.requires.push(r);
+        match parse_statement(&mut c, diags) {
+            Some(Stmt::Let(l)) => m.lets.push(l),
+            Some(Stmt::Require(r)) => m.requires.push(r),
+            Some(Stmt::Equation(e)) => m.equations.push(e),
+            Some(Stmt::Energy(e)) => m.energies.push(e),
+            Some(Stmt::For(f)) => {
+                let at = StmtPos {
+                    lets: m.lets.len(),
+                    requires: m.requires.len(),
+                    equations: m.equations.len(),
+                    energies: m.energies.len(),
+                };
+                m.fors.push((at, f));
             }
-            continue;
-        }
-        // An equation.
-        if let Some(eq) = parse_equation(&mut c, diags) {
-            m.equations.push(eq);
+            None => {}
         }
     }
     m
+}
+
+/// One statement that a `for` may repeat, at the cursor: `let`, `require`, `for` or an
+/// equation (also at model level, after the declarations are tried).
+fn parse_statement(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Stmt> {
+    if c.peek_ident("let") {
+        c.next();
+        return parse_let(c, diags).map(Stmt::Let);
+    }
+    if c.peek_require() {
+        let span = c.span();
+        c.next();
+        return parse_require(c, diags, span).map(Stmt::Require);
+    }
+    if c.peek_ident("for") {
+        c.next();
+        return parse_for(c, diags).map(Stmt::For);
+    }
+    // `kinetic EXPR;` etc.: a keyword, then an expression with no `=` in the statement
+    // (a name `kinetic` in an equation stays a name).
+    if let Some(TokenTree::Ident(kw)) = c.peek()
+        && let Some(kind) = EnergyKind::from_keyword(&kw.to_string())
+        && !c.statement_has_eq()
+    {
+        let span = kw.span();
+        c.next();
+        return match parse_expr(c, diags, 0) {
+            Some(value) => {
+                c.end_statement(diags, &format!("this `{}`", kind.keyword()));
+                Some(Stmt::Energy(Energy { kind, value, span }))
+            }
+            None => {
+                c.skip_statement();
+                None
+            }
+        };
+    }
+    parse_equation(c, diags).map(Stmt::Equation)
+}
+
+/// `let name = e;` or `let name[i] = e;` after `let`.
+fn parse_let(c: &mut Cursor, diags: &mut Diagnostics) -> Option<Let> {
+    let index = match c.toks.get(c.pos + 1) {
+        Some(TokenTree::Group(g)) if g.delimiter() == Delimiter::Bracket => {
+            let g = g.clone();
+            let name = c.ident(diags, "a name after `let`")?;
+            c.next();
+            let index = match parse_bracketed(&g, diags, 0) {
+                Some(e) => e,
+                None => placeholder_expr(g.span()),
+            };
+            // Reassemble `name = value` for the shared binding parser.
+            let rest: TokenStream = std::iter::once(TokenTree::Ident(name))
+                .chain(c.toks[c.pos..].iter().cloned())
+                .collect();
+            let mut inner = Cursor::new(rest);
+            let binding = parse_binding(&mut inner, diags, "let");
+            c.pos += inner.pos - 1;
+            let (name, value) = binding?;
+            return Some(Let {
+                name,
+                index: Some(Box::new(index)),
+                value,
+            });
+        }
+        _ => None,
+    };
+    let (name, value) = parse_binding(c, diags, "let")?;
+    Some(Let { name, index, value })
+}
+
+/// `i in a..=b { statements }` after `for`.
+fn parse_for(c: &mut Cursor, diags: &mut Diagnostics) -> Option<For> {
+    let Some(var) = c.ident(
+        diags,
+        "a loop variable after `for`: `for i in 1..=N { ... }`",
+    ) else {
+        c.skip_statement();
+        return None;
+    };
+    if !c.eat_ident("in") {
+        let s = c.span();
+        diags.error(
+            s,
+            format!("expected `in` after `for {var}`: `for {var} in 1..=N {{ ... }}`"),
+        );
+        c.skip_statement();
+        return None;
+    }
+    let Some(range) = parse_range(c, diags) else {
+        skip_to_brace(c);
+        return None;
+    };
+    match c.next() {
+        Some(TokenTree::Group(g)) if g.delimiter() == Delimiter::Brace => {
+            let mut inner = Cursor::new(g.stream());
+            let mut body = Vec::new();
+            loop {
+                let _doc = inner.docs();
+                if inner.at_end() {
+                    break;
+                }
+                if let Some(kw) = [
+                    "params", "states", "inputs", "unknowns", "speed", "group", "const", "fn",
+                ]
+                .iter()
+                .find(|k| inner.peek_ident(k))
+                {
+                    let s = inner.span();
+                    diags.error(
+                        s,
+                        format!(
+                            "`{kw}` cannot be inside a `for`: a `for` repeats `let`s,                              equations, `require`s and `for`s; declare a family with                              `name[a..=b]` in the list instead"
+                        ),
+                    );
+                    inner.skip_statement();
+                    continue;
+                }
+                if let Some(st) = parse_statement(&mut inner, diags) {
+                    body.push(st);
+                }
+            }
+            Some(For { var, range, body })
+        }
+        t => {
+            diags.error(
+                t.map_or_else(|| c.span_prev(), |t| t.span()),
+                format!("expected `{{ ... }}` after the range: `for {var} in 1..=N {{ ... }}`"),
+            );
+            None
+        }
+    }
+}
+
+/// Skips to just after the next `{ ... }` group at this level (recovery in a `for` header).
+fn skip_to_brace(c: &mut Cursor) {
+    while let Some(t) = c.next() {
+        if matches!(&t, TokenTree::Group(g) if g.delimiter() == Delimiter::Brace) {
+            break;
+        }
+    }
 }
 
 /// An equation `lhs == rhs;` at the cursor. A statement with `=` in it was meant as an
@@ -359,10 +648,33 @@ fn parse_decl_list(ts: TokenStream, diags: &mut Diagnostics) -> Vec<Decl> {
             break;
         }
         match c.next() {
-            Some(TokenTree::Ident(id)) => out.push(Decl {
-                doc: doc.join("\n"),
-                name: id,
-            }),
+            Some(TokenTree::Ident(id)) => {
+                // `name[a..=b]`: a family.
+                let range = match c.peek() {
+                    Some(TokenTree::Group(g)) if g.delimiter() == Delimiter::Bracket => {
+                        let g = g.clone();
+                        c.next();
+                        let mut inner = Cursor::new(g.stream());
+                        let r = parse_range(&mut inner, diags);
+                        if r.is_some() && !inner.at_end() {
+                            let s = inner.span();
+                            diags.error(
+                                s,
+                                "unexpected token after the range: a family is declared                                  `name[a..=b]`",
+                            );
+                        }
+                        // A family whose range did not parse is still declared (as its
+                        // plain name), so its uses give no follow-on errors.
+                        r.map(Box::new)
+                    }
+                    _ => None,
+                };
+                out.push(Decl {
+                    doc: doc.join("\n"),
+                    name: id,
+                    range,
+                });
+            }
             Some(t) => {
                 diags.error(t.span(), "expected a name in this list (`{ a, b, c }`)");
                 continue;

@@ -24,7 +24,9 @@
 //! run time is expected to live until the process ends. Building many models in one process
 //! leaks a few kilobytes per model.
 
+mod build;
 mod compile;
+mod outputs;
 mod program;
 
 pub use program::Program;
@@ -33,11 +35,9 @@ use crate::ast::CmpOp;
 use crate::derive::System;
 use crate::diag::Diagnostics;
 use compile::{Compiler, Layout, matrix_program, vector_program};
-use ctc_runtime::{Model, ModelInfo, ParamError, ParamInfo, StateGroup};
+use ctc_runtime::{Model, ModelInfo, ParamError};
 use proc_macro2::TokenStream;
-use program::Reg;
 use std::cell::RefCell;
-use std::collections::HashMap;
 use std::path::Path;
 use std::str::FromStr;
 
@@ -81,7 +81,17 @@ pub struct RuntimeModel {
     residual: Program,
     jac_x: Program,
     jac_u: Program,
-    /// In evaluation order (reverse elimination order).
+    /// `∂A/∂p_k` (roots `k·n² + i + j·n`) and `∂B_eff/∂p_k` (the same plus `np·n²`) at the
+    /// equilibrium: the emitted `param_derivatives`.
+    param_derivs: Program,
+    /// The output partials `∂g/∂x`, `∂g/∂ẋ`, `∂g/∂u` (`ny × n`, `ny × n`, `ny × nu`,
+    /// column-major roots), the emitted `output_*_partials`.
+    out_partials: [Program; 3],
+    /// Whether some output depends on a derivative (then the output Jacobians add
+    /// `∂g/∂ẋ · ∂f/∂x`).
+    out_uses_ders: bool,
+    /// In evaluation order: the unknowns in reverse elimination order, then the named
+    /// outputs in source order.
     outputs: Vec<OutputStep>,
     checks: Vec<Check>,
     requires: &'static [RequireInfo],
@@ -128,6 +138,16 @@ impl RuntimeModel {
     /// The diagnostics of the source (a tokenizer error, an unreadable include, any error of
     /// the model), as the macro and the generator report them.
     pub fn from_source(src: &str, file: &Path) -> Result<RuntimeModel, Diagnostics> {
+        Self::from_source_with(src, file, &[])
+    }
+
+    /// [`RuntimeModel::from_source`] with new values for some of the model's `const`s
+    /// (`--const N=4`: one template, several sizes).
+    pub fn from_source_with(
+        src: &str,
+        file: &Path,
+        consts: &[(String, f64)],
+    ) -> Result<RuntimeModel, Diagnostics> {
         let tokens = TokenStream::from_str(src).map_err(|e| {
             let mut d = Diagnostics::new();
             d.error(
@@ -142,136 +162,55 @@ impl RuntimeModel {
             .unwrap_or(Path::new("."))
             .to_path_buf();
         let mut resolve = crate::generate::file_resolver(dir);
-        let sys = crate::derive_source(tokens, &mut resolve)?;
+        let sys = crate::derive_source_with(tokens, &mut resolve, consts)?;
         Ok(Self::from_system(&sys))
     }
 
-    /// Compiles a derived system (the one the emitters consume).
+    /// Compiles a derived system (the one the emitters consume): the register layout, one
+    /// program per emitted function, the outputs and checks, and the leaked [`ModelInfo`].
     pub fn from_system(sys: &System) -> RuntimeModel {
         let l = &sys.lowered;
         let g = &l.graph;
-        let def = &l.def;
-        let (n, nu, ny, np) = (
-            l.states.len(),
-            l.inputs.len(),
-            l.unknowns.len(),
-            l.params.len(),
-        );
-        let mut regs = HashMap::new();
-        let mut layout = Layout {
-            np,
-            n,
-            nu,
-            ny,
-            regs: HashMap::new(),
-        };
-        for (k, &s) in l.params.iter().enumerate() {
-            regs.insert(s, (layout.p() + k) as Reg);
-        }
-        for (k, &s) in l.states.iter().enumerate() {
-            regs.insert(s, (layout.x() + k) as Reg);
-        }
-        for (k, &s) in l.inputs.iter().enumerate() {
-            regs.insert(s, (layout.u() + k) as Reg);
-        }
-        for (k, &s) in l.ders.iter().enumerate() {
-            regs.insert(s, (layout.xd() + k) as Reg);
-        }
-        for (k, &s) in l.unknowns.iter().enumerate() {
-            regs.insert(s, (layout.y() + k) as Reg);
-        }
-        layout.regs = regs;
-
+        let layout = build::layout(l);
+        let (n, ny) = (layout.n, layout.ny);
         let mass = matrix_program(g, &layout, &sys.a, n);
         let linear = matrix_program(g, &layout, &sys.b, n);
         let nonlinear = vector_program(g, &layout, &sys.v);
         let residual = vector_program(g, &layout, &sys.rem);
         let jac_x = matrix_program(g, &layout, &sys.drem_dx, n);
         let jac_u = matrix_program(g, &layout, &sys.drem_du, n);
-        let outputs: Vec<OutputStep> = sys
-            .outputs
-            .iter()
-            .rev()
-            .map(|e| OutputStep {
-                prog: Compiler::program(g, &layout, &[(0, e.value)]),
-                reg: layout.y() + e.unknown,
-            })
-            .collect();
-
-        let mut requires = Vec::new();
-        let checks: Vec<Check> = l
-            .requires
-            .iter()
-            .map(|r| {
-                let info = RequireInfo {
-                    param: leak(def.params[r.param].name.to_string()),
-                    condition: leak(r.text.clone()),
-                    reason: leak(r.reason.clone()),
-                };
-                requires.push(info);
-                Check {
-                    prog: Compiler::program(g, &layout, &[(0, r.lhs), (1, r.rhs)]),
-                    op: r.op,
-                    param: r.param,
-                    info,
-                }
-            })
-            .collect();
-
-        // Unit rows of A, found by the emitters' own rule, so the tape solves the same block.
+        let param_derivs = param_derivative_program(sys, &layout);
+        let oj = &sys.output_jacobians;
+        let out_partials = [
+            matrix_program(g, &layout, &oj.dx, ny),
+            matrix_program(g, &layout, &oj.dxd, ny),
+            matrix_program(g, &layout, &oj.du, ny),
+        ];
+        let outputs = build::output_steps(sys, &layout);
+        let (checks, requires) = build::checks(l, &layout);
         let crate::derive::MassBlocks {
             unit,
             other_rows,
             other_cols,
         } = sys.mass.clone();
-
-        let names = |ds: &[crate::ast::Decl]| -> &'static [&'static str] {
-            leak_slice(ds.iter().map(|d| leak(d.name.to_string())).collect())
-        };
-        let states = names(&def.states);
-        let groups: Vec<StateGroup> = l
-            .groups
-            .iter()
-            .map(|(gname, idx)| StateGroup {
-                name: leak(gname.clone()),
-                states: leak_slice(idx.iter().map(|&i| states[i]).collect()),
-            })
-            .collect();
-        let params: Vec<ParamInfo> = def
-            .params
-            .iter()
-            .map(|d| ParamInfo {
-                name: leak(d.name.to_string()),
-                doc: leak(d.doc.clone()),
-            })
-            .collect();
-        let speed = l.speed.map(|i| params[i].name);
-        let doc = def
-            .doc
-            .iter()
-            .map(|l| format!(" {l}"))
-            .collect::<Vec<_>>()
-            .join("\n");
-        let info: &'static ModelInfo = Box::leak(Box::new(ModelInfo {
-            name: leak(def.name.to_string()),
-            doc: leak(doc),
-            states,
-            inputs: names(&def.inputs),
-            params: leak_slice(params),
-            outputs: names(&def.unknowns),
-            speed,
-            groups: leak_slice(groups),
-        }));
-
-        let progs = [&mass, &linear, &nonlinear, &residual, &jac_x, &jac_u];
+        let progs = [
+            &mass,
+            &linear,
+            &nonlinear,
+            &residual,
+            &jac_x,
+            &jac_u,
+            &param_derivs,
+        ];
         let nregs = progs
-            .iter()
+            .into_iter()
+            .chain(&out_partials)
             .map(|p| p.nregs)
             .chain(outputs.iter().map(|o| o.prog.nregs))
             .chain(checks.iter().map(|c| c.prog.nregs))
             .fold(layout.fixed(), usize::max);
         RuntimeModel {
-            info,
+            info: build::model_info(l),
             layout,
             mass,
             linear,
@@ -279,6 +218,9 @@ impl RuntimeModel {
             residual,
             jac_x,
             jac_u,
+            param_derivs,
+            out_uses_ders: oj.uses_ders(g),
+            out_partials,
             outputs,
             checks,
             requires: leak_slice(requires),
@@ -309,6 +251,7 @@ impl RuntimeModel {
             ("residual", self.residual.len()),
             ("residual_jacobian", self.jac_x.len()),
             ("residual_input_jacobian", self.jac_u.len()),
+            ("param_derivatives", self.param_derivs.len()),
             (
                 "outputs",
                 self.outputs.iter().map(|o| o.prog.len()).sum::<usize>(),
@@ -321,7 +264,8 @@ impl RuntimeModel {
         let n = self.layout.n;
         let m = n.max(self.layout.nu).max(1);
         let nd = self.other_rows.len();
-        self.nregs + n + n * n + n * m + nd * nd + nd * m
+        // The last `ny·n + n·m`: the output Jacobians' `∂g/∂ẋ` and `∂f/∂x` (or `∂f/∂u`).
+        self.nregs + n + n * n + n * m + nd * nd + nd * m + self.layout.ny * n + n * m
     }
 
     fn check_lengths(&self, x: &[f64], u: &[f64], p: &[f64]) {
@@ -451,6 +395,21 @@ impl RuntimeModel {
             self.eval_mass(r, out);
         })
     }
+}
+
+/// The emitted `param_derivatives` as one program: root `k·n² + i + j·n` is `∂A_ij/∂p_k`, the
+/// same plus `np·n²` is `∂(B_eff)_ij/∂p_k` (the emitter's roots, in its order, so the same CSE).
+fn param_derivative_program(sys: &System, layout: &Layout) -> Program {
+    let (n, np) = (layout.n, layout.np);
+    let len = np * n * n;
+    let g = &sys.lowered.graph;
+    let roots: Vec<(usize, crate::expr::ExprId)> = sys
+        .param_derivatives
+        .nonzero(g)
+        .into_iter()
+        .map(|(which, k, i, j, e)| (which * len + k * n * n + i + j * n, e))
+        .collect();
+    Compiler::program(g, layout, &roots)
 }
 
 /// Solves `L U X = P B` in place of `b` (`nd × m`, column-major) after factorising `a`
@@ -635,5 +594,32 @@ impl Model for RuntimeModel {
             }
             out.copy_from_slice(&r[l.y()..l.y() + l.ny]);
         })
+    }
+
+    fn output_jacobian(&self, x: &[f64], u: &[f64], p: &[f64], out: &mut [f64]) -> bool {
+        self.output_total(outputs::Wrt::States, x, u, p, out);
+        true
+    }
+
+    fn output_input_jacobian(&self, x: &[f64], u: &[f64], p: &[f64], out: &mut [f64]) -> bool {
+        self.output_total(outputs::Wrt::Inputs, x, u, p, out);
+        true
+    }
+
+    fn param_derivatives(&self, p: &[f64], da: &mut [f64], db: &mut [f64]) -> bool {
+        let Layout { n, np, .. } = self.layout;
+        let len = np * n * n;
+        assert_eq!(p.len(), np, "{}: {np} parameters expected", self.info.name);
+        assert_eq!(da.len(), len, "{}: {len} entries expected", self.info.name);
+        assert_eq!(db.len(), len, "{}: {len} entries expected", self.info.name);
+        with_scratch(self.nregs + 2 * len, |s| {
+            let (r, out) = s.split_at_mut(self.nregs);
+            r[..np].copy_from_slice(p);
+            out.fill(0.0);
+            self.param_derivs.eval_into(r, out);
+            da.copy_from_slice(&out[..len]);
+            db.copy_from_slice(&out[len..]);
+        });
+        true
     }
 }
