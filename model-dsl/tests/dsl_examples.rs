@@ -188,21 +188,9 @@ proptest! {
 }
 
 fn estm_params() -> EstmParams {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../models/estm.toml"))
-        .expect("models/estm.toml");
-    let table: toml::Table = text.parse().expect("toml");
-    let pairs: Vec<(&str, f64)> = table
-        .iter()
-        .map(|(k, v)| {
-            (
-                k.as_str(),
-                v.as_float()
-                    .or(v.as_integer().map(|i| i as f64))
-                    .expect("number"),
-            )
-        })
-        .collect();
-    EstmParams::from_pairs(&pairs).expect("estm.toml has every parameter")
+    let pairs = ctc_test_support::model_params("estm");
+    EstmParams::from_pairs(&ctc_test_support::as_str_pairs(&pairs))
+        .expect("estm.toml has every parameter")
 }
 
 proptest! {
@@ -221,6 +209,7 @@ proptest! {
         prop_assert!((a - b).amax() <= 1e-12 * b.amax().max(1.0), "rhs differs at {}: {} vs {}", x, a, b);
         let ya = Estm::outputs(&x, &u, &p);
         let yb = ctc_models::estm::Estm::outputs(&x, &u, &q);
-        prop_assert!((ya - yb).amax() <= 1e-9 * yb.amax().max(1.0), "Fyh differs: {} vs {}", ya, yb);
+        // The shipped file adds the named outputs ay1, ay2, r2 after the eliminated Fyh.
+        prop_assert!((ya[0] - yb[0]).abs() <= 1e-9 * yb[0].abs().max(1.0), "Fyh differs: {} vs {}", ya, yb);
     }
 }

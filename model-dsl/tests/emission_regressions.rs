@@ -219,3 +219,25 @@ fn input_times_state_is_in_the_remainder() {
         "{ju}"
     );
 }
+
+mod literal_base {
+    model_dsl::model! {
+        /// A number raised to a parameter (`2 ^ m`, `(-2) ^ m`): no constant to fold, so the
+        /// emitted power's receiver is a literal.
+        pub model LiteralBase {
+            params { m }
+            states { x }
+            der(x) == 2 ^ m * x - (-2) ^ m + 1 / 2 ^ m;
+        }
+    }
+}
+
+/// Guards fuzz cases 519 and 562 (seed 20240909: `1 / 2 ^ m` in a kinetic energy): a literal
+/// base of `powf` was emitted untyped, `2.0.powf(m)`, which does not compile ("can't call
+/// method `powf` on ambiguous numeric type `{float}`"); it is now `2f64.powf(m)`.
+#[test]
+fn literal_base_raised_to_a_parameter_compiles() {
+    let p = literal_base::LiteralBaseParams { m: 3.0 };
+    let f = literal_base::LiteralBase::rhs(&SVector::from([1.0]), &SVector::<f64, 0>::zeros(), &p);
+    assert_eq!(f, SVector::from([8.0 + 8.0 + 0.125]));
+}

@@ -41,21 +41,15 @@ static GLOBAL: Counting = Counting;
 #[test]
 fn evaluation_functions_do_not_allocate() {
     // Parameter values only need to be valid numbers here; take them from the shipped file.
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../models/estm.toml"))
-        .expect("models/estm.toml");
-    let table: toml::Table = text.parse().expect("toml");
-    let pairs: Vec<(&str, f64)> = table
-        .iter()
-        .map(|(k, v)| (k.as_str(), v.as_float().expect("float")))
-        .collect();
-    let p = EstmParams::from_pairs(&pairs).expect("params");
+    let pairs = ctc_test_support::model_params("estm");
+    let p = EstmParams::from_pairs(&ctc_test_support::as_str_pairs(&pairs)).expect("params");
     let ps = p.to_array();
     let x = SVector::<f64, 8>::from([0.1, -0.05, 0.02, 0.1, 0.01, 0.2, -0.01, -0.3]);
     let u = SVector::<f64, 1>::new(0.05);
     let (xs, us) = (x.as_slice().to_vec(), u.as_slice().to_vec());
     let mut out8 = vec![0.0; 8];
     let mut out64 = vec![0.0; 64];
-    let mut out1 = vec![0.0; 1];
+    let mut out1 = vec![0.0; Estm::NY];
     let model: &dyn Model = &Estm;
 
     let before = allocations();

@@ -12,25 +12,17 @@ mod macro_path {
     model_dsl::model! { include "../models/estm_printed.ctc"; }
     model_dsl::model! { include "../models/pacejka_stm.ctc"; }
     model_dsl::model! { include "../models/trailer_ex14.ctc"; }
+    model_dsl::model! { include "../models/pacejka_lagrange.ctc"; }
+    model_dsl::model! { include "../models/trailer_ex14_lagrange.ctc"; }
 }
 
 fn root() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
 }
 
+/// The pairs of the parameter file `models/<name>`.
 fn params_file(name: &str) -> Vec<(String, f64)> {
-    let text = std::fs::read_to_string(root().join("models").join(name)).expect("params file");
-    let table: toml::Table = text.parse().expect("toml");
-    table
-        .iter()
-        .map(|(k, v)| {
-            let x = v
-                .as_float()
-                .or(v.as_integer().map(|i| i as f64))
-                .expect("number");
-            (k.clone(), x)
-        })
-        .collect()
+    ctc_test_support::param_pairs(ctc_test_support::models_dir().join(name))
 }
 
 fn estm() -> macro_path::EstmParams {
@@ -167,6 +159,9 @@ proptest! {
         let pairs: Vec<(&str, f64)> = pairs.iter().map(|(k, v)| (k.as_str(), *v)).collect();
         let t = macro_path::TrailerEx14Params::from_pairs(&pairs).expect("trailer params");
         same_through_trait(&macro_path::TrailerEx14, &ctc_models::trailer_ex14::TrailerEx14, &x[..4], &[], &t.to_array());
+        // The models written from energies (issue 11): Lagrange's equations derived alike.
+        same_through_trait(&macro_path::PacejkaLagrange, &ctc_models::pacejka_lagrange::PacejkaLagrange, &x[..5], &[], &q.to_array());
+        same_through_trait(&macro_path::TrailerEx14Lagrange, &ctc_models::trailer_ex14_lagrange::TrailerEx14Lagrange, &x[..4], &[], &t.to_array());
     }
 }
 
