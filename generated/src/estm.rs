@@ -978,8 +978,8 @@ impl Estm {
     pub const N: usize = 8;
     /// Number of inputs.
     pub const NU: usize = 1;
-    /// Number of outputs (eliminated unknowns).
-    pub const NY: usize = 1;
+    /// Number of outputs (eliminated unknowns, then named outputs).
+    pub const NY: usize = 4;
     /// Number of parameters.
     pub const NP: usize = 60;
     /// State names, in state-vector order.
@@ -989,7 +989,14 @@ impl Estm {
     /// Input names.
     pub const INPUTS: [&'static str; 1] = ["delta_H"];
     /// Output names.
-    pub const OUTPUTS: [&'static str; 1] = ["Fyh"];
+    pub const OUTPUTS: [&'static str; 4] = ["Fyh", "ay1", "ay2", "r2"];
+    /// The doc comment of each output (often `description [unit]`), as [`Self::OUTPUTS`].
+    pub const OUTPUT_DOCS: [&'static str; 4] = [
+        "",
+        "car lateral acceleration at its CoG [m/s^2]",
+        "trailer lateral acceleration at its CoG [m/s^2]",
+        "trailer yaw rate [rad/s]",
+    ];
     /// The speed parameter, if any.
     pub const SPEED: ::core::option::Option<&'static str> = ::core::option::Option::Some("vx");
     /// Names and metadata.
@@ -1242,7 +1249,7 @@ impl Estm {
                 doc: "",
             },
         ],
-        outputs: &["Fyh"],
+        outputs: &["Fyh", "ay1", "ay2", "r2"],
         speed: ::core::option::Option::Some("vx"),
         groups: &[
             ::ctc_runtime::StateGroup {
@@ -1252,6 +1259,10 @@ impl Estm {
             ::ctc_runtime::StateGroup {
                 name: "roll",
                 states: &["phi1", "dphi1", "phi2", "dphi2"],
+            },
+            ::ctc_runtime::StateGroup {
+                name: "articulation",
+                states: &["theta_h", "dtheta_h"],
             },
         ],
     };
@@ -2048,12 +2059,12 @@ impl Estm {
             &Self::OTHER_COLS,
         )
     }
-    /// The eliminated unknowns (outputs), in declaration order, at the state `x` and input `u`.
+    /// The outputs at the state `x` and input `u`: the eliminated unknowns in declaration order, then the named `output`s in source order.
     pub fn outputs(
         x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmParams,
-    ) -> ::ctc_runtime::nalgebra::SVector<f64, 1> {
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
         let __xd = Self::rhs(x, u, p);
         let (
             EstmParams {
@@ -2061,6 +2072,8 @@ impl Estm {
                 ms1: _ms1,
                 lf1: _lf1,
                 lr1: _lr1,
+                lh1: _lh1,
+                lh2: _lh2,
                 h1: _h1,
                 Cf1: _Cf1,
                 Cr1: _Cr1,
@@ -2070,9 +2083,9 @@ impl Estm {
                 vx: _vx,
                 ..
             },
-            [_vy1, _r1, _, _, _phi1, _, _, _],
+            [_vy1, _r1, _, _dtheta_h, _phi1, _, _, _],
             [_delta_H],
-            [__d_vy1, _, _, _, _, __d_dphi1, _, _],
+            [__d_vy1, __d_r1, _, __d_dtheta_h, _, __d_dphi1, _, _],
         ) = (
             *p,
             <[f64; 8]>::from(*x),
@@ -2087,7 +2100,402 @@ impl Estm {
                 - _m1 * _vx * _r1
                 - _m1 * __d_vy1
         };
-        ::ctc_runtime::nalgebra::SVector::<f64, 1>::from([_Fyh])
+        let _ay1 = __d_vy1 + _vx * _r1;
+        let _ay2 = __d_vy1 + _vx * _r1 - __d_r1 * (_lh1 + _lh2) + _lh2 * __d_dtheta_h;
+        let _r2 = -_dtheta_h + _r1;
+        ::ctc_runtime::nalgebra::SVector::<f64, 4>::from([_Fyh, _ay1, _ay2, _r2])
+    }
+    /// `∂g/∂x` of the outputs `y = g(x, ẋ, u)` with `ẋ` held (at `ẋ = f(x, u)`).
+    pub fn output_state_partials(
+        x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+        p: &EstmParams,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 8> {
+        let EstmParams {
+            m1: _m1,
+            lf1: _lf1,
+            lr1: _lr1,
+            Cf1: _Cf1,
+            Cr1: _Cr1,
+            ef1: _ef1,
+            er1: _er1,
+            vx: _vx,
+            ..
+        } = *p;
+        let __t0 = 1.0 / _vx;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 8>::zeros();
+        __m[(0, 0)] = -_Cf1 * __t0 - _Cr1 * __t0;
+        __m[(0, 1)] = -_lf1 * _Cf1 * __t0 + _lr1 * _Cr1 * __t0 - _m1 * _vx;
+        __m[(0, 4)] = _Cf1 * _ef1 + _Cr1 * _er1;
+        __m[(1, 1)] = _vx;
+        __m[(2, 1)] = _vx;
+        __m[(3, 1)] = 1.0;
+        __m[(3, 3)] = -1.0;
+        __m
+    }
+    /// `∂g/∂ẋ` of the outputs `y = g(x, ẋ, u)` (at `ẋ = f(x, u)`).
+    pub fn output_derivative_partials(
+        x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+        p: &EstmParams,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 8> {
+        let EstmParams {
+            m1: _m1,
+            ms1: _ms1,
+            lh1: _lh1,
+            lh2: _lh2,
+            h1: _h1,
+            ..
+        } = *p;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 8>::zeros();
+        __m[(0, 0)] = -_m1;
+        __m[(0, 5)] = _ms1 * _h1;
+        __m[(1, 0)] = 1.0;
+        __m[(2, 0)] = 1.0;
+        __m[(2, 1)] = -_lh1 - _lh2;
+        __m[(2, 3)] = _lh2;
+        __m
+    }
+    /// `∂g/∂u` of the outputs `y = g(x, ẋ, u)` with `ẋ` held (at `ẋ = f(x, u)`).
+    pub fn output_input_partials(
+        x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+        p: &EstmParams,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 1> {
+        let EstmParams {
+            Cf1: _Cf1, is: _is, ..
+        } = *p;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 1>::zeros();
+        __m[(0, 0)] = _Cf1 / _is;
+        __m
+    }
+    /// The output Jacobian `dy/dx = ∂g/∂x + ∂g/∂ẋ · ∂f/∂x` (the total derivative through
+    /// `ẋ = f(x, u)`; `C` of the linearisation); NaN if `A` is singular.
+    pub fn output_jacobian(
+        x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+        p: &EstmParams,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 8> {
+        let mut __m = Self::output_state_partials(x, u, p);
+        let __gd = Self::output_derivative_partials(x, u, p);
+        let __f = Self::jacobian(x, u, p);
+        for __i in 0..4 {
+            for __j in 0..8 {
+                let mut __s = __m[(__i, __j)];
+                for __k in 0..8 {
+                    __s += __gd[(__i, __k)] * __f[(__k, __j)];
+                }
+                __m[(__i, __j)] = __s;
+            }
+        }
+        __m
+    }
+    /// The output input Jacobian `dy/du = ∂g/∂u + ∂g/∂ẋ · ∂f/∂u` (`D` of the
+    /// linearisation); NaN if `A` is singular.
+    pub fn output_input_jacobian(
+        x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+        p: &EstmParams,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 1> {
+        let mut __m = Self::output_input_partials(x, u, p);
+        let __gd = Self::output_derivative_partials(x, u, p);
+        let __f = Self::input_jacobian(x, u, p);
+        for __i in 0..4 {
+            for __j in 0..1 {
+                let mut __s = __m[(__i, __j)];
+                for __k in 0..8 {
+                    __s += __gd[(__i, __k)] * __f[(__k, __j)];
+                }
+                __m[(__i, __j)] = __s;
+            }
+        }
+        __m
+    }
+    /// The length of each slice of [`Self::param_derivatives`]: `np · n²`.
+    pub const PARAM_DERIVATIVES_LEN: usize = 3840;
+    /// The parameter derivatives at the equilibrium `x = 0, u = 0`: `∂A/∂p_k` into `da[k·n²..]` and `∂B_eff/∂p_k` into `db[k·n²..]` (each `n × n` column-major), `B_eff = ∂(A ẋ + R)/∂x` there, so that `J = −A⁻¹ B_eff`. Only the entries that are not structurally zero are computed; the others are set to 0.
+    ///
+    /// # Panics
+    /// If a slice is not [`Self::PARAM_DERIVATIVES_LEN`] long.
+    pub fn param_derivatives(p: &EstmParams, da: &mut [f64], db: &mut [f64]) {
+        ::core::assert_eq!(da.len(), Self::PARAM_DERIVATIVES_LEN);
+        ::core::assert_eq!(db.len(), Self::PARAM_DERIVATIVES_LEN);
+        da.fill(0.0);
+        db.fill(0.0);
+        let EstmParams {
+            m1: _m1,
+            m2: _m2,
+            ms1: _ms1,
+            ms2: _ms2,
+            lf1: _lf1,
+            lr1: _lr1,
+            lh1: _lh1,
+            lf2: _lf2,
+            lr2: _lr2,
+            lh2: _lh2,
+            h1: _h1,
+            h2: _h2,
+            w1: _w1,
+            w2: _w2,
+            c1: _c1,
+            c2: _c2,
+            Cf1: _Cf1,
+            Cr1: _Cr1,
+            Cf2: _Cf2,
+            Cr2: _Cr2,
+            ef1: _ef1,
+            er1: _er1,
+            ef2: _ef2,
+            er2: _er2,
+            vx: _vx,
+            d1r_B: _d1r_B,
+            d1r_C: _d1r_C,
+            d1r_D: _d1r_D,
+            d1r_K: _d1r_K,
+            d1c_B: _d1c_B,
+            d1c_C: _d1c_C,
+            d1c_D: _d1c_D,
+            d1c_K: _d1c_K,
+            d2r_B: _d2r_B,
+            d2r_C: _d2r_C,
+            d2r_D: _d2r_D,
+            d2r_K: _d2r_K,
+            d2c_B: _d2c_B,
+            d2c_C: _d2c_C,
+            d2c_D: _d2c_D,
+            d2c_K: _d2c_K,
+            ..
+        } = *p;
+        let __t0 = 1.0 / _vx;
+        let __t1 = _w1.powi(2);
+        let __t2 = _lh1 + _lh2;
+        let __t3 = _ms2 * _h2;
+        let __t4 = _w2.powi(2);
+        let __t5 = -_ms1 * _h1;
+        let __t6 = -_ms2 * _h2;
+        let __t7 = -_lr1 * __t0;
+        let __t8 = -_lr1 * _Cr1 * __t0;
+        let __t9 = _lr1.powi(2);
+        let __t10 = _lf1 * __t0;
+        let __t11 = _lf1 * _Cf1 * __t0;
+        let __t12 = _lf1.powi(2);
+        let __t13 = -_Cr1 * __t0;
+        let __t14 = _Cf1 * __t0;
+        let __t15 = _m1 * _vx;
+        let __t16 = __t14 + _Cr1 * __t0;
+        let __t17 = -_Cf1 * _ef1;
+        let __t18 = -__t0 * __t2;
+        let __t19 = _lh2 * __t0;
+        let __t20 = _lf2 * __t0;
+        let __t21 = __t18 + __t20;
+        let __t22 = __t19 - _lf2 * __t0;
+        let __t23 = _Cf2 * __t0;
+        let __t24 = _lr2 * __t0;
+        let __t25 = -_lr2 * __t0;
+        let __t26 = __t19 + __t24;
+        let __t27 = _Cr2 * __t0;
+        let __t28 = __t0 * __t2 + __t24;
+        let __t29 = -_Cr1 * _er1 + __t17;
+        let __t30 = -_lr2 * _Cr2 * __t0;
+        let __t31 = _lf2 * _Cf2 * __t0;
+        let __t32 = _lr2 * _Cr2 * __t0;
+        let __t33 = 1.0 / _vx.powi(2);
+        let __t34 = _w1 * _d1r_B + _w1 * _d1r_B * _d1r_K;
+        let __t35 = _w1 * _d1c_B + _w1 * _d1c_B * _d1c_K;
+        let __t36 = _w2 * _d2r_B + _w2 * _d2r_B * _d2r_K;
+        let __t37 = _w2 * _d2c_B + _w2 * _d2c_B * _d2c_K;
+        let __t38 = -_Cf2 * __t0;
+        let __t39 = -_Cr2 * __t0;
+        let __t40 = __t38 + __t39;
+        let __t41 = -_lf2 * _Cf2 * __t0;
+        let __t42 = _lh1 * __t0;
+        let __t43 = _lr1 * _Cr1 * __t33;
+        let __t44 = -_lf1 * _Cf1 * __t33;
+        let __t45 = _Cf1 * __t33 + _Cr1 * __t33;
+        let __t46 = _m1 + __t43 + __t44;
+        let __t47 = __t33 * __t2;
+        let __t48 = __t47 - _lf2 * __t33;
+        let __t49 = _lr2 * __t33;
+        let __t50 = __t47 + __t49;
+        let __t51 = _lf2 * __t33 - _lh2 * __t33;
+        let __t52 = __t49 + _lh2 * __t33;
+        da[3] = _lh1;
+        da[5] = 1.0;
+        da[6] = _lh2;
+        da[69] = 1.0;
+        da[77] = -_lh1 - _lh2;
+        da[93] = _lh2;
+        da[171] = -_lh1 * _h1;
+        da[132] = -_h1;
+        da[173] = -_h1;
+        da[174] = -_lh2 * _h1;
+        da[253] = -_h2;
+        da[199] = -_h2;
+        da[207] = _h2 * __t2;
+        da[223] = -_lh2 * _h2;
+        da[267] = 1.0;
+        da[334] = 1.0;
+        da[350] = -1.0;
+        da[428] = 1.0;
+        da[511] = 1.0;
+        da[555] = -1.0;
+        da[524] = -1.0;
+        da[638] = -1.0;
+        da[591] = -1.0;
+        da[607] = 1.0;
+        da[771] = _m1;
+        da[811] = __t5;
+        da[781] = -_m2;
+        da[783] = __t3;
+        da[973] = -_m2;
+        da[989] = _m2;
+        da[966] = _m1;
+        da[1006] = __t5;
+        da[975] = __t3;
+        da[991] = __t6;
+        da[1067] = -_ms1 * _lh1;
+        da[1028] = -_ms1;
+        da[1069] = -_ms1;
+        da[1070] = -_ms1 * _lh2;
+        da[1149] = -_ms2;
+        da[1095] = -_ms2;
+        da[1103] = _ms2 * __t2;
+        da[1119] = -_ms2 * _lh2;
+        db[11] = _lh1 * _vx;
+        db[13] = _vx;
+        db[14] = _lh2 * _vx;
+        db[77] = _vx;
+        db[140] = -_h1 * _vx;
+        db[164] = -9.81 * _h1;
+        db[207] = -_h2 * _vx;
+        db[247] = -9.81 * _h2;
+        db[643] = __t14;
+        db[651] = 2.0 * _lf1 * _Cf1 * __t0 + _lh1 * _Cf1 * __t0;
+        db[675] = __t17;
+        db[653] = __t14;
+        db[654] = _lh2 * _Cf1 * __t0;
+        db[707] = __t13;
+        db[715] = 2.0 * _lr1 * _Cr1 * __t0 - _lh1 * _Cr1 * __t0;
+        db[739] = _Cr1 * _er1;
+        db[717] = __t13;
+        db[718] = -_lh2 * _Cr1 * __t0;
+        db[771] = __t16;
+        db[779] = __t8 + __t11 + __t15;
+        db[803] = __t29;
+        db[781] = __t40;
+        db[782] = __t32 + __t41;
+        db[845] = __t23;
+        db[861] = __t38;
+        db[838] = __t23;
+        db[846] = _Cf2 * __t21 + __t31;
+        db[854] = _Cf2;
+        db[862] = _Cf2 * __t22 + __t41;
+        db[886] = -_Cf2 * _ef2;
+        db[909] = __t39;
+        db[925] = __t27;
+        db[902] = __t39;
+        db[910] = _Cr2 * __t28 + __t32;
+        db[918] = -_Cr2;
+        db[926] = __t30 - _Cr2 * __t26;
+        db[950] = _Cr2 * _er2;
+        db[973] = __t40;
+        db[989] = __t23 + __t27;
+        db[966] = __t16;
+        db[974] = __t8 + __t11 + __t15 + __t32 + __t41;
+        db[990] = __t30 + __t31;
+        db[998] = __t29;
+        db[1036] = -_ms1 * _vx;
+        db[1060] = -9.81 * _ms1;
+        db[1103] = -_ms2 * _vx;
+        db[1143] = -9.81 * _ms2;
+        db[1188] = 2.0 * _w1 * _c1;
+        db[1196] = _d1r_C * _d1r_D * __t34
+            + _d1c_C * _d1c_D * __t35
+            + _w1
+                * (_d1r_C * _d1r_D * (_d1r_B + _d1r_B * _d1r_K)
+                    + _d1c_C * _d1c_D * (_d1c_B + _d1c_B * _d1c_K));
+        db[1271] = 2.0 * _w2 * _c2;
+        db[1279] = _d2r_C * _d2r_D * __t36
+            + _d2c_C * _d2c_D * __t37
+            + _w2
+                * (_d2r_C * _d2r_D * (_d2r_B + _d2r_B * _d2r_K)
+                    + _d2c_C * _d2c_D * (_d2c_B + _d2c_B * _d2c_K));
+        db[1316] = __t1;
+        db[1399] = __t4;
+        db[1411] = __t10 + __t42;
+        db[1419] = __t0 * __t12 + _lf1 * _lh1 * __t0;
+        db[1443] = -_lf1 * _ef1 - _lh1 * _ef1;
+        db[1413] = __t0;
+        db[1421] = __t10;
+        db[1445] = -_ef1;
+        db[1414] = __t19;
+        db[1422] = _lf1 * _lh2 * __t0;
+        db[1446] = -_lh2 * _ef1;
+        db[1475] = __t7 + __t42;
+        db[1483] = __t0 * __t9 - _lr1 * _lh1 * __t0;
+        db[1507] = _lr1 * _er1 - _lh1 * _er1;
+        db[1477] = __t0;
+        db[1485] = __t7;
+        db[1509] = -_er1;
+        db[1478] = __t19;
+        db[1486] = -_lr1 * _lh2 * __t0;
+        db[1510] = -_lh2 * _er1;
+        db[1541] = __t0;
+        db[1549] = __t21;
+        db[1557] = 1.0;
+        db[1565] = __t22;
+        db[1589] = -_ef2;
+        db[1542] = __t20;
+        db[1550] = _lf2 * __t21;
+        db[1558] = _lf2;
+        db[1566] = _lf2 * __t22;
+        db[1590] = -_lf2 * _ef2;
+        db[1605] = __t0;
+        db[1613] = __t18 + __t25;
+        db[1621] = 1.0;
+        db[1629] = __t26;
+        db[1653] = -_er2;
+        db[1606] = __t25;
+        db[1614] = _lr2 * __t28;
+        db[1622] = -_lr2;
+        db[1630] = -_lr2 * __t26;
+        db[1654] = _lr2 * _er2;
+        db[1699] = -_lf1 * _Cf1 - _lh1 * _Cf1;
+        db[1701] = -_Cf1;
+        db[1702] = -_lh2 * _Cf1;
+        db[1763] = _lr1 * _Cr1 - _lh1 * _Cr1;
+        db[1765] = -_Cr1;
+        db[1766] = -_lh2 * _Cr1;
+        db[1845] = -_Cf2;
+        db[1846] = -_lf2 * _Cf2;
+        db[1909] = -_Cr2;
+        db[1910] = _lr2 * _Cr2;
+        db[1987] = __t43 + __t44 - _lh1 * __t45;
+        db[1995] = -_Cr1 * __t33 * __t9 - _Cf1 * __t33 * __t12 + _lh1 * __t46;
+        db[1996] = __t5;
+        db[1989] = -_Cf1 * __t33 - _Cr1 * __t33 - _Cf2 * __t33 - _Cr2 * __t33;
+        db[1997] = _m1 + _m2 + __t43 + __t44 + _Cf2 * __t48 + _Cr2 * __t50;
+        db[2013] = _Cf2 * __t51 - _Cr2 * __t52;
+        db[1990] = _lr2 * _Cr2 * __t33 - _lf2 * _Cf2 * __t33 - _lh2 * __t45;
+        db[1998] = -_lr2 * _Cr2 * __t50 + _lf2 * _Cf2 * __t48 + _lh2 * __t46;
+        db[2014] = _lr2 * _Cr2 * __t52 + _lf2 * _Cf2 * __t51;
+        db[1999] = __t6;
+        db[2092] = _w1 * _d1r_C * _d1r_D * (_w1 + _w1 * _d1r_K);
+        db[2156] = _w1 * _d1r_D * __t34;
+        db[2220] = _w1 * _d1r_C * __t34;
+        db[2348] = _d1r_B * _d1r_C * _d1r_D * __t1;
+        db[2540] = _w1 * _d1c_C * _d1c_D * (_w1 + _w1 * _d1c_K);
+        db[2604] = _w1 * _d1c_D * __t35;
+        db[2668] = _w1 * _d1c_C * __t35;
+        db[2796] = _d1c_B * _d1c_C * _d1c_D * __t1;
+        db[3007] = _w2 * _d2r_C * _d2r_D * (_w2 + _w2 * _d2r_K);
+        db[3071] = _w2 * _d2r_D * __t36;
+        db[3135] = _w2 * _d2r_C * __t36;
+        db[3263] = _d2r_B * _d2r_C * _d2r_D * __t4;
+        db[3455] = _w2 * _d2c_C * _d2c_D * (_w2 + _w2 * _d2c_K);
+        db[3519] = _w2 * _d2c_D * __t37;
+        db[3583] = _w2 * _d2c_C * __t37;
+        db[3711] = _d2c_B * _d2c_C * _d2c_D * __t4;
     }
 }
 impl ::ctc_runtime::Model for Estm {
@@ -2137,5 +2545,27 @@ impl ::ctc_runtime::Model for Estm {
             ::ctc_runtime::nalgebra::SVector::<f64, 1>::from_column_slice(u),
         );
         out.copy_from_slice(Estm::outputs(&x, &u, &EstmParams::from_slice(p)).as_slice());
+    }
+    fn output_jacobian(&self, x: &[f64], u: &[f64], p: &[f64], out: &mut [f64]) -> bool {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 8>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 1>::from_column_slice(u),
+        );
+        out.copy_from_slice(Estm::output_jacobian(&x, &u, &EstmParams::from_slice(p)).as_slice());
+        true
+    }
+    fn output_input_jacobian(&self, x: &[f64], u: &[f64], p: &[f64], out: &mut [f64]) -> bool {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 8>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 1>::from_column_slice(u),
+        );
+        out.copy_from_slice(
+            Estm::output_input_jacobian(&x, &u, &EstmParams::from_slice(p)).as_slice(),
+        );
+        true
+    }
+    fn param_derivatives(&self, p: &[f64], da: &mut [f64], db: &mut [f64]) -> bool {
+        Estm::param_derivatives(&EstmParams::from_slice(p), da, db);
+        true
     }
 }

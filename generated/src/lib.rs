@@ -4,18 +4,34 @@
 //! (implementing `ctc_runtime::Model`), its `Params` and statically sized evaluation
 //! functions over nalgebra; [`DEFAULT_PARAMS`] holds their default parameter files.
 
+pub mod car_trailer_large_angle;
 pub mod estm;
+pub mod estm_lagrange;
 pub mod estm_mft;
 pub mod estm_printed;
+pub mod pacejka_lagrange;
 pub mod pacejka_stm;
+pub mod road_train;
 pub mod trailer_ex14;
+pub mod trailer_ex14_lagrange;
 /// Every shipped model, by its snake-case name.
 pub static MODELS: &[(&str, &dyn ::ctc_runtime::Model)] = &[
+    (
+        "car_trailer_large_angle",
+        &car_trailer_large_angle::CarTrailerLargeAngle,
+    ),
     ("estm", &estm::Estm),
+    ("estm_lagrange", &estm_lagrange::EstmLagrange),
     ("estm_mft", &estm_mft::EstmMft),
     ("estm_printed", &estm_printed::EstmPrinted),
+    ("pacejka_lagrange", &pacejka_lagrange::PacejkaLagrange),
     ("pacejka_stm", &pacejka_stm::PacejkaStm),
+    ("road_train", &road_train::RoadTrain),
     ("trailer_ex14", &trailer_ex14::TrailerEx14),
+    (
+        "trailer_ex14_lagrange",
+        &trailer_ex14_lagrange::TrailerEx14Lagrange,
+    ),
 ];
 /// The shipped model called `name` (snake case, e.g. `"estm"`).
 pub fn by_name(name: &str) -> ::core::option::Option<&'static dyn ::ctc_runtime::Model> {
@@ -24,13 +40,27 @@ pub fn by_name(name: &str) -> ::core::option::Option<&'static dyn ::ctc_runtime:
 /// The default parameter file (TOML text, `models/NAME.toml`) of each shipped model
 /// that has one, by the model's snake-case name.
 pub static DEFAULT_PARAMS: &[(&str, &str)] = &[
+    (
+        "car_trailer_large_angle",
+        include_str!("../../models/car_trailer_large_angle.toml"),
+    ),
     ("estm", include_str!("../../models/estm.toml")),
+    ("estm_lagrange", include_str!("../../models/estm.toml")),
     ("estm_mft", include_str!("../../models/estm_mft.toml")),
     ("estm_printed", include_str!("../../models/estm.toml")),
+    (
+        "pacejka_lagrange",
+        include_str!("../../models/pacejka_lagrange.toml"),
+    ),
     ("pacejka_stm", include_str!("../../models/pacejka_stm.toml")),
+    ("road_train", include_str!("../../models/road_train.toml")),
     (
         "trailer_ex14",
         include_str!("../../models/trailer_ex14.toml"),
+    ),
+    (
+        "trailer_ex14_lagrange",
+        include_str!("../../models/trailer_ex14_lagrange.toml"),
     ),
 ];
 /// The default parameter file (TOML text) of the shipped model called `name`, if any.

@@ -295,8 +295,8 @@ impl PacejkaStm {
     pub const N: usize = 4;
     /// Number of inputs.
     pub const NU: usize = 0;
-    /// Number of outputs (eliminated unknowns).
-    pub const NY: usize = 0;
+    /// Number of outputs (eliminated unknowns, then named outputs).
+    pub const NY: usize = 3;
     /// Number of parameters.
     pub const NP: usize = 13;
     /// State names, in state-vector order.
@@ -304,7 +304,13 @@ impl PacejkaStm {
     /// Input names.
     pub const INPUTS: [&'static str; 0] = [];
     /// Output names.
-    pub const OUTPUTS: [&'static str; 0] = [];
+    pub const OUTPUTS: [&'static str; 3] = ["ay1", "ay2", "r2"];
+    /// The doc comment of each output (often `description [unit]`), as [`Self::OUTPUTS`].
+    pub const OUTPUT_DOCS: [&'static str; 3] = [
+        "car lateral acceleration at its CoG [m/s^2]",
+        "caravan lateral acceleration at its CoG [m/s^2]",
+        "caravan yaw rate [rad/s]",
+    ];
     /// The speed parameter, if any.
     pub const SPEED: ::core::option::Option<&'static str> = ::core::option::Option::Some("V");
     /// Names and metadata.
@@ -367,7 +373,7 @@ impl PacejkaStm {
                 doc: "forward speed [m/s]",
             },
         ],
-        outputs: &[],
+        outputs: &["ay1", "ay2", "r2"],
         speed: ::core::option::Option::Some("V"),
         groups: &[
             ::ctc_runtime::StateGroup {
@@ -600,13 +606,235 @@ impl PacejkaStm {
             &Self::OTHER_COLS,
         )
     }
-    /// The eliminated unknowns (outputs), in declaration order, at the state `x` and input `u`.
+    /// The outputs at the state `x` and input `u`: the eliminated unknowns in declaration order, then the named `output`s in source order.
     pub fn outputs(
         x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &PacejkaStmParams,
-    ) -> ::ctc_runtime::nalgebra::SVector<f64, 0> {
-        ::ctc_runtime::nalgebra::SVector::<f64, 0>::from([])
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 3> {
+        let __xd = Self::rhs(x, u, p);
+        let (
+            PacejkaStmParams {
+                h: _h,
+                f: _f,
+                V: _V,
+                ..
+            },
+            [_, _r, _, _n_dot],
+            [__d_v, __d_r, _, __d_n_dot],
+        ) = (*p, <[f64; 4]>::from(*x), <[f64; 4]>::from(__xd));
+        let _ay1 = __d_v + _V * _r;
+        let _ay2 = __d_v + _V * _r + _f * __d_n_dot - __d_r * (_h + _f);
+        let _r2 = -_n_dot + _r;
+        ::ctc_runtime::nalgebra::SVector::<f64, 3>::from([_ay1, _ay2, _r2])
+    }
+    /// `∂g/∂x` of the outputs `y = g(x, ẋ, u)` with `ẋ` held (at `ẋ = f(x, u)`).
+    pub fn output_state_partials(
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+        p: &PacejkaStmParams,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 3, 4> {
+        let PacejkaStmParams { V: _V, .. } = *p;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 3, 4>::zeros();
+        __m[(0, 1)] = _V;
+        __m[(1, 1)] = _V;
+        __m[(2, 1)] = 1.0;
+        __m[(2, 3)] = -1.0;
+        __m
+    }
+    /// `∂g/∂ẋ` of the outputs `y = g(x, ẋ, u)` (at `ẋ = f(x, u)`).
+    pub fn output_derivative_partials(
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+        p: &PacejkaStmParams,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 3, 4> {
+        let PacejkaStmParams { h: _h, f: _f, .. } = *p;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 3, 4>::zeros();
+        __m[(0, 0)] = 1.0;
+        __m[(1, 0)] = 1.0;
+        __m[(1, 1)] = -_h - _f;
+        __m[(1, 3)] = _f;
+        __m
+    }
+    /// `∂g/∂u` of the outputs `y = g(x, ẋ, u)` with `ẋ` held (at `ẋ = f(x, u)`).
+    pub fn output_input_partials(
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+        p: &PacejkaStmParams,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 3, 0> {
+        let __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 3, 0>::zeros();
+        __m
+    }
+    /// The output Jacobian `dy/dx = ∂g/∂x + ∂g/∂ẋ · ∂f/∂x` (the total derivative through
+    /// `ẋ = f(x, u)`; `C` of the linearisation); NaN if `A` is singular.
+    pub fn output_jacobian(
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+        p: &PacejkaStmParams,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 3, 4> {
+        let mut __m = Self::output_state_partials(x, u, p);
+        let __gd = Self::output_derivative_partials(x, u, p);
+        let __f = Self::jacobian(x, u, p);
+        for __i in 0..3 {
+            for __j in 0..4 {
+                let mut __s = __m[(__i, __j)];
+                for __k in 0..4 {
+                    __s += __gd[(__i, __k)] * __f[(__k, __j)];
+                }
+                __m[(__i, __j)] = __s;
+            }
+        }
+        __m
+    }
+    /// The output input Jacobian `dy/du = ∂g/∂u + ∂g/∂ẋ · ∂f/∂u` (`D` of the
+    /// linearisation); NaN if `A` is singular.
+    pub fn output_input_jacobian(
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+        p: &PacejkaStmParams,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 3, 0> {
+        let mut __m = Self::output_input_partials(x, u, p);
+        let __gd = Self::output_derivative_partials(x, u, p);
+        let __f = Self::input_jacobian(x, u, p);
+        for __i in 0..3 {
+            for __j in 0..0 {
+                let mut __s = __m[(__i, __j)];
+                for __k in 0..4 {
+                    __s += __gd[(__i, __k)] * __f[(__k, __j)];
+                }
+                __m[(__i, __j)] = __s;
+            }
+        }
+        __m
+    }
+    /// The length of each slice of [`Self::param_derivatives`]: `np · n²`.
+    pub const PARAM_DERIVATIVES_LEN: usize = 208;
+    /// The parameter derivatives at the equilibrium `x = 0, u = 0`: `∂A/∂p_k` into `da[k·n²..]` and `∂B_eff/∂p_k` into `db[k·n²..]` (each `n × n` column-major), `B_eff = ∂(A ẋ + R)/∂x` there, so that `J = −A⁻¹ B_eff`. Only the entries that are not structurally zero are computed; the others are set to 0.
+    ///
+    /// # Panics
+    /// If a slice is not [`Self::PARAM_DERIVATIVES_LEN`] long.
+    pub fn param_derivatives(p: &PacejkaStmParams, da: &mut [f64], db: &mut [f64]) {
+        ::core::assert_eq!(da.len(), Self::PARAM_DERIVATIVES_LEN);
+        ::core::assert_eq!(db.len(), Self::PARAM_DERIVATIVES_LEN);
+        da.fill(0.0);
+        db.fill(0.0);
+        let PacejkaStmParams {
+            m: _m,
+            a: _a,
+            b: _b,
+            C1: _C1,
+            C2: _C2,
+            mc: _mc,
+            h: _h,
+            f: _f,
+            g: _g,
+            C3: _C3,
+            V: _V,
+            ..
+        } = *p;
+        let __t0 = _h + _f;
+        let __t1 = 1.0 / _V;
+        let __t2 = _mc * _h;
+        let __t3 = _f.powi(2);
+        let __t4 = -_mc * _h;
+        let __t5 = _C1 * __t1;
+        let __t6 = _h + _g;
+        let __t7 = _g * __t1;
+        let __t8 = _C3 * __t1;
+        let __t9 = _b.powi(2);
+        let __t10 = _a.powi(2);
+        let __t11 = _h * _C3 * __t1;
+        let __t12 = _g.powi(2);
+        let __t13 = 1.0 / _V.powi(2);
+        let __t14 = -_C2 * __t1;
+        let __t15 = _a * __t1;
+        let __t16 = -_b * __t1;
+        let __t17 = -_h * _f;
+        let __t18 = -_mc * _f;
+        let __t19 = -_C3 * __t1;
+        let __t20 = -_g * _C3 * __t1;
+        let __t21 = -_a * _C1 * __t13;
+        let __t22 = _b * _C2 * __t13;
+        let __t23 = -_g * _C3 * __t13;
+        da[1] = 1.0;
+        da[22] = 1.0;
+        da[97] = 1.0;
+        da[101] = -_h - _f;
+        da[109] = _f;
+        da[98] = -_h;
+        da[102] = _h * __t0;
+        da[110] = __t17;
+        da[99] = _f;
+        da[103] = __t17 - __t3;
+        da[111] = __t3;
+        da[119] = -1.0;
+        da[127] = 1.0;
+        da[133] = -_mc;
+        da[130] = -_mc;
+        da[134] = __t2 + _mc * __t0;
+        da[142] = __t18;
+        da[135] = __t18;
+        da[149] = -_mc;
+        da[157] = _mc;
+        da[150] = __t2;
+        da[158] = __t4;
+        da[147] = _mc;
+        da[151] = __t4 - 2.0 * _mc * _f;
+        da[159] = 2.0 * _mc * _f;
+        db[5] = _V;
+        db[37] = __t5;
+        db[34] = __t5;
+        db[38] = 2.0 * _a * _C1 * __t1;
+        db[53] = __t14;
+        db[50] = __t14;
+        db[54] = 2.0 * _b * _C2 * __t1;
+        db[65] = __t1;
+        db[69] = __t15;
+        db[66] = __t15;
+        db[70] = __t1 * __t10;
+        db[81] = __t1;
+        db[85] = __t16;
+        db[82] = __t16;
+        db[86] = __t1 * __t9;
+        db[101] = _V;
+        db[102] = -_h * _V;
+        db[103] = _f * _V;
+        db[133] = __t19;
+        db[130] = __t19;
+        db[134] = _C3 * __t1 * __t6 + __t11 - _mc * _V;
+        db[138] = -_C3;
+        db[142] = __t20;
+        db[135] = __t20;
+        db[151] = _mc * _V;
+        db[165] = __t19;
+        db[173] = __t8;
+        db[166] = __t11;
+        db[174] = -_h * _C3 * __t1;
+        db[163] = __t8;
+        db[167] = -_C3 * __t1 * __t6 + __t20;
+        db[171] = _C3;
+        db[175] = 2.0 * _g * _C3 * __t1;
+        db[177] = __t1;
+        db[181] = -__t1 * __t6;
+        db[185] = 1.0;
+        db[189] = __t7;
+        db[178] = -_h * __t1;
+        db[182] = _h * __t1 * __t6;
+        db[186] = -_h;
+        db[190] = -_h * _g * __t1;
+        db[179] = __t7;
+        db[183] = -_g * __t1 * __t6;
+        db[187] = _g;
+        db[191] = __t1 * __t12;
+        db[193] = -_C1 * __t13 - _C2 * __t13 - _C3 * __t13;
+        db[197] = _m + _mc + __t21 + __t22 + _C3 * __t13 * __t6;
+        db[205] = __t23;
+        db[194] = __t21 + __t22 + _h * _C3 * __t13;
+        db[198] = __t4 - _C2 * __t13 * __t9 - _C1 * __t13 * __t10 - _h * _C3 * __t13 * __t6;
+        db[206] = _h * _g * _C3 * __t13;
+        db[195] = __t23;
+        db[199] = _mc * _f + _g * _C3 * __t13 * __t6;
+        db[207] = -_C3 * __t13 * __t12;
     }
 }
 impl ::ctc_runtime::Model for PacejkaStm {
@@ -664,5 +892,29 @@ impl ::ctc_runtime::Model for PacejkaStm {
         out.copy_from_slice(
             PacejkaStm::outputs(&x, &u, &PacejkaStmParams::from_slice(p)).as_slice(),
         );
+    }
+    fn output_jacobian(&self, x: &[f64], u: &[f64], p: &[f64], out: &mut [f64]) -> bool {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 4>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(
+            PacejkaStm::output_jacobian(&x, &u, &PacejkaStmParams::from_slice(p)).as_slice(),
+        );
+        true
+    }
+    fn output_input_jacobian(&self, x: &[f64], u: &[f64], p: &[f64], out: &mut [f64]) -> bool {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 4>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(
+            PacejkaStm::output_input_jacobian(&x, &u, &PacejkaStmParams::from_slice(p)).as_slice(),
+        );
+        true
+    }
+    fn param_derivatives(&self, p: &[f64], da: &mut [f64], db: &mut [f64]) -> bool {
+        PacejkaStm::param_derivatives(&PacejkaStmParams::from_slice(p), da, db);
+        true
     }
 }

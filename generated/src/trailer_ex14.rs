@@ -226,8 +226,8 @@ impl TrailerEx14 {
     pub const N: usize = 4;
     /// Number of inputs.
     pub const NU: usize = 0;
-    /// Number of outputs (eliminated unknowns).
-    pub const NY: usize = 0;
+    /// Number of outputs (eliminated unknowns, then named outputs).
+    pub const NY: usize = 2;
     /// Number of parameters.
     pub const NP: usize = 9;
     /// State names, in state-vector order.
@@ -235,7 +235,12 @@ impl TrailerEx14 {
     /// Input names.
     pub const INPUTS: [&'static str; 0] = [];
     /// Output names.
-    pub const OUTPUTS: [&'static str; 0] = [];
+    pub const OUTPUTS: [&'static str; 2] = ["ay2", "r2"];
+    /// The doc comment of each output (often `description [unit]`), as [`Self::OUTPUTS`].
+    pub const OUTPUT_DOCS: [&'static str; 2] = [
+        "trailer lateral acceleration at its CoG [m/s^2]",
+        "trailer yaw rate [rad/s]",
+    ];
     /// The speed parameter, if any.
     pub const SPEED: ::core::option::Option<&'static str> = ::core::option::Option::Some("V");
     /// Names and metadata.
@@ -282,7 +287,7 @@ impl TrailerEx14 {
                 doc: "forward speed [m/s]",
             },
         ],
-        outputs: &[],
+        outputs: &["ay2", "r2"],
         speed: ::core::option::Option::Some("V"),
         groups: &[],
     };
@@ -462,13 +467,142 @@ impl TrailerEx14 {
             &Self::OTHER_COLS,
         )
     }
-    /// The eliminated unknowns (outputs), in declaration order, at the state `x` and input `u`.
+    /// The outputs at the state `x` and input `u`: the eliminated unknowns in declaration order, then the named `output`s in source order.
     pub fn outputs(
         x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &TrailerEx14Params,
-    ) -> ::ctc_runtime::nalgebra::SVector<f64, 0> {
-        ::ctc_runtime::nalgebra::SVector::<f64, 0>::from([])
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 2> {
+        let __xd = Self::rhs(x, u, p);
+        let (TrailerEx14Params { f: _f, .. }, [_, _, _, _psid], [_, __d_yd, _, __d_psid]) =
+            (*p, <[f64; 4]>::from(*x), <[f64; 4]>::from(__xd));
+        let _ay2 = __d_yd - _f * __d_psid;
+        let _r2 = _psid;
+        ::ctc_runtime::nalgebra::SVector::<f64, 2>::from([_ay2, _r2])
+    }
+    /// `∂g/∂x` of the outputs `y = g(x, ẋ, u)` with `ẋ` held (at `ẋ = f(x, u)`).
+    pub fn output_state_partials(
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+        p: &TrailerEx14Params,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 2, 4> {
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 2, 4>::zeros();
+        __m[(1, 3)] = 1.0;
+        __m
+    }
+    /// `∂g/∂ẋ` of the outputs `y = g(x, ẋ, u)` (at `ẋ = f(x, u)`).
+    pub fn output_derivative_partials(
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+        p: &TrailerEx14Params,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 2, 4> {
+        let TrailerEx14Params { f: _f, .. } = *p;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 2, 4>::zeros();
+        __m[(0, 1)] = 1.0;
+        __m[(0, 3)] = -_f;
+        __m
+    }
+    /// `∂g/∂u` of the outputs `y = g(x, ẋ, u)` with `ẋ` held (at `ẋ = f(x, u)`).
+    pub fn output_input_partials(
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+        p: &TrailerEx14Params,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 2, 0> {
+        let __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 2, 0>::zeros();
+        __m
+    }
+    /// The output Jacobian `dy/dx = ∂g/∂x + ∂g/∂ẋ · ∂f/∂x` (the total derivative through
+    /// `ẋ = f(x, u)`; `C` of the linearisation); NaN if `A` is singular.
+    pub fn output_jacobian(
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+        p: &TrailerEx14Params,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 2, 4> {
+        let mut __m = Self::output_state_partials(x, u, p);
+        let __gd = Self::output_derivative_partials(x, u, p);
+        let __f = Self::jacobian(x, u, p);
+        for __i in 0..2 {
+            for __j in 0..4 {
+                let mut __s = __m[(__i, __j)];
+                for __k in 0..4 {
+                    __s += __gd[(__i, __k)] * __f[(__k, __j)];
+                }
+                __m[(__i, __j)] = __s;
+            }
+        }
+        __m
+    }
+    /// The output input Jacobian `dy/du = ∂g/∂u + ∂g/∂ẋ · ∂f/∂u` (`D` of the
+    /// linearisation); NaN if `A` is singular.
+    pub fn output_input_jacobian(
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+        p: &TrailerEx14Params,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 2, 0> {
+        let mut __m = Self::output_input_partials(x, u, p);
+        let __gd = Self::output_derivative_partials(x, u, p);
+        let __f = Self::input_jacobian(x, u, p);
+        for __i in 0..2 {
+            for __j in 0..0 {
+                let mut __s = __m[(__i, __j)];
+                for __k in 0..4 {
+                    __s += __gd[(__i, __k)] * __f[(__k, __j)];
+                }
+                __m[(__i, __j)] = __s;
+            }
+        }
+        __m
+    }
+    /// The length of each slice of [`Self::param_derivatives`]: `np · n²`.
+    pub const PARAM_DERIVATIVES_LEN: usize = 144;
+    /// The parameter derivatives at the equilibrium `x = 0, u = 0`: `∂A/∂p_k` into `da[k·n²..]` and `∂B_eff/∂p_k` into `db[k·n²..]` (each `n × n` column-major), `B_eff = ∂(A ẋ + R)/∂x` there, so that `J = −A⁻¹ B_eff`. Only the entries that are not structurally zero are computed; the others are set to 0.
+    ///
+    /// # Panics
+    /// If a slice is not [`Self::PARAM_DERIVATIVES_LEN`] long.
+    pub fn param_derivatives(p: &TrailerEx14Params, da: &mut [f64], db: &mut [f64]) {
+        ::core::assert_eq!(da.len(), Self::PARAM_DERIVATIVES_LEN);
+        ::core::assert_eq!(db.len(), Self::PARAM_DERIVATIVES_LEN);
+        da.fill(0.0);
+        db.fill(0.0);
+        let TrailerEx14Params {
+            m: _m,
+            f: _f,
+            g: _g,
+            C: _C,
+            V: _V,
+            ..
+        } = *p;
+        let __t0 = 1.0 / _V;
+        let __t1 = _g.powi(2);
+        let __t2 = 1.0 / _V.powi(2);
+        let __t3 = -_C * __t0;
+        let __t4 = -_g * __t0;
+        let __t5 = _g * _C * __t2;
+        da[6] = 1.0;
+        da[14] = -_f;
+        da[7] = -_f;
+        da[15] = _f.powi(2);
+        da[31] = 1.0;
+        da[46] = -_m;
+        da[39] = -_m;
+        da[47] = 2.0 * _m * _f;
+        db[62] = __t3;
+        db[55] = __t3;
+        db[59] = _C;
+        db[63] = 2.0 * _g * _C * __t0;
+        db[70] = __t0;
+        db[74] = -1.0;
+        db[78] = __t4;
+        db[71] = __t4;
+        db[75] = _g;
+        db[79] = __t0 * __t1;
+        db[82] = 1.0;
+        db[107] = 1.0;
+        db[127] = 1.0;
+        db[134] = -_C * __t2;
+        db[142] = __t5;
+        db[135] = __t5;
+        db[143] = -_C * __t2 * __t1;
     }
 }
 impl ::ctc_runtime::Model for TrailerEx14 {
@@ -528,5 +662,30 @@ impl ::ctc_runtime::Model for TrailerEx14 {
         out.copy_from_slice(
             TrailerEx14::outputs(&x, &u, &TrailerEx14Params::from_slice(p)).as_slice(),
         );
+    }
+    fn output_jacobian(&self, x: &[f64], u: &[f64], p: &[f64], out: &mut [f64]) -> bool {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 4>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(
+            TrailerEx14::output_jacobian(&x, &u, &TrailerEx14Params::from_slice(p)).as_slice(),
+        );
+        true
+    }
+    fn output_input_jacobian(&self, x: &[f64], u: &[f64], p: &[f64], out: &mut [f64]) -> bool {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 4>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(
+            TrailerEx14::output_input_jacobian(&x, &u, &TrailerEx14Params::from_slice(p))
+                .as_slice(),
+        );
+        true
+    }
+    fn param_derivatives(&self, p: &[f64], da: &mut [f64], db: &mut [f64]) -> bool {
+        TrailerEx14::param_derivatives(&TrailerEx14Params::from_slice(p), da, db);
+        true
     }
 }
