@@ -551,7 +551,32 @@ fn structural(rng: &mut ChaCha8Rng, toks: &mut Vec<Tok>, base: &Base) -> Option<
     let &k = sites.get(rng.random_range(0..sites.len().max(1)))?;
     let v = toks[k].text.clone();
     let kind = rng.random_range(0..11);
-    let (what, expr, prefix, body_prefix) = match kind {
+    let (what, expr, prefix, body_prefix) = large_expression(rng, kind, &v, base);
+    let rep = lex_tokens(&expr);
+    let len = rep.len();
+    toks.splice(k..k + 1, rep);
+    let at = context(toks, k, len.min(4));
+    if !body_prefix.is_empty() {
+        let b = model_body(toks)?;
+        toks.splice(b + 1..b + 1, lex_tokens(&body_prefix));
+    }
+    if !prefix.is_empty() {
+        toks.splice(0..0, lex_tokens(&prefix));
+    }
+    Some(format!("{what} at `{v}`: {at}"))
+}
+
+/// The generated large expression of [`structural`]'s `kind` (0–10) around the operand `v`:
+/// its description, the expression, a prefix for the file (`fn`s, includes) and one for the
+/// model body (`let`s).
+fn large_expression(
+    rng: &mut ChaCha8Rng,
+    kind: u32,
+    v: &str,
+    base: &Base,
+) -> (String, String, String, String) {
+    let v = v.to_string();
+    match kind {
         0 => {
             let d = size(rng, 6000);
             (
@@ -685,19 +710,7 @@ fn structural(rng: &mut ChaCha8Rng, toks: &mut Vec<Tok>, base: &Base) -> Option<
                 String::new(),
             )
         }
-    };
-    let rep = lex_tokens(&expr);
-    let len = rep.len();
-    toks.splice(k..k + 1, rep);
-    let at = context(toks, k, len.min(4));
-    if !body_prefix.is_empty() {
-        let b = model_body(toks)?;
-        toks.splice(b + 1..b + 1, lex_tokens(&body_prefix));
     }
-    if !prefix.is_empty() {
-        toks.splice(0..0, lex_tokens(&prefix));
-    }
-    Some(format!("{what} at `{v}`: {at}"))
 }
 
 #[cfg(test)]

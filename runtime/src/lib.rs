@@ -3,7 +3,8 @@
 //!
 //! A model is a system `A(p) ẋ + B(p) x = V(x, u; p)` with `n` states `x`, `nu` inputs `u`,
 //! parameters `p` (a flat slice in [`ModelInfo::params`] order) and `ny` outputs `y(x, u; p)`
-//! (the algebraic unknowns the generator eliminated, e.g. a hitch force).
+//! (the algebraic unknowns the generator eliminated, e.g. a hitch force, then the model's named
+//! `output`s, e.g. a lateral acceleration).
 //!
 //! The trait is object safe and slice based, so analysis code can hold a `&dyn Model` chosen at
 //! run time by name, and no evaluation allocates. Every generated model also has inherent,
@@ -49,7 +50,8 @@ pub struct ModelInfo {
     pub inputs: &'static [&'static str],
     /// Parameters, in parameter-slice order.
     pub params: &'static [ParamInfo],
-    /// Output names (the eliminated algebraic unknowns), in output-vector order.
+    /// Output names (the eliminated algebraic unknowns, then the named `output`s), in
+    /// output-vector order.
     pub outputs: &'static [&'static str],
     /// The name of the speed parameter (`speed NAME;` in the source), if the model has one.
     pub speed: Option<&'static str>,
@@ -149,8 +151,37 @@ pub trait Model: Send + Sync {
     fn jacobian(&self, x: &[f64], u: &[f64], p: &[f64], out: &mut [f64]);
     /// The input Jacobian `∂f/∂u`, `n × nu`, column-major.
     fn input_jacobian(&self, x: &[f64], u: &[f64], p: &[f64], out: &mut [f64]);
-    /// The outputs `y(x, u; p)` (eliminated unknowns), `ny` entries.
+    /// The outputs `y(x, u; p)` (eliminated unknowns, then named outputs), `ny` entries.
     fn outputs(&self, x: &[f64], u: &[f64], p: &[f64], out: &mut [f64]);
+    /// The parameter derivatives of the linearisation at the equilibrium `x = 0, u = 0`, derived
+    /// symbolically: for every parameter `k` (the speed included), `∂A/∂p_k` into
+    /// `da[k·n² .. (k+1)·n²]` and `∂B_eff/∂p_k` into `db[k·n² .. (k+1)·n²]`, each `n × n`
+    /// column-major (`np · n²` entries per slice), where `B_eff = ∂(A ẋ + B x − V)/∂x` at the
+    /// equilibrium is the linearised stiffness and damping, so that the Jacobian there is
+    /// `J = −A⁻¹ B_eff` and its eigenvalues solve `(λ A + B_eff) v = 0`.
+    ///
+    /// Returns `false`, leaving the slices unspecified, when the model does not provide them:
+    /// the default, for hand-written models. Every generated and run-time model provides them.
+    fn param_derivatives(&self, p: &[f64], da: &mut [f64], db: &mut [f64]) -> bool {
+        let _ = (p, da, db);
+        false
+    }
+    /// The output Jacobian `dy/dx = ∂g/∂x + ∂g/∂ẋ · ∂f/∂x`, `ny × n`, column-major: the total
+    /// derivative of the outputs `y = g(x, ẋ, u)` through `ẋ = f(x, u)` (the `C` of the
+    /// linearisation `δy = C δx + D δu`).
+    ///
+    /// Returns `false`, leaving `out` unspecified, when the model does not provide it: the
+    /// default, for hand-written models. Every generated and run-time model provides it.
+    fn output_jacobian(&self, x: &[f64], u: &[f64], p: &[f64], out: &mut [f64]) -> bool {
+        let _ = (x, u, p, out);
+        false
+    }
+    /// The output input Jacobian `dy/du = ∂g/∂u + ∂g/∂ẋ · ∂f/∂u`, `ny × nu`, column-major (the
+    /// `D` of the linearisation). `false` when not provided, as [`Model::output_jacobian`].
+    fn output_input_jacobian(&self, x: &[f64], u: &[f64], p: &[f64], out: &mut [f64]) -> bool {
+        let _ = (x, u, p, out);
+        false
+    }
 }
 
 /// Solves `A X = R` for the `n × m` matrix `X`, exploiting the kinematic rows of a mass matrix.
