@@ -15,18 +15,23 @@
 //! - [`render`]: text, JSON, CSV and SVG renderings of the reports, written atomically into
 //!   output directories; one plotting layer.
 //!
-//! The `ctc` binary (`src/main.rs`, `src/cli/`) is the command line over these.
+//! - [`cli`]: the `ctc` command line over these (the binary `src/main.rs` calls
+//!   [`cli::main`]; the Python package runs commands in-process with [`cli::run_captured`]).
 
+// No function over 150 lines (clippy.toml), except a documented port that allows it by name
+// (`core::schur::hqr2`). Measured by
+// `cargo clippy -p ctc --all-targets -- -D warnings` (the lint is at warn below, so
+// `-D warnings` fails on any function over the limit).
 #![warn(clippy::too_many_lines)]
 
-// The lint's exceptions, one per module whose owner has a function over the limit to split or
-// to mark as a documented port: `core::schur::hqr2` (the Francis-QR port) and
-// `nonlinear::continue_from_hopf` (159 lines). Remove each `allow` once its function is done.
-#[allow(clippy::too_many_lines)]
 pub mod core;
+
+// The command line names this crate `ctc::…`, as it did as a module of the binary.
+extern crate self as ctc;
+
+pub mod cli;
 pub mod linear;
 pub mod model_file;
-#[allow(clippy::too_many_lines)]
 pub mod nonlinear;
 pub mod params;
 pub mod registry;

@@ -2,8 +2,6 @@
 
 #![warn(clippy::too_many_lines)]
 
-mod cli;
-
 fn main() -> std::process::ExitCode {
-    cli::main()
+    ctc::cli::main()
 }

@@ -125,7 +125,72 @@ pub fn split_help(message: &str) -> (&str, Option<&str>) {
     }
 }
 
+/// A diagnostic placed in its source: what `ctc check --json` reports of each.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Located {
+    /// What is wrong (the text before the help).
+    pub message: String,
+    /// How to fix it, if the diagnostic says.
+    pub help: Option<String>,
+    /// Where: `None` when the span lies in no file that was read.
+    pub at: Option<Place>,
+}
+
+/// A span of a source file, 1-based lines and columns (columns count characters).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Place {
+    /// The file, as shown in messages.
+    pub file: PathBuf,
+    /// First line and column of the span.
+    pub line: usize,
+    /// Its column (characters from the line start, from 1).
+    pub column: usize,
+    /// Last line of the span.
+    pub end_line: usize,
+    /// The column just after the span on `end_line`.
+    pub end_column: usize,
+    /// The text of the span's first line.
+    pub source_line: String,
+}
+
+/// The 1-based line and column (in characters) of byte `at` of `text`, and that line's text.
+fn line_col(text: &str, at: usize) -> (usize, usize, &str) {
+    let start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+    let end = text[at..].find('\n').map_or(text.len(), |i| at + i);
+    let line = text[..at].matches('\n').count() + 1;
+    (line, text[start..at].chars().count() + 1, &text[start..end])
+}
+
 impl Rendered {
+    /// The diagnostics, each with its message, help and place: the same split and the same
+    /// location [`Rendered::render`] shows.
+    pub fn located(&self) -> Vec<Located> {
+        self.diagnostics
+            .iter()
+            .map(|d| {
+                let (message, help) = split_help(&d.message);
+                let at = self.locate(d.span, d.end).map(|(k, range)| {
+                    let src = &self.sources[k];
+                    let (line, column, text) = line_col(&src.text, range.start);
+                    let (end_line, end_column, _) = line_col(&src.text, range.end);
+                    Place {
+                        file: src.path.clone(),
+                        line,
+                        column,
+                        end_line,
+                        end_column,
+                        source_line: text.to_owned(),
+                    }
+                });
+                Located {
+                    message: message.to_owned(),
+                    help: help.map(str::to_owned),
+                    at,
+                }
+            })
+            .collect()
+    }
+
     /// The diagnostics as a compiler shows them, then a one-line count.
     pub fn render(&self, color: bool) -> String {
         let mut files = SimpleFiles::new();
@@ -348,8 +413,17 @@ impl ModelFile {
     /// # Errors
     /// A file that cannot be read, or the model's diagnostics.
     pub fn load(path: &Path) -> Result<Self, ModelFileError> {
+        Self::load_with(path, &[])
+    }
+
+    /// [`ModelFile::load`] with new values for some of the model's `const`s (`--const N=4`:
+    /// one template, several sizes).
+    ///
+    /// # Errors
+    /// As [`ModelFile::load`]; a name that is no `const` of the model is a diagnostic.
+    pub fn load_with(path: &Path, consts: &[(String, f64)]) -> Result<Self, ModelFileError> {
         let text = read_source(path)?;
-        Self::from_text(path, text, &Fs::Disk)
+        Self::from_text_with(path, text, &Fs::Disk, consts)
     }
 
     /// Derives the model in `text`, the contents of `path`, reading includes from `fs`.
@@ -357,6 +431,19 @@ impl ModelFile {
     /// # Errors
     /// The model's diagnostics (a bad include is one, on its `include`).
     pub fn from_text(path: &Path, text: String, fs: &Fs<'_>) -> Result<Self, ModelFileError> {
+        Self::from_text_with(path, text, fs, &[])
+    }
+
+    /// [`ModelFile::from_text`] with new values for some of the model's `const`s.
+    ///
+    /// # Errors
+    /// As [`ModelFile::from_text`].
+    pub fn from_text_with(
+        path: &Path,
+        text: String,
+        fs: &Fs<'_>,
+        consts: &[(String, f64)],
+    ) -> Result<Self, ModelFileError> {
         let mut sources = Vec::new();
         let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
         let fail = |sources: Vec<SourceFile>, diagnostics: Vec<codegen::Diagnostic>| {
@@ -384,7 +471,7 @@ impl ModelFile {
             let mut srcs = included.borrow_mut();
             tokenize(&p, text, &mut srcs).map_err(|(_, m)| m)
         };
-        let derived = codegen::derive_source(tokens, &mut resolve);
+        let derived = codegen::derive_source_with(tokens, &mut resolve, consts);
         sources.extend(included.into_inner());
         match derived {
             Ok(system) => Ok(Self {
@@ -405,6 +492,11 @@ impl ModelFile {
     /// The run-time model.
     pub fn model(&self) -> &dyn Model {
         &self.model
+    }
+
+    /// The number of eliminated unknowns (the first outputs; the named `output`s follow).
+    pub fn unknowns(&self) -> usize {
+        self.system.lowered.unknowns.len()
     }
 
     /// The `require` conditions, in checking order.
@@ -433,7 +525,7 @@ impl ModelFile {
             info.name,
             plural(info.n(), "state", "states"),
             plural(info.nu(), "input", "inputs"),
-            plural(info.ny(), "unknown", "unknowns"),
+            plural(self.unknowns(), "unknown", "unknowns"),
             plural(info.np(), "parameter", "parameters"),
             match info.speed {
                 Some(v) => format!("speed parameter `{v}`"),
@@ -615,6 +707,16 @@ pub fn singular_mass(model: &dyn Model, p: &[f64]) -> Option<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn line_col_counts_lines_and_characters_from_one() {
+        // Guards the places of `ctc check --json`: 1-based, columns in characters (not bytes).
+        let text = "ab\nçd ef\n";
+        assert_eq!(line_col(text, 0), (1, 1, "ab"));
+        let e = text.find('e').unwrap();
+        assert_eq!(line_col(text, e), (2, 4, "çd ef"));
+        assert_eq!(line_col(text, text.len()), (3, 1, ""));
+    }
 
     #[test]
     fn model_paths_are_told_from_names() {

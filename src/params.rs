@@ -463,29 +463,16 @@ impl<'m> ParamSet<'m> {
     }
 }
 
-/// The candidate closest to `name` by edit distance (case-insensitive), if it is close enough
-/// to be a plausible typo: at most a third of the longer name's length, and at least 1.
-pub fn did_you_mean<'a>(
-    name: &str,
-    candidates: impl IntoIterator<Item = &'a str>,
-) -> Option<&'a str> {
-    let lower = name.to_lowercase();
-    candidates
-        .into_iter()
-        .map(|c| (strsim::damerau_levenshtein(&lower, &c.to_lowercase()), c))
-        .filter(|(d, c)| *d <= (name.chars().count().max(c.chars().count()) / 3).max(1))
-        .min_by_key(|(d, _)| *d)
-        .map(|(_, c)| c)
-}
-
-/// `"did you mean `X`?"` for the candidate [`did_you_mean`] picks, else `otherwise()`: the
-/// one wording of a suggestion after an unknown name.
+/// `"did you mean `X`?"` for the candidate the code generator's one "did you mean"
+/// ([`codegen::lower::did_you_mean`]: the closest by edit distance, case-insensitive, within a
+/// third of the longer name) picks, else `otherwise()`: the one wording of a suggestion after
+/// an unknown name, in model files and on the command line alike.
 pub fn suggest<'a>(
     name: &str,
     candidates: impl IntoIterator<Item = &'a str>,
     otherwise: impl FnOnce() -> String,
 ) -> String {
-    match did_you_mean(name, candidates) {
+    match codegen::lower::did_you_mean(name, candidates.into_iter()) {
         Some(s) => format!("did you mean `{s}`?"),
         None => otherwise(),
     }
@@ -771,10 +758,23 @@ pub(crate) mod tests {
 
     #[test]
     fn did_you_mean_needs_a_close_candidate() {
+        // Guards the suggestions of the command line, now the code generator's "did you mean".
         let names = ["m1", "m2", "Iz1", "lh2", "vx"];
-        assert_eq!(did_you_mean("IZ1", names), Some("Iz1"));
-        assert_eq!(did_you_mean("lh3", names), Some("lh2"));
-        assert_eq!(did_you_mean("speed", names), None);
+        let none = || "none".to_owned();
+        assert_eq!(suggest("IZ1", names, none), "did you mean `Iz1`?");
+        assert_eq!(suggest("lh3", names, none), "did you mean `lh2`?");
+        assert_eq!(suggest("speed", names, none), "none");
+    }
+
+    #[test]
+    fn a_one_letter_name_is_not_suggested_for_another_one() {
+        // Guards the one "did you mean": the command line's own copy suggested `m` for `--set
+        // V=1` (one edit, the whole name); the generator's, which it now uses, does not.
+        assert_eq!(suggest("V", ["m", "k"], || "none".to_owned()), "none");
+        assert_eq!(
+            codegen::lower::did_you_mean("V", ["m", "k"].into_iter()),
+            None
+        );
     }
 
     proptest::proptest! {

@@ -1,5 +1,5 @@
 //! The shipped models by snake-case name (`estm`, `estm_printed`, `pacejka_stm`,
-//! `trailer_ex14`, and whatever else [`ctc_models::MODELS`] holds), each with its default
+//! `road_train`, `trailer_ex14`, and whatever else [`ctc_models::MODELS`] holds), each with its default
 //! parameter file (`models/NAME.toml`, compiled in), and [`Resolved`]: a model named on the
 //! command line, shipped or read from a `.ctc` file ([`crate::model_file`]).
 
@@ -101,6 +101,14 @@ pub enum RegistryError {
     FileNeedsParams {
         /// The model file.
         file: String,
+    },
+    /// `--const` given with a shipped model name (it changes the model's source).
+    #[error(
+        "--const changes a model's source, so it needs a model file: give the file, e.g. `models/{model}.ctc`, instead of the name `{model}`"
+    )]
+    ConstNeedsFile {
+        /// The model name given.
+        model: String,
     },
     /// The parameter file does not fit the model file.
     #[error(transparent)]
@@ -229,10 +237,29 @@ impl<'m> Registry<'m> {
     /// The model `arg` names: a `.ctc` file (a name ending in `.ctc` or containing a path
     /// separator, [`model_file::is_model_path`]), derived now, or a model of the registry.
     pub fn resolve(&self, arg: &str) -> Result<Resolved<'m>, RegistryError> {
+        self.resolve_with(arg, &[])
+    }
+
+    /// [`Registry::resolve`] with new values for some `const`s of a model file (`--const
+    /// N=4`); a shipped model's name with `consts` is an error.
+    pub fn resolve_with(
+        &self,
+        arg: &str,
+        consts: &[(String, f64)],
+    ) -> Result<Resolved<'m>, RegistryError> {
         if model_file::is_model_path(arg) {
-            return Ok(Resolved::File(Box::new(ModelFile::load(Path::new(arg))?)));
+            return Ok(Resolved::File(Box::new(ModelFile::load_with(
+                Path::new(arg),
+                consts,
+            )?)));
         }
-        Ok(Resolved::Shipped(*self.get(arg)?))
+        let entry = *self.get(arg)?;
+        if !consts.is_empty() {
+            return Err(RegistryError::ConstNeedsFile {
+                model: arg.to_owned(),
+            });
+        }
+        Ok(Resolved::Shipped(entry))
     }
 }
 
@@ -255,7 +282,15 @@ impl Registry<'static> {
 /// The shipped model sources (`models/*.ctc`, compiled in), by file name: what `ctc generate
 /// MODEL` derives a shipped model from.
 pub const SHIPPED_SOURCES: &[(&str, &str)] = &[
+    (
+        "car_trailer_large_angle.ctc",
+        include_str!("../models/car_trailer_large_angle.ctc"),
+    ),
     ("estm.ctc", include_str!("../models/estm.ctc")),
+    (
+        "estm_lagrange.ctc",
+        include_str!("../models/estm_lagrange.ctc"),
+    ),
     ("estm_mft.ctc", include_str!("../models/estm_mft.ctc")),
     (
         "estm_printed.ctc",
@@ -265,10 +300,19 @@ pub const SHIPPED_SOURCES: &[(&str, &str)] = &[
         "magic_formula.ctc",
         include_str!("../models/magic_formula.ctc"),
     ),
+    (
+        "pacejka_lagrange.ctc",
+        include_str!("../models/pacejka_lagrange.ctc"),
+    ),
     ("pacejka_stm.ctc", include_str!("../models/pacejka_stm.ctc")),
+    ("road_train.ctc", include_str!("../models/road_train.ctc")),
     (
         "trailer_ex14.ctc",
         include_str!("../models/trailer_ex14.ctc"),
+    ),
+    (
+        "trailer_ex14_lagrange.ctc",
+        include_str!("../models/trailer_ex14_lagrange.ctc"),
     ),
 ];
 

@@ -40,6 +40,13 @@ pub enum Command {
     Critical(CriticalArgs),
     /// Critical speed against one parameter.
     Sweep(SweepArgs),
+    /// Which parameters move the critical speed most: dV_c/dp and the elasticity of every
+    /// parameter (exact, from the symbolic derivatives), ranked; with --speed V the derivative
+    /// of every eigenvalue at that speed.
+    Sensitivity(SensitivityArgs),
+    /// Tolerances by Monte Carlo: the distribution of the critical speed when parameters vary
+    /// randomly (--vary NAME=DIST), reproducible for a seed.
+    Robust(RobustArgs),
     /// Two-parameter stability map: stable, oscillatory or divergent in each grid cell (at most
     /// 1,000,000 cells).
     Map(MapArgs),
@@ -51,8 +58,18 @@ pub enum Command {
     Check(super::check::CheckArgs),
     /// Write a model as C (header and source) or as Rust (as in generated/) into a directory.
     Generate(super::generate::GenerateArgs),
+    /// Build a Functional Mock-up Unit (FMI 2.0 or 3.0; Model Exchange and/or Co-Simulation).
+    Fmu(super::fmu::FmuArgs),
+    /// Print a model's derived equations of motion (DSL syntax, or LaTeX with --latex).
+    Equations(super::equations::EquationsArgs),
     /// Virtual pulse-steer test (ISO 9815): damping by the amplitude-ratio method vs speed.
     PulseTest(PulseTestArgs),
+    /// The Hopf point continued in (parameter, speed): critical speed, l1 and type at each
+    /// value, Bautin points (l1 = 0), folds, and the safe speed (the fold of cycles).
+    HopfCurve(super::bifurcations::HopfCurveArgs),
+    /// Frequency response of one output to one input at each speed (Bode magnitude and phase,
+    /// static gain) and the rearward amplification |a_y2 / a_y1| (ISO 14791).
+    Frequency(super::frequency::FrequencyArgs),
     /// Print the help of ctc, or of one command (the same as `ctc COMMAND --help`).
     Help(HelpArgs),
 }
@@ -97,6 +114,10 @@ pub struct ModelArgs {
     /// Override one parameter, e.g. `--set m2=1500`; repeatable, applied in order.
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
+    /// Give a `const` of a model file another value, e.g. `--const N=4` (one template,
+    /// several sizes: docs/dsl.md); repeatable. Model files only.
+    #[arg(long = "const", value_name = "NAME=VALUE")]
+    pub consts: Vec<String>,
 }
 
 /// Where results go.
@@ -144,6 +165,59 @@ pub struct CriticalArgs {
     /// Print JSON instead of a summary.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `ctc sensitivity`.
+#[derive(Debug, Args)]
+pub struct SensitivityArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// The speed range searched for the critical speed [m/s], e.g. `1:100` (the default).
+    #[arg(long, value_name = "FROM:TO", allow_hyphen_values = true)]
+    pub range: Option<String>,
+    /// Instead of the critical speed's sensitivities: the derivative of every eigenvalue with
+    /// respect to every parameter at this speed [m/s].
+    #[arg(
+        long,
+        value_name = "V",
+        conflicts_with = "range",
+        allow_hyphen_values = true
+    )]
+    pub speed: Option<f64>,
+    #[command(flatten)]
+    pub out: OutArgs,
+}
+
+/// `ctc robust`.
+#[derive(Debug, Args)]
+pub struct RobustArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// A varied parameter and its distribution: `NAME=uniform:LO:HI`, `NAME=normal:MEAN:SD` or
+    /// `NAME=pct:P` (uniform within ±P % of the parameter's value); repeatable, at least one.
+    #[arg(
+        long,
+        value_name = "NAME=DIST",
+        required = true,
+        allow_hyphen_values = true
+    )]
+    pub vary: Vec<String>,
+    /// The number of samples (default 1000, at most 1,000,000).
+    #[arg(long, value_name = "N")]
+    pub samples: Option<usize>,
+    /// The seed of the random streams (default 0): the same seed gives the same samples,
+    /// whatever the number of threads.
+    #[arg(long, value_name = "S")]
+    pub seed: Option<u64>,
+    /// A speed limit [km/h]: the probability that the critical speed falls below it is reported.
+    #[arg(long = "limit-kmh", value_name = "V", allow_hyphen_values = true)]
+    pub limit_kmh: Option<f64>,
+    /// The speed range searched for each sample's critical speed [m/s], e.g. `1:100` (the
+    /// default).
+    #[arg(long, value_name = "FROM:TO", allow_hyphen_values = true)]
+    pub range: Option<String>,
+    #[command(flatten)]
+    pub out: OutArgs,
 }
 
 /// `ctc sweep`.

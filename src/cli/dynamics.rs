@@ -66,6 +66,7 @@ pub fn exit_code(e: &NonlinearError) -> u8 {
     match e {
         NonlinearError::Core(e) => super::core_exit_code(e),
         NonlinearError::UnknownState { .. }
+        | NonlinearError::DroppedState { .. }
         | NonlinearError::BadInitialState(_)
         | NonlinearError::NoInputs { .. } => 2,
         _ => 1,

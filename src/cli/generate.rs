@@ -21,6 +21,16 @@ pub enum Lang {
     Rust,
 }
 
+impl Lang {
+    /// The language as `--lang` spells it.
+    fn name(self) -> &'static str {
+        match self {
+            Lang::C => "c",
+            Lang::Rust => "rust",
+        }
+    }
+}
+
 /// `ctc generate`.
 #[derive(Debug, Args)]
 pub struct GenerateArgs {
@@ -37,32 +47,52 @@ pub struct GenerateArgs {
     /// shipped parameters of a shipped model; none for a model file).
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
+    /// Print what was written as JSON (docs/json.md) instead of a sentence.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The derived model of a `.ctc` file, or of a shipped model's compiled-in source: what
+/// `generate` and `equations` work from (`verb` completes the error for a shipped model
+/// without a source: "… {verb} it from its `.ctc` file").
+pub(crate) fn model_source(model: &str, verb: &str) -> Result<ModelFile, CliError> {
+    if model_file::is_model_path(model) {
+        return Ok(ModelFile::load(std::path::Path::new(model)).map_err(RegistryError::from)?);
+    }
+    shipped_source(Registry::shipped().get(model)?.name, &format!("{verb} it"))
+}
+
+/// The shipped model `name` derived from its compiled-in source (`ctc generate`, `ctc
+/// equations`, `ctc fmu`); the error for a model without one ends "…; {what} from its `.ctc`
+/// file".
+pub(crate) fn shipped_source(name: &str, what: &str) -> Result<ModelFile, CliError> {
+    Ok(registry::shipped_model_file(name)
+        .ok_or_else(|| {
+            CliError::Usage(format!(
+                "model `{name}` has no compiled-in source; {what} from its `.ctc` file"
+            ))
+        })?
+        .map_err(RegistryError::from)?)
+}
+
+/// A parameter set as `(name, value)` pairs in the model's order: the default values `ctc
+/// generate --lang c` and `ctc fmu` write into the C.
+pub(crate) fn named_params(model: &dyn ctc_runtime::Model, values: &[f64]) -> Vec<(String, f64)> {
+    model
+        .info()
+        .params
+        .iter()
+        .zip(values)
+        .map(|(p, &v)| (p.name.to_owned(), v))
+        .collect()
 }
 
 /// Derives the model, writes the files into `--out` and names them.
 pub fn generate(args: &GenerateArgs) -> Result<(), CliError> {
-    let file = if model_file::is_model_path(&args.model) {
-        ModelFile::load(std::path::Path::new(&args.model)).map_err(RegistryError::from)?
-    } else {
-        let name = Registry::shipped().get(&args.model)?.name;
-        registry::shipped_model_file(name)
-            .ok_or_else(|| {
-                CliError::Usage(format!(
-                    "model `{name}` has no compiled-in source; generate it from its `.ctc` file"
-                ))
-            })?
-            .map_err(RegistryError::from)?
-    };
+    let file = model_source(&args.model, "generate")?;
     let sys = file.system();
     let prefix = codegen::emit::snake_case(file.model().info().name);
-    let command = format!(
-        "ctc generate {} --lang {}",
-        args.model,
-        match args.lang {
-            Lang::C => "c",
-            Lang::Rust => "rust",
-        }
-    );
+    let command = format!("ctc generate {} --lang {}", args.model, args.lang.name());
     let files: Vec<(String, String)> = match args.lang {
         Lang::C => {
             let defaults = defaults(&file, &args.model, args.params.as_deref())?;
@@ -105,6 +135,14 @@ pub fn generate(args: &GenerateArgs) -> Result<(), CliError> {
     }
     let dir = super::finish(out)?;
     let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
+    if args.json {
+        return super::print_json(&ctc::report::GenerateReport {
+            model: args.model.clone(),
+            lang: args.lang.name().to_owned(),
+            out: dir.display().to_string(),
+            files: names.iter().map(|n| (*n).to_owned()).collect(),
+        });
+    }
     print(&format!(
         "Wrote {} to {}\n",
         names.join(", "),
@@ -137,12 +175,5 @@ fn defaults(
             None => return Ok(None),
         },
     };
-    let info = m.info();
-    Ok(Some(
-        info.params
-            .iter()
-            .zip(set.values())
-            .map(|(p, &v)| (p.name.to_owned(), v))
-            .collect(),
-    ))
+    Ok(Some(named_params(m, set.values())))
 }

@@ -130,6 +130,18 @@ impl<'m> Linearizer<'m> {
         Ok(())
     }
 
+    /// Checks the model's `require` conditions with the speed parameter set to `speed` (what
+    /// [`Linearizer::eval`] checks first), without evaluating the Jacobian.
+    pub(crate) fn validate_at(&mut self, speed: f64) -> Result<(), CoreError> {
+        self.p[self.speed_index] = speed;
+        self.model
+            .validate(&self.p)
+            .map_err(|source| CoreError::Invalid {
+                speed: Some(speed),
+                source,
+            })
+    }
+
     /// `J(speed)`, column-major, after all checks.
     pub(crate) fn eval(&mut self, speed: f64) -> Result<&[f64], CoreError> {
         if !speed.is_finite() {
@@ -138,13 +150,7 @@ impl<'m> Linearizer<'m> {
                 value: speed,
             });
         }
-        self.p[self.speed_index] = speed;
-        self.model
-            .validate(&self.p)
-            .map_err(|source| CoreError::Invalid {
-                speed: Some(speed),
-                source,
-            })?;
+        self.validate_at(speed)?;
         let n = self.n();
         // The Jacobian first: its non-finite entries name a state pair, the more useful report.
         self.model

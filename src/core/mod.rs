@@ -11,6 +11,7 @@ mod error;
 pub(crate) mod linearize;
 mod names;
 mod schur;
+pub(crate) mod speed_form;
 mod units;
 
 pub use context::{ModelContext, check_params};

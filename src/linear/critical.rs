@@ -201,12 +201,12 @@ pub fn critical_speeds(
 
 /// The reusable state of a critical-speed search (buffers, settings), for sweeps.
 pub(crate) struct CriticalSolver<'m> {
-    lin: Linearizer<'m>,
+    pub(super) lin: Linearizer<'m>,
     values: EigenSolver,
     vectors: EigenSolver,
     groups: Groups,
-    settings: CriticalSettings,
-    grid: Vec<f64>,
+    pub(super) settings: CriticalSettings,
+    pub(super) grid: Vec<f64>,
 }
 
 impl<'m> CriticalSolver<'m> {
@@ -241,7 +241,7 @@ impl<'m> CriticalSolver<'m> {
 
     /// The margins `[α, α_osc, α_div]` at `speed`; a part without eigenvalues is `−f64::MAX`
     /// (finite, so Brent's interpolation stays defined).
-    fn margins(&mut self, speed: f64) -> Result<[f64; 3], LinearError> {
+    pub(super) fn margins(&mut self, speed: f64) -> Result<[f64; 3], LinearError> {
         let n = self.lin.n();
         let j = self.lin.eval(speed)?;
         let zero = self.settings.neutral_tol * inf_norm(j, n);
@@ -260,7 +260,7 @@ impl<'m> CriticalSolver<'m> {
     }
 
     /// `det J(V)`.
-    fn det(&mut self, speed: f64) -> Result<f64, LinearError> {
+    pub(super) fn det(&mut self, speed: f64) -> Result<f64, LinearError> {
         let n = self.lin.n();
         let j = self.lin.eval(speed)?;
         Ok(DMatrix::from_column_slice(n, n, j).determinant())
@@ -410,7 +410,7 @@ impl<'m> CriticalSolver<'m> {
     /// non-neutral eigenvalue of largest real part, and its kind is returned; with a given
     /// kind it is the complex eigenvalue (`Im > 0`) of largest real part (oscillatory) or the
     /// real eigenvalue of smallest magnitude (divergent).
-    fn classify_kind(
+    pub(super) fn classify_kind(
         &mut self,
         speed: f64,
         kind: Option<CrossingKind>,

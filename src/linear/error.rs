@@ -30,6 +30,15 @@ pub enum LinearError {
         /// What is wrong with it.
         reason: String,
     },
+    /// The model does not provide the symbolic parameter derivatives that sensitivities need
+    /// ([`ctc_runtime::Model::param_derivatives`]; every generated and run-time model does).
+    #[error(
+        "model `{model}` does not provide parameter derivatives (Model::param_derivatives), which sensitivities need; use a generated model or a .ctc file"
+    )]
+    NoDerivatives {
+        /// The model's name.
+        model: &'static str,
+    },
     /// A polynomial passed in directly is unusable (empty, zero leading coefficient, non-finite).
     #[error("invalid polynomial: {reason}")]
     InvalidPolynomial {

@@ -21,6 +21,10 @@
 //! | [`characteristic_polynomial`]`(&J)`, [`hurwitz_determinants`]`(&a)`, [`hurwitz_stable`]`(&a)` | Routh–Hurwitz pieces |
 //! | [`hurwitz`]`(&J)`, [`hurwitz_at`]`(model, params, speed)` | [`HurwitzReport`]: verdict vs the eigenvalues |
 //! | [`critical_speed_sweep`]`(model, params, "lh2", &values)` / [`critical_speed_sweep_with`] | [`ParamSweep`]: critical speeds vs a parameter (rayon) |
+//! | [`eigenvalue_sensitivities`]`(model, params, speed)` | `Vec<`[`EigenvalueSensitivity`]`>`: `dλ/dp` of every eigenvalue for every parameter, from the symbolic `∂A/∂p`, `∂B_eff/∂p` |
+//! | [`critical_sensitivities`]`(model, params, &crossing)` | `Vec<`[`ParamSensitivity`]`>`: `dV_c/dp` and the elasticity for every parameter |
+//! | [`monte_carlo`]`(model, params, &variations, samples, seed, &settings, progress)` | [`MonteCarlo`]: the critical speed of each random sample (per-sample ChaCha8 streams: thread-count independent; rayon) |
+//! | [`frequency::state_space`]`(model, params, speed)`, [`frequency::bode`], [`frequency::rearward_amplification`] | the linearisation with outputs, `H(jω) = C (jωI − J)⁻¹ G + D`, Bode data, static gain, rearward amplification |
 //! | [`stability_map`]`(model, params, &x, &y)` / [`stability_map_with`] | [`StabilityMap`]: [`Region`] per cell (rayon) |
 //!
 //! The sweeps and maps take a [`Progress`]: silent, an indicatif bar on stderr (drawn only on a
@@ -41,13 +45,19 @@
 //! * Errors, never NaN: a non-finite Jacobian entry, a parameter set the model rejects, a
 //!   model without speed parameter, an empty range or a bad setting is a [`LinearError`].
 
+mod charpoly;
 mod critical;
 mod error;
+mod fast;
+pub mod frequency;
 mod hurwitz;
 mod map;
 mod modes;
 mod progress;
+mod robust;
 mod root;
+pub(crate) use root::brent;
+mod sensitivity;
 mod sweep;
 pub(crate) mod track;
 
@@ -70,6 +80,11 @@ pub use modes::{
     modal_analysis_with, participation,
 };
 pub use progress::Progress;
+pub use robust::{Dist, MonteCarlo, Outcome, Variation, draw, monte_carlo};
+pub use sensitivity::{
+    EigenvalueSensitivity, ParamSensitivity, REASON_ABSENT, REASON_SPEED, REASON_TANGENT,
+    critical_sensitivities, eigenvalue_sensitivities,
+};
 pub use sweep::{ParamSweep, SweepPoint, critical_speed_sweep, critical_speed_sweep_with};
 
 pub use crate::core::kmh;

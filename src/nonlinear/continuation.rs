@@ -21,8 +21,8 @@ pub struct ContinuationSettings {
     pub shooting: ShootingSettings,
     /// The Hopf search (speed range, finite-difference step).
     pub hopf: HopfSettings,
-    /// The state whose amplitude the branch reports (default: the articulation angle
-    /// `theta_h`/`n`, else the state with the largest entry of the critical eigenvector).
+    /// The state whose amplitude the branch reports (default: the articulation angle, the
+    /// first state of the model's `group articulation { … }`, else the state with the largest entry of the critical eigenvector).
     pub amplitude_state: Option<String>,
     /// The amplitude of that state on the first orbit, predicted by the normal form.
     pub first_amplitude: f64,
@@ -94,6 +94,12 @@ pub struct Cycles {
     /// `null`, or what limits the reading of the branch: the number of orbits whose stability
     /// is undecided (`stable: null`) and why.
     pub warning: Option<String>,
+    /// The coordinates dropped by a symmetry reduction (`reduce.rs`: a cyclic coordinate such
+    /// as a heading), with their drift per period; empty (and not serialised) for a model
+    /// without a neutral mode. When present, `floquet` and the monodromy matrices are the
+    /// reduced system's.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub reduced: Vec<super::reduce::ReducedCoordinate>,
     /// The full orbits (initial points, monodromy matrices, all amplitudes).
     #[serde(skip)]
     pub orbits: Vec<PeriodicOrbit>,
@@ -135,8 +141,18 @@ impl Cycles {
 
 /// Finds the first Hopf point of `x = 0` in speed and continues the branch of periodic orbits
 /// born there. See [`continue_from_hopf`].
+///
+/// A neutral mode at the Hopf speed (a real eigenvalue within `10⁻⁹ max(1, max|λ|)` of 0)
+/// makes the orbits a family along the neutral direction, and the shooting's Newton matrix
+/// singular. If the mode is a symmetry (a cyclic coordinate, [`super::Reduced`]) the branch is
+/// continued on the reduced system and the dropped coordinate reported in [`Cycles::reduced`];
+/// any other neutral mode (a curve of equilibria) is refused with
+/// [`NonlinearError::NeutralMode`] by [`find_hopf`].
 pub fn cycles(model: &dyn Model, p: &[f64], settings: &ContinuationSettings) -> Result<Cycles> {
     let hopf = find_hopf(model, p, &settings.hopf)?;
+    if let Some(r) = super::reduce::symmetry_at(model, p, hopf.speed)? {
+        return r.cycles(p, hopf.speed, settings);
+    }
     continue_from_hopf(model, p, &hopf, settings)
 }
 
@@ -183,66 +199,19 @@ pub fn continue_from_hopf(
         v_max: settings.hopf.v_max,
         detail: "the Hopf point carries no normal-form data; compute it with find_hopf".into(),
     })?;
-    let q: Vec<[f64; 2]> = ly.q.clone();
-    let amp_idx = match &settings.amplitude_state {
-        Some(name) => state_index(model, name)?,
-        None => articulation_state(model).unwrap_or_else(|| {
-            (0..n)
-                .max_by(|&i, &j| q[i][0].hypot(q[i][1]).total_cmp(&q[j][0].hypot(q[j][1])))
-                .unwrap_or(0)
-        }),
-    };
-    if !(settings.first_amplitude.is_finite() && settings.first_amplitude > 0.0) {
-        return Err(NonlinearError::Core(CoreError::InvalidSetting {
-            name: "first_amplitude",
-            value: settings.first_amplitude,
-            reason: "must be positive",
-        }));
-    }
-    // Rotate q so that q[amp_idx] is real and positive: then x₀ = 2ρ Re q is the point of
-    // the orbit where the amplitude state peaks.
-    let qk = nalgebra::Complex::new(q[amp_idx][0], q[amp_idx][1]);
-    if qk.norm() == 0.0 {
-        return Err(NonlinearError::Core(CoreError::InvalidSetting {
-            name: "amplitude_state",
-            value: 0.0,
-            reason: "the critical mode does not move this state; choose another",
-        }));
-    }
-    let rot = qk.conj() / qk.norm();
-    let re_q: Vec<f64> = q
-        .iter()
-        .map(|z| (nalgebra::Complex::new(z[0], z[1]) * rot).re)
-        .collect();
-    let omega = ly.omega;
-    let t_h = 2.0 * std::f64::consts::PI / omega;
-    let rho = settings.first_amplitude / (2.0 * qk.norm());
-    let dv = if hopf.kind == super::hopf::HopfKind::Degenerate || hopf.dalpha_dv == 0.0 {
-        0.0
-    } else {
-        -omega * ly.l1 * rho * rho / hopf.dalpha_dv
-    };
-
+    let start = Start::new(model, hopf, ly, settings)?;
+    let (amp_idx, t_h, nq, rho) = (start.amp_idx, start.t_h, start.nq, start.rho);
     let m = n + 2;
     let mut y_prev = vec![0.0; m];
     y_prev[n] = t_h;
     y_prev[n + 1] = hopf.speed;
-    let nq = norm(&re_q);
     let mut tau = vec![0.0; m];
-    for i in 0..n {
-        tau[i] = re_q[i] / nq;
+    for (t, &x) in tau.iter_mut().zip(&start.re_q) {
+        *t = x / nq;
     }
     let mut ds = 2.0 * rho * nq;
     // The first predictor carries the normal form's speed offset.
-    let mut first_pred = Some({
-        let mut y = y_prev.clone();
-        for i in 0..n {
-            y[i] = 2.0 * rho * re_q[i];
-        }
-        y[n + 1] = hopf.speed + dv;
-        y
-    });
-    let v_range = (settings.hopf.v_min, settings.hopf.v_max);
+    let mut first_pred = Some(start.predictor(hopf.speed, rho));
     let mut branch = Vec::new();
     let mut orbits = Vec::new();
     let stop;
@@ -259,7 +228,7 @@ pub fn continue_from_hopf(
             Ok((y, iters)) => {
                 let (point, orbit, tangent) =
                     describe(model, p, kv, &y, &tau, amp_idx, iters, settings)?;
-                let (v, amp, period) = (point.speed, point.amplitude, point.period);
+                let end = end_of_branch(&point, &start, settings, info.states[amp_idx]);
                 branch.push(point);
                 orbits.push(orbit);
                 y_prev = y;
@@ -269,22 +238,8 @@ pub fn continue_from_hopf(
                 } else if iters >= 6 {
                     ds = (ds * 0.7).max(settings.min_step);
                 }
-                if v < v_range.0 || v > v_range.1 {
-                    stop = format!("speed {v} left the range [{}, {}]", v_range.0, v_range.1);
-                    break;
-                }
-                if amp > settings.max_amplitude {
-                    stop = format!(
-                        "amplitude {amp} of {} exceeded max_amplitude = {}",
-                        info.states[amp_idx], settings.max_amplitude
-                    );
-                    break;
-                }
-                if period > settings.max_period_factor * t_h {
-                    stop = format!(
-                        "period {period} s exceeded {} × 2π/ω (approaching a homoclinic orbit?)",
-                        settings.max_period_factor
-                    );
+                if let Some(reason) = end {
+                    stop = reason;
                     break;
                 }
             }
@@ -302,18 +257,7 @@ pub fn continue_from_hopf(
                 }
                 if branch.is_empty() {
                     // Retry the first point closer to the Hopf point.
-                    let r = ds / (2.0 * nq);
-                    let mut y = y_prev.clone();
-                    for i in 0..n {
-                        y[i] = 2.0 * r * re_q[i];
-                    }
-                    y[n + 1] = hopf.speed
-                        + if dv == 0.0 {
-                            0.0
-                        } else {
-                            dv * (r / rho) * (r / rho)
-                        };
-                    first_pred = Some(y);
+                    first_pred = Some(start.predictor(hopf.speed, ds / (2.0 * nq)));
                 }
             }
         }
@@ -333,8 +277,130 @@ pub fn continue_from_hopf(
         amplitude_state: info.states[amp_idx].to_string(),
         stop,
         warning,
+        reduced: Vec::new(),
         orbits,
     })
+}
+
+/// The start of a branch at a Hopf point: the amplitude state, the critical eigenvector's real
+/// part rotated so that state's entry is real and positive, and the normal form's first orbit.
+struct Start {
+    /// Index of the amplitude state.
+    amp_idx: usize,
+    /// `Re q` after the rotation: `x₀ = 2ρ Re q` is where the amplitude state peaks.
+    re_q: Vec<f64>,
+    /// `‖Re q‖`.
+    nq: f64,
+    /// The period `2π/ω` at the Hopf point.
+    t_h: f64,
+    /// `ρ` of the first orbit, whose amplitude state has amplitude `first_amplitude`.
+    rho: f64,
+    /// The normal form's speed offset `−ω l₁ ρ² / α'(v_H)` of the first orbit (0 at a
+    /// degenerate Hopf point).
+    dv: f64,
+}
+
+impl Start {
+    /// The start of the branch at `hopf` with normal-form data `ly`.
+    fn new(
+        model: &dyn Model,
+        hopf: &HopfPoint,
+        ly: &super::hopf::Lyapunov,
+        settings: &ContinuationSettings,
+    ) -> Result<Start> {
+        let q = &ly.q;
+        let n = model.info().n();
+        let amp_idx = match &settings.amplitude_state {
+            Some(name) => state_index(model, name)?,
+            None => articulation_state(model).unwrap_or_else(|| {
+                (0..n)
+                    .max_by(|&i, &j| q[i][0].hypot(q[i][1]).total_cmp(&q[j][0].hypot(q[j][1])))
+                    .unwrap_or(0)
+            }),
+        };
+        if !(settings.first_amplitude.is_finite() && settings.first_amplitude > 0.0) {
+            return Err(NonlinearError::Core(CoreError::InvalidSetting {
+                name: "first_amplitude",
+                value: settings.first_amplitude,
+                reason: "must be positive",
+            }));
+        }
+        let qk = nalgebra::Complex::new(q[amp_idx][0], q[amp_idx][1]);
+        if qk.norm() == 0.0 {
+            return Err(NonlinearError::Core(CoreError::InvalidSetting {
+                name: "amplitude_state",
+                value: 0.0,
+                reason: "the critical mode does not move this state; choose another",
+            }));
+        }
+        let rot = qk.conj() / qk.norm();
+        let re_q: Vec<f64> = q
+            .iter()
+            .map(|z| (nalgebra::Complex::new(z[0], z[1]) * rot).re)
+            .collect();
+        let omega = ly.omega;
+        let rho = settings.first_amplitude / (2.0 * qk.norm());
+        let dv = if hopf.kind == super::hopf::HopfKind::Degenerate || hopf.dalpha_dv == 0.0 {
+            0.0
+        } else {
+            -omega * ly.l1 * rho * rho / hopf.dalpha_dv
+        };
+        Ok(Start {
+            amp_idx,
+            nq: norm(&re_q),
+            re_q,
+            t_h: 2.0 * std::f64::consts::PI / omega,
+            rho,
+            dv,
+        })
+    }
+
+    /// The predictor `y = (2r Re q, 2π/ω, v_H + dv (r/ρ)²)` of a first orbit of size `r`
+    /// (`r = ρ` the normal form's first orbit; smaller on a retry), `v_h` the Hopf speed.
+    fn predictor(&self, v_h: f64, r: f64) -> Vec<f64> {
+        let mut y: Vec<f64> = self.re_q.iter().map(|&x| 2.0 * r * x).collect();
+        y.push(self.t_h);
+        y.push(
+            v_h + if self.dv == 0.0 {
+                0.0
+            } else {
+                self.dv * (r / self.rho) * (r / self.rho)
+            },
+        );
+        y
+    }
+}
+
+/// Why the branch ends at `point`, if it does: its speed left the search range, the amplitude
+/// of the amplitude state (`amp_name`) exceeded `max_amplitude`, or the period exceeded
+/// `max_period_factor × 2π/ω`.
+fn end_of_branch(
+    point: &BranchPoint,
+    start: &Start,
+    settings: &ContinuationSettings,
+    amp_name: &str,
+) -> Option<String> {
+    let (v, amp, period) = (point.speed, point.amplitude, point.period);
+    let v_range = (settings.hopf.v_min, settings.hopf.v_max);
+    if v < v_range.0 || v > v_range.1 {
+        return Some(format!(
+            "speed {v} left the range [{}, {}]",
+            v_range.0, v_range.1
+        ));
+    }
+    if amp > settings.max_amplitude {
+        return Some(format!(
+            "amplitude {amp} of {amp_name} exceeded max_amplitude = {}",
+            settings.max_amplitude
+        ));
+    }
+    if period > settings.max_period_factor * start.t_h {
+        return Some(format!(
+            "period {period} s exceeded {} × 2π/ω (approaching a homoclinic orbit?)",
+            settings.max_period_factor
+        ));
+    }
+    None
 }
 
 /// The bordered shooting matrix `[[M − I, f(φ), ∂φ/∂v], [gᵀ, 0, 0], [τᵀ]]` (column-major,
@@ -390,7 +456,7 @@ fn bordered(
 /// Newton's method for one pseudo-arclength step from `y_prev` along `tau`, starting at
 /// `pred`. Returns the solution and the iterations used.
 #[allow(clippy::too_many_arguments)]
-fn corrector(
+pub(super) fn corrector(
     model: &dyn Model,
     p: &[f64],
     kv: usize,
@@ -445,7 +511,7 @@ fn corrector(
 
 /// The branch point, full orbit and new tangent at a converged continuation solution `y`.
 #[allow(clippy::too_many_arguments)]
-fn describe(
+pub(super) fn describe(
     model: &dyn Model,
     p: &[f64],
     kv: usize,

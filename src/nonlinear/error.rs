@@ -49,12 +49,6 @@ pub enum NonlinearError {
         /// The integrator's message.
         message: String,
     },
-    /// An eigenvalue decomposition failed to converge.
-    #[error("eigenvalue decomposition of the {what} did not converge")]
-    Eigen {
-        /// Which matrix.
-        what: &'static str,
-    },
     /// A linear system in a Newton or normal-form step is singular.
     #[error("singular linear system in {what}")]
     Singular {
@@ -88,6 +82,29 @@ pub enum NonlinearError {
         v_max: f64,
         /// What was found instead.
         detail: String,
+    },
+    /// The equilibrium has a neutral mode (an eigenvalue 0 besides the Hopf pair) that is not a
+    /// symmetry (a cyclic coordinate is reduced away instead, see [`super::Reduced`]): a family
+    /// of equilibria, so the periodic orbits form a family too and the shooting cannot isolate
+    /// one.
+    #[error(
+        "model `{model}` has a neutral mode at the Hopf speed {speed} (eigenvalue {eigenvalue:e}) that is not a symmetry: a family of equilibria along which the vector field changes (e.g. straight runs at any heading with the forward speed prescribed in the ground frame), so its periodic orbits are not isolated and `cycles` cannot continue them; use a model whose neutral direction is a cyclic coordinate (for car_trailer_large_angle, pacejka_lagrange or pacejka_stm)"
+    )]
+    NeutralMode {
+        /// The model's name.
+        model: &'static str,
+        /// The Hopf speed.
+        speed: f64,
+        /// The real eigenvalue found at 0.
+        eigenvalue: f64,
+    },
+    /// The amplitude state asked for is the cyclic coordinate a symmetry reduction drops.
+    #[error(
+        "the amplitude state `{state}` is the cyclic coordinate that the symmetry reduction drops (its drift per period is reported under `reduced`); choose another state"
+    )]
+    DroppedState {
+        /// The state.
+        state: String,
     },
     /// Writing a CSV file or a plot failed.
     #[error("cannot write {what}: {message}")]

@@ -46,7 +46,7 @@ pub struct Floquet {
 impl Floquet {
     /// The multipliers of the column-major `n × n` monodromy matrix `m`.
     pub fn from_monodromy(m: &[f64], n: usize) -> Result<Floquet> {
-        let mut mu: Vec<C64> = eigenvalues(m, n, "monodromy matrix")?;
+        let mut mu: Vec<C64> = eigenvalues(m, n)?;
         mu.sort_by(|a, b| {
             b.norm()
                 .total_cmp(&a.norm())

@@ -17,7 +17,8 @@ pub struct HopfSettings {
     pub v_min: f64,
     /// Highest speed searched.
     pub v_max: f64,
-    /// Number of equal intervals of the coarse scan before bisection.
+    /// Number of equal intervals on which the critical-speed solver samples the stability
+    /// margin to bracket the crossing (its `samples` is `grid + 1`).
     pub grid: usize,
     /// Step `h` of the central differences of the Jacobian along unit directions (in the
     /// states' SI units), see [`first_lyapunov`].
@@ -130,18 +131,19 @@ impl HopfPoint {
 pub fn spectral_abscissa(model: &dyn Model, p: &[f64]) -> Result<C64> {
     let n = model.info().n();
     let j = jacobian0(model, &vec![0.0; n], p);
-    let ev = eigenvalues(&j, n, "Jacobian at the equilibrium")?;
+    let ev = eigenvalues(&j, n)?;
     ev.into_iter()
         .max_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)))
-        .ok_or(NonlinearError::Eigen {
-            what: "Jacobian at the equilibrium",
-        })
+        .ok_or(NonlinearError::Core(CoreError::NoStates {
+            model: model.info().name,
+        }))
 }
 
-/// Finds the lowest speed in `[v_min, v_max]` where `max Re λ(J(0; v))` crosses zero from
-/// below — a coarse scan on `grid` intervals, then bisection to `10⁻¹³` relative — and, if the
-/// critical eigenvalue there is a complex pair `±iω`, computes its first Lyapunov coefficient
-/// and transversality.
+/// Finds the lowest speed in `[v_min, v_max]` where the equilibrium loses stability — found
+/// once, by the critical-speed solver ([`crate::linear::critical_speeds`]: the margin sampled on
+/// `grid` intervals, Brent refinement to `10⁻¹³` relative, jump rejection, neutral eigenvalues
+/// ignored) — and, if the critical eigenvalue there is a complex pair `±iω`, computes its
+/// first Lyapunov coefficient and transversality ([`hopf_at`]).
 ///
 /// # Errors
 /// [`NonlinearError::NoHopf`] if the equilibrium never loses stability in the range, or loses
@@ -159,57 +161,58 @@ pub fn find_hopf(model: &dyn Model, p: &[f64], settings: &HopfSettings) -> Resul
             reason: "needs finite v_min < v_max",
         }));
     }
-    let grid = settings.grid.max(1);
-    let abscissa = |v: f64| -> Result<C64> { spectral_abscissa(model, &with_speed(model, p, v)?) };
     let no_hopf = |detail: String| NonlinearError::NoHopf {
         model: model.info().name,
         v_min,
         v_max,
         detail,
     };
-    let mut prev_v = v_min;
-    let mut prev = abscissa(v_min)?.re;
-    let mut bracket = None;
-    for k in 1..=grid {
-        let v = v_min + (v_max - v_min) * k as f64 / grid as f64;
-        let re = abscissa(v)?.re;
-        if prev < 0.0 && re >= 0.0 {
-            bracket = Some((prev_v, v));
-            break;
-        }
-        prev_v = v;
-        prev = re;
-    }
-    let (mut a, mut b) = bracket.ok_or_else(|| {
-        no_hopf(if prev >= 0.0 {
-            "the equilibrium is unstable throughout (or from some speed on without a crossing on the grid)".into()
-        } else {
+    // The crossing is found once, by the critical-speed solver (Brent, jump rejection, neutral
+    // eigenvalues ignored); only the analysis of the Hopf point is this module's.
+    let crit = crate::linear::critical_speeds(model, p, &crossing_settings(settings)).map_err(
+        |e| match e {
+            crate::linear::LinearError::Core(e) => NonlinearError::Core(e),
+            e => no_hopf(e.to_string()),
+        },
+    )?;
+    let c = crit.first().ok_or_else(|| {
+        no_hopf(if crit.stable_at_max {
             "the equilibrium is stable throughout".into()
+        } else {
+            "the equilibrium is unstable throughout (or from some speed on without a crossing on the grid)".into()
         })
     })?;
-    for _ in 0..200 {
-        if b - a <= 1e-13 * a.abs().max(b.abs()).max(1.0) {
-            break;
-        }
-        let m = 0.5 * (a + b);
-        if abscissa(m)?.re < 0.0 {
-            a = m;
-        } else {
-            b = m;
-        }
-    }
-    let (la, lb) = (abscissa(a)?, abscissa(b)?);
-    let (v_h, lam) = if la.re.abs() <= lb.re.abs() {
-        (a, la)
-    } else {
-        (b, lb)
-    };
-    if lam.im.abs() <= 1e-8 * lam.norm().max(1e-12) {
+    let v_h = c.speed;
+    if c.kind == crate::linear::CrossingKind::Divergent {
         return Err(no_hopf(format!(
             "the equilibrium loses stability at {v_h} through a real eigenvalue (divergent instability), not a Hopf bifurcation"
         )));
     }
+    // A neutral mode makes the Lyapunov solve and the shooting singular: a symmetry (cyclic
+    // coordinate) is reduced away (`reduce.rs`), any other refused by name.
+    if let Some(eigenvalue) = neutral_eigenvalue(model, p, v_h)? {
+        if let Some(r) = super::reduce::symmetry_at(model, p, v_h)? {
+            return r.hopf_at(p, v_h, settings);
+        }
+        return Err(NonlinearError::NeutralMode {
+            model: model.info().name,
+            speed: v_h,
+            eigenvalue,
+        });
+    }
     hopf_at(model, p, v_h, settings)
+}
+
+/// The critical-speed solver's settings of the Hopf search: the range of `settings`, the margin
+/// sampled on `grid` intervals, refined to `10⁻¹³` relative.
+pub(crate) fn crossing_settings(settings: &HopfSettings) -> crate::linear::CriticalSettings {
+    crate::linear::CriticalSettings {
+        speed_min: settings.v_min,
+        speed_max: settings.v_max,
+        samples: settings.grid.max(1) + 1,
+        rel_tol: 1e-13,
+        ..crate::linear::CriticalSettings::default()
+    }
 }
 
 /// The Hopf data at a given critical speed `v_h`: frequency, first Lyapunov coefficient,
@@ -229,7 +232,7 @@ pub fn hopf_at(
     let tracked = |v: f64| -> Result<f64> {
         let pv = with_speed(model, p, v)?;
         let j = jacobian0(model, &vec![0.0; n], &pv);
-        let ev = eigenvalues(&j, n, "Jacobian at the equilibrium")?;
+        let ev = eigenvalues(&j, n)?;
         Ok(ev
             .into_iter()
             .min_by(|x, y| (x - lam).norm().total_cmp(&(y - lam).norm()))
@@ -245,6 +248,20 @@ pub fn hopf_at(
         l1_error: ly.error,
         lyapunov: Some(ly),
     })
+}
+
+/// A real eigenvalue of `J(0)` at speed `v` within `10⁻⁹ max(1, max|λ|)` of 0 (a neutral mode:
+/// a cyclic coordinate or a family of equilibria), if there is one.
+pub(crate) fn neutral_eigenvalue(model: &dyn Model, p: &[f64], v: f64) -> Result<Option<f64>> {
+    let pv = with_speed(model, p, v)?;
+    let n = model.info().n();
+    let ev = eigenvalues(&jacobian0(model, &vec![0.0; n], &pv), n)?;
+    let scale = ev.iter().map(|z| z.norm()).fold(1.0, f64::max);
+    Ok(ev
+        .iter()
+        .filter(|z| z.im == 0.0 || z.im.abs() <= 1e-9 * scale)
+        .map(|z| z.re)
+        .find(|re| re.abs() <= 1e-9 * scale))
 }
 
 /// Errors unless `x = 0` is an equilibrium at `p` ([`crate::core::check_equilibrium`]: the
@@ -289,7 +306,7 @@ pub fn first_lyapunov(model: &dyn Model, p: &[f64], fd_step: f64) -> Result<Lyap
     check_lyapunov_inputs(model, p, fd_step)?;
     let n = model.info().n();
     let a = jacobian0(model, &vec![0.0; n], p);
-    let (vals, vecs) = eigen(&a, n, "Jacobian at the equilibrium")?;
+    let (vals, vecs) = eigen(&a, n)?;
     let k = (0..n)
         .filter(|&k| vals[k].im > 0.0)
         .max_by(|&i, &j| vals[i].re.total_cmp(&vals[j].re))
@@ -363,7 +380,7 @@ pub fn first_lyapunov_along(
     }
     // p: left eigenvector, Aᵀ p = conj(λ) p, scaled so that ⟨p, q⟩ = 1.
     let at: Vec<f64> = (0..n * n).map(|idx| a[(idx / n) + (idx % n) * n]).collect();
-    let (lvals, lvecs) = eigen(&at, n, "transposed Jacobian")?;
+    let (lvals, lvecs) = eigen(&at, n)?;
     let kl = (0..n)
         .min_by(|&i, &j| {
             (lvals[i] - lam.conj())

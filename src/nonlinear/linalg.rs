@@ -1,13 +1,6 @@
-//! Dense linear algebra on small column-major matrices: eigen-decompositions (faer) and linear
-//! solves (nalgebra's LU with partial pivoting), with failures as typed errors.
-//!
-//! Why the nonlinear code still calls faer's dense eigen solver and not the core's
-//! ([`crate::core::eigen`]): the first Lyapunov coefficient is a finite-difference quantity
-//! whose round-off (≈ 10⁻¹⁰ absolute, see `HopfPoint::l1_error`) is re-drawn by any change in
-//! the last bit of the eigenvector `q`, and the Floquet stability of a degenerate (linear)
-//! model's cycles is decided by multipliers `1 ± 10⁻¹³`. Switching solvers moves `l₁` by
-//! ≈ 3·10⁻⁷ relative and flips such flags, beyond the 10⁻⁸ the golden outputs allow; that
-//! switch is left to a decision on the golden outputs (issue 10).
+//! Dense linear algebra on small column-major matrices for the nonlinear analyses: the crate's
+//! one eigen solver ([`crate::core::eigen`]) on column-major slices, and linear solves
+//! (nalgebra's LU with partial pivoting), with failures as typed errors.
 
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -16,30 +9,21 @@ use super::error::{NonlinearError, Result};
 /// A complex number.
 pub type C64 = Complex<f64>;
 
-/// The eigenvalues of the real `n × n` column-major matrix `m`.
-pub(crate) fn eigenvalues(m: &[f64], n: usize, what: &'static str) -> Result<Vec<C64>> {
-    if !m.iter().all(|v| v.is_finite()) {
-        return Err(NonlinearError::Eigen { what });
-    }
-    let a = faer::Mat::<f64>::from_fn(n, n, |i, j| m[i + j * n]);
-    a.eigenvalues().map_err(|_| NonlinearError::Eigen { what })
+/// The eigenvalues of the real `n × n` column-major matrix `m`, by [`crate::core::eigenvalues`].
+pub(crate) fn eigenvalues(m: &[f64], n: usize) -> Result<Vec<C64>> {
+    Ok(crate::core::eigenvalues(&DMatrix::from_column_slice(
+        n, n, m,
+    ))?)
 }
 
 /// Eigenvalues and right eigenvectors (`vectors[k]` belongs to `values[k]`) of the real
-/// `n × n` column-major matrix `m`.
-pub(crate) fn eigen(m: &[f64], n: usize, what: &'static str) -> Result<(Vec<C64>, Vec<Vec<C64>>)> {
-    if !m.iter().all(|v| v.is_finite()) {
-        return Err(NonlinearError::Eigen { what });
-    }
-    let a = faer::Mat::<f64>::from_fn(n, n, |i, j| m[i + j * n]);
-    let e = a.eigen().map_err(|_| NonlinearError::Eigen { what })?;
-    let u = e.U();
-    let s = e.S().column_vector();
-    let values = (0..n).map(|k| s[k]).collect();
+/// `n × n` column-major matrix `m`, by [`crate::core::eigen`].
+pub(crate) fn eigen(m: &[f64], n: usize) -> Result<(Vec<C64>, Vec<Vec<C64>>)> {
+    let e = crate::core::eigen(&DMatrix::from_column_slice(n, n, m))?;
     let vectors = (0..n)
-        .map(|k| (0..n).map(|i| u[(i, k)]).collect())
+        .map(|k| (0..n).map(|i| e.vectors[(i, k)]).collect())
         .collect();
-    Ok((values, vectors))
+    Ok((e.values, vectors))
 }
 
 /// Solves `A x = b` for the real `n × n` column-major `a`.

@@ -58,24 +58,36 @@
 //!   (ESTM: `dtheta_h` vs `theta_h`, `r1` vs `vy1`, `dphi1` vs `vy1`),
 //!   [`plot_bifurcation`]`(&[("estm", &cycles), …], path)` (stable solid, unstable dashed).
 //!
+//! **Two-parameter bifurcations** (`hopf_curve.rs`, `cycle_fold.rs`; docs/bifurcations.md)
+//! - [`hopf_curve`]`(model, p, param, values, &HopfCurveSettings) -> HopfCurve` — the Hopf
+//!   point at each value of one parameter ([`find_hopf`]), Bautin points (Brent on `l₁`),
+//!   folds of the curve, and each value's [`safe_speed`] (the fold of cycles, refined by
+//!   [`refine_fold`]).
+//!
 //! Helpers: [`check_params`], [`speed_index`], [`speed_of`], [`state_index`],
-//! [`articulation_state`], [`snake_name`], [`amplitudes`], [`spectral_abscissa`], [`hopf_at`].
+//! [`articulation_state`], [`articulation_rate_state`], [`snake_name`], [`amplitudes`], [`spectral_abscissa`], [`hopf_at`].
 
 mod continuation;
+mod cycle_events;
+mod cycle_fold;
 mod error;
 mod floquet;
 mod flow;
 mod hopf;
+mod hopf_curve;
 mod input;
 mod linalg;
 mod model;
 mod named;
 mod plots;
 pub mod pulse;
+mod reduce;
 mod shooting;
 mod simulate;
 
 pub use continuation::{BranchPoint, ContinuationSettings, Cycles, continue_from_hopf, cycles};
+pub use cycle_events::{CycleEvent, CycleEvents, cycle_events};
+pub use cycle_fold::{SafeBound, SafeSpeed, refine_fold, safe_speed};
 pub use error::{NonlinearError, Result};
 pub use floquet::Floquet;
 pub use flow::Tolerances;
@@ -83,14 +95,18 @@ pub use hopf::{
     HopfKind, HopfPoint, HopfSettings, Lyapunov, find_hopf, first_lyapunov, first_lyapunov_along,
     hopf_at, spectral_abscissa,
 };
+pub use hopf_curve::{
+    BautinPoint, CurveFold, CurveKind, CurvePoint, HopfCurve, HopfCurveSettings, hopf_curve,
+};
 pub use input::Input;
 pub use linalg::C64;
 pub use model::{
-    articulation_state, check_params, initial_state, snake_name, speed_index, speed_of,
-    state_index, with_speed,
+    ARTICULATION_GROUP, articulation_rate_state, articulation_state, check_params, initial_state,
+    snake_name, speed_index, speed_of, state_index, with_speed,
 };
 pub use named::NamedValues;
 pub use plots::{default_phase_pairs, plot_bifurcation, plot_phase_portraits, plot_time_responses};
+pub use reduce::{Reduced, ReducedCoordinate};
 pub use shooting::{OrbitGuess, PeriodicOrbit, ShootingSettings, amplitudes, periodic_orbit};
 pub use simulate::{
     Divergence, DivergenceBounds, SimSettings, SimSummary, Simulation, Status, simulate,

@@ -61,11 +61,39 @@ pub fn initial_state(model: &dyn Model, values: &[(&str, f64)]) -> Result<Vec<f6
     Ok(x)
 }
 
-/// The articulation (hitch) angle state of a car–trailer model: the first of `theta_h`
-/// (ESTM) and `n` (Pacejka's single-track model) that the model has.
+/// The name of the state group that declares the articulation angle (a role, not a name:
+/// `group articulation { theta_h, dtheta_h }` in the ESTM models, `{ n, n_dot }` in Pacejka's).
+pub const ARTICULATION_GROUP: &str = "articulation";
+
+/// The articulation (hitch) angle state of a car–trailer model: the first state of the model's
+/// [`ARTICULATION_GROUP`], or `None` if it declares none (callers then fall back to a choice
+/// of their own, never to a state name).
 pub fn articulation_state(model: &dyn Model) -> Option<usize> {
+    articulation_member(model, 0)
+}
+
+/// The articulation angle's rate state: the second state of the model's
+/// [`ARTICULATION_GROUP`] when the group is exactly `{ angle, rate }`; `None` if it declares no
+/// group, or a group of another size (e.g. a road train's `{ n2, n3, r2, r3 }`, whose second
+/// state is the next hitch angle, not a rate).
+pub fn articulation_rate_state(model: &dyn Model) -> Option<usize> {
     let info = model.info();
-    ["theta_h", "n"].iter().find_map(|s| info.state_index(s))
+    let g = info.groups.iter().find(|g| g.name == ARTICULATION_GROUP)?;
+    if g.states.len() != 2 {
+        return None;
+    }
+    articulation_member(model, 1)
+}
+
+/// State `k` of the model's [`ARTICULATION_GROUP`], as a state index.
+fn articulation_member(model: &dyn Model, k: usize) -> Option<usize> {
+    let info = model.info();
+    info.groups
+        .iter()
+        .find(|g| g.name == ARTICULATION_GROUP)?
+        .states
+        .get(k)
+        .and_then(|s| info.state_index(s))
 }
 
 /// The right-hand side at `x` with zero input.

@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::NonlinearError;
 use super::input::Input;
-use super::model::{articulation_state, check_params, with_speed};
+use super::model::{articulation_rate_state, articulation_state, check_params, with_speed};
 use super::simulate::{SimSettings, Simulation, simulate};
 use crate::linear::LinearError;
 
@@ -65,7 +65,9 @@ pub enum PulseError {
         known: String,
     },
     /// No signal was named and the model has no articulation angle state.
-    #[error("model `{model}` has no articulation angle state (theta_h or n); name a signal")]
+    #[error(
+        "model `{model}` declares no articulation angle (`group articulation {{ angle, rate }}`); name a signal"
+    )]
     NoArticulation {
         /// The model's name.
         model: &'static str,
@@ -317,8 +319,8 @@ pub fn snaking_mode(model: &dyn Model, params: &[f64], speed: f64) -> Result<(f6
 }
 
 /// The yaw-rate signals of the units: states named `r` or `r<digits>`, and, when the model has
-/// one yaw-rate state and an articulation angle with a rate state (`d<angle>` or `<angle>_dot`),
-/// the trailer's `r1 − d(angle)` (the articulation angle is car yaw minus trailer yaw, as in
+/// one yaw-rate state and an articulation rate state (the second state of its
+/// `group articulation { angle, rate }`), the trailer's `r1 − d(angle)` (the articulation angle is car yaw minus trailer yaw, as in
 /// the shipped models). Returns `(name, series)`.
 pub fn yaw_rate_signals(model: &dyn Model, sim: &Simulation) -> Vec<(String, Vec<f64>)> {
     let info = model.info();
@@ -333,15 +335,10 @@ pub fn yaw_rate_signals(model: &dyn Model, sim: &Simulation) -> Vec<(String, Vec
         .filter_map(|s| sim.series(s).map(|v| (s.to_string(), v)))
         .collect();
     if out.len() == 1
-        && let Some(a) = articulation_state(model)
+        && let Some(k) = articulation_rate_state(model)
     {
-        let angle = info.states[a];
-        let rate = [format!("d{angle}"), format!("{angle}_dot")]
-            .into_iter()
-            .find(|s| info.state_index(s).is_some());
-        if let Some(rate) = rate
-            && let Some(dr) = sim.series(&rate)
-        {
+        let rate = info.states[k];
+        if let Some(dr) = sim.series(rate) {
             let (r1name, r1) = &out[0];
             let r2: Vec<f64> = r1.iter().zip(&dr).map(|(a, b)| a - b).collect();
             out.push((format!("{r1name} - {rate}"), r2));

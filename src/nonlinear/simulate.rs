@@ -20,8 +20,8 @@ use crate::output::{Cell as CsvCell, csv_line};
 /// When a time response counts as diverged.
 ///
 /// The integration stops at the first accepted step whose state has a non-finite entry or an
-/// entry beyond its bound: `|xᵢ| > bounds[i]`. Defaults: the articulation angle (`theta_h`
-/// or `n`) is bounded by π/2 rad (the trailer at right angles to the car: jack-knifed, far
+/// entry beyond its bound: `|xᵢ| > bounds[i]`. Defaults: the articulation angle (the first
+/// state of the model's `group articulation { … }`) is bounded by π/2 rad (the trailer at right angles to the car: jack-knifed, far
 /// beyond the small-angle models' validity), every other state by 10³ (SI units: m/s, rad,
 /// rad/s — values no vehicle reaches). An integrator failure (step-size underflow, step
 /// budget exhausted, stiffness) also counts as divergence, at the time it happened.

@@ -34,6 +34,15 @@ pub fn simulate_text(
             None => "completed".into(),
         }
     );
+    if let Some(j) = &r.jackknife {
+        s.push_str(&format!(
+            "JACK-KNIFE: the articulation angle `{}` passed 90 deg at t = {} s ({} = {} rad)\n\n",
+            j.state,
+            fixed(j.t, 3),
+            j.state,
+            fixed(j.angle, 4)
+        ));
+    }
     let mut t = Table::new(&["state", "initial", "final", "max |x|"]);
     let last = sim.state_row(sim.len() - 1);
     for (i, name) in model.info().states.iter().enumerate() {
@@ -169,6 +178,45 @@ pub fn cycles_text(report: &CyclesReport) -> String {
     }
     s.push_str(&t.render());
     if let Some(w) = &cyc.warning {
+        s.push_str(&format!("Warning: {w}\n"));
+    }
+    for r in &cyc.reduced {
+        let drift = r
+            .drift_per_period
+            .iter()
+            .fold(0.0f64, |m, d| m.max(d.abs()));
+        let dir: Vec<String> = r
+            .direction
+            .0
+            .iter()
+            .filter(|(_, v)| v.abs() > 1e-12)
+            .map(|(k, v)| format!("{k} {}", short(*v)))
+            .collect();
+        s.push_str(&format!(
+            "Reduced by a symmetry: cyclic coordinate `{}` dropped (direction {}); its drift per period is at most {:.3e} on this branch\n",
+            r.state,
+            dir.join(", "),
+            drift
+        ));
+    }
+    let ev = &report.events;
+    for (what, list) in [
+        ("Period doubling", &ev.period_doublings),
+        ("Neimark-Sacker bifurcation", &ev.neimark_sacker),
+    ] {
+        for e in list {
+            s.push_str(&format!(
+                "{what} at {} m/s, amplitude {:.4e} (multiplier {:.4} {:+.4}i, orbits {} and {})\n",
+                fixed(e.speed, 3),
+                e.amplitude,
+                e.multiplier[0],
+                e.multiplier[1],
+                e.between[0],
+                e.between[1]
+            ));
+        }
+    }
+    if let Some(w) = &ev.multiplier_warning {
         s.push_str(&format!("Warning: {w}\n"));
     }
     for [v, a] in &report.folds {

@@ -3,9 +3,11 @@
 //!
 //! - [`text`]: aligned tables and number formats; [`linear`] and [`dynamics`] hold each
 //!   command's summary text and the files of its `--out` directory.
+//! - [`bifurcations`]: `ctc hopf-curve`'s summary and files.
 //! - [`output`]: atomic output directories ([`output::OutDir`]) and the CSV and JSON writers.
 //! - [`plot`]: the one plotting layer (one palette, one axis-range helper, one error type).
 
+pub mod bifurcations;
 pub mod dynamics;
 pub mod linear;
 pub mod output;

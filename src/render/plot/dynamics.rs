@@ -64,8 +64,8 @@ fn is_rate_of(rate: &str, x: &str) -> bool {
 ///   coordinate nor a rate (`vy1`, `r1`);
 /// - a model of coordinates and rates only gets one portrait per coordinate, `(x, rate)`;
 /// - otherwise: the first coordinate with its rate, then the first velocity against every
-///   other velocity, and against the rate of the first coordinate of every other state group
-///   (the groups of the model's source, `group NAME { … }`).
+///   other velocity, and against the rate of the first coordinate of every state group that
+///   does not hold the first coordinate (the groups of the model's source, `group NAME { … }`).
 ///
 /// For the ESTM this is `(theta_h, dtheta_h), (vy1, r1), (vy1, dphi1)`, Zhang et al.'s Fig. 5;
 /// a model with neither gets consecutive pairs `(x₀, x₁), (x₂, x₃), …`.
@@ -95,9 +95,10 @@ pub fn phase_pairs(model: &dyn Model) -> Vec<(String, String)> {
     };
     let mut pairs = vec![pair(first)];
     pairs.extend(velocities[1..].iter().map(|w| pair((v, w))));
-    let group_of = |s: &str| info.groups.iter().position(|g| g.states.contains(&s));
-    for (k, g) in info.groups.iter().enumerate() {
-        if Some(k) == group_of(first.0) {
+    for g in info.groups {
+        // Every group holding the first coordinate is already drawn by its portrait (the
+        // ESTM's `yaw` and `articulation` both hold `theta_h`).
+        if g.states.contains(&first.0) {
             continue;
         }
         if let Some((_, r)) = coords.iter().find(|(x, _)| g.states.contains(x)) {

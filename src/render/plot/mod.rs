@@ -3,6 +3,10 @@
 //!
 //! - [`linear`](self::linear): quantities against speed, root loci, critical speed against a
 //!   parameter, stability maps ([`line_chart`], [`root_locus`], [`stability_map`]).
+//! - [`bars`](self::bars): the tornado chart of sensitivities and histograms ([`tornado`],
+//!   [`histogram`]).
+//! - [`bifurcations`](self::bifurcations): the Hopf curve against a parameter with the
+//!   safe-speed curve ([`hopf_curve_chart`]).
 //! - [`dynamics`](self::dynamics): time responses, phase portraits and bifurcation diagrams
 //!   of the nonlinear analysis ([`plot_time_responses`], [`plot_phase_portraits`],
 //!   [`plot_bifurcation`]), with the phase pairs derived from the model ([`phase_pairs`]).
@@ -12,9 +16,13 @@
 //! curve instead of reaching the backend. Every function writes one file and returns a
 //! [`PlotError`] instead of panicking.
 
+pub mod bars;
+pub mod bifurcations;
 pub mod dynamics;
 pub mod linear;
 
+pub use bars::{Bar, histogram, tornado};
+pub use bifurcations::{Criticality, HopfCurveChart, hopf_curve_chart};
 pub use dynamics::{phase_pairs, plot_bifurcation, plot_phase_portraits, plot_time_responses};
 pub use linear::{LocusBranch, MapGrid, Zone, line_chart, root_locus, stability_map, zero_contour};
 

@@ -1,5 +1,8 @@
 //! The text summaries and the `--out` files (JSON, CSV, SVG) of the linear-stability reports:
-//! `analyze`, `critical`, `sweep`, `map`.
+//! `analyze`, `critical`, `sensitivity`, `sweep`, `map`.
+
+mod frequency;
+mod sensitivity;
 
 use ctc_runtime::Model;
 
@@ -12,6 +15,9 @@ use crate::linear::{self, Crossing, CrossingKind, Direction, Region};
 use crate::report::{
     self, AnalyzeReport, CriticalReport, Grid, MapReport, ModeCurve, SweepReport, sample_indices,
 };
+
+pub use frequency::*;
+pub use sensitivity::*;
 
 /// The summary of `ctc analyze` over the speeds `grid`: the crossings, the modes at five
 /// speeds, the Routh–Hurwitz verdict.
