@@ -310,3 +310,39 @@ fn analyze_speeds_27_27_1_gives_that_single_point() {
     assert_eq!(bad.code, 2);
     assert!(bad.stderr.contains("needs FROM = TO"), "{}", bad.stderr);
 }
+
+#[test]
+fn generate_json_names_the_files_it_wrote() {
+    // Guards `ctc generate --json` (docs/json.md): the model, the language, the directory and
+    // the files, which exist; a bad model is still one line on stderr, exit 2, nothing on
+    // stdout and no directory.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rs");
+    let out_s = out.to_str().unwrap();
+    let v = json(&[
+        "generate",
+        "pacejka_stm",
+        "--lang",
+        "rust",
+        "--out",
+        out_s,
+        "--json",
+    ]);
+    assert_eq!(v["model"], "pacejka_stm");
+    assert_eq!(v["lang"], "rust");
+    assert_eq!(v["files"], serde_json::json!(["pacejka_stm.rs"]));
+    let written = std::path::Path::new(v["out"].as_str().unwrap());
+    assert!(written.join("pacejka_stm.rs").is_file(), "{v}");
+    let bad = dir.path().join("bad");
+    let line = cli_support::bad_input(&[
+        "generate",
+        "pacejka_stn",
+        "--lang",
+        "c",
+        "--out",
+        bad.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(line.contains("pacejka_stn"), "{line}");
+    assert!(!bad.exists());
+}

@@ -517,3 +517,147 @@ fn broken_examples_render_as_docs_model_files_shows() {
         assert!(doc.contains(&block), "docs/model-files.md lacks:\n{block}");
     }
 }
+
+/// The road train's parameters at N = 1: `pacejka_stm`'s defaults under the mapping of
+/// verify/tests/road_train.rs.
+const ROAD_TRAIN_1: &str = "m1 = 1500.0\nI1 = 2250.0\nlf1 = 1.2\nlr1 = 1.4\nCf1 = 80000.0\n\
+Cr1 = 80000.0\nm2 = 1200.0\nI2 = 2700.0\nlrh1 = 2.0\nlfh2 = 1.7\nlr2 = 0.3\nCr2 = 60000.0\n\
+V = 20.0\n";
+
+/// The `Critical speed: ...` line of a `ctc critical` summary.
+fn critical_line(r: &Run) -> String {
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    r.stdout
+        .lines()
+        .find(|l| l.starts_with("Critical speed"))
+        .unwrap_or_else(|| panic!("no critical speed: {}", r.stdout))
+        .to_string()
+}
+
+#[test]
+fn const_flag_instantiates_the_road_train_template_at_another_size() {
+    // Guards `--const N=1`: the shipped template at one trailer is pacejka_stm (same critical
+    // speed and frequency), without a copy of the source.
+    let dir = dir_with(&[("rt1.toml", ROAD_TRAIN_1)]);
+    let params = dir.path().join("rt1.toml");
+    let params = params.to_str().unwrap();
+    let one = ctc(&[
+        "critical",
+        "models/road_train.ctc",
+        "--const",
+        "N=1",
+        "--params",
+        params,
+    ]);
+    let stm = ctc(&["critical", "pacejka_stm"]);
+    assert_eq!(critical_line(&one), critical_line(&stm));
+    // Without --const the file is its own N = 2, which these parameters do not fit.
+    let two = ctc(&["critical", "models/road_train.ctc", "--params", params]);
+    rejected(&two, "N = 2 with N = 1 parameters");
+}
+
+#[test]
+fn bad_const_flags_are_one_error_each() {
+    // Guards --const on bad input: not NAME=VALUE, a shipped name, a name that is no const.
+    let r = ctc(&["critical", "models/road_train.ctc", "--const", "N=four"]);
+    rejected(&r, "not a number");
+    assert!(r.stderr.contains("--const N=four"), "{}", r.stderr);
+    assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
+    let r = ctc(&["critical", "road_train", "--const", "N=4"]);
+    rejected(&r, "shipped name");
+    assert!(r.stderr.contains("models/road_train.ctc"), "{}", r.stderr);
+    let r = ctc(&["critical", "models/road_train.ctc", "--const", "M=4"]);
+    rejected(&r, "no such const");
+    assert!(r.stderr.contains("`M` is not a `const`"), "{}", r.stderr);
+    let r = ctc(&["critical", "models/road_train.ctc", "--const", "4=4"]);
+    rejected(&r, "not a name");
+}
+
+#[test]
+fn check_json_places_every_diagnostic_where_the_rendered_text_does() {
+    // Guards `ctc check --json`: the same diagnostics as the rendered check (message, help,
+    // 1-based line and column of each misspelt name, its source line), exit 2 with one line
+    // on stderr; a model that derives gives `ok` and its sizes, exit 0.
+    let bad = bad();
+    let d = dir_with(&[("bad.ctc", &bad), ("tiny.ctc", TINY)]);
+    let r = ctc_in(d.path(), &["check", "bad.ctc", "--json"]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .starts_with("error: `bad.ctc` cannot be used: 2 errors"),
+        "{}",
+        r.stderr
+    );
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON on stdout");
+    assert_eq!(v["ok"], false);
+    assert!(v["model"].is_null());
+    let line = bad.lines().position(|l| l.contains("dammp")).unwrap() + 1;
+    let text = bad.lines().nth(line - 1).unwrap();
+    let diags = v["diagnostics"].as_array().unwrap();
+    assert_eq!(diags.len(), 2, "{v}");
+    for (d, (name, fix)) in diags.iter().zip([("dammp", "damp"), ("sprin", "spring")]) {
+        assert_eq!(d["severity"], "error");
+        assert_eq!(d["file"], "bad.ctc");
+        assert_eq!(d["line"], line);
+        assert_eq!(d["column"], text.find(name).unwrap() + 1, "{d}");
+        assert_eq!(d["end_line"], line);
+        assert_eq!(
+            d["end_column"],
+            text.find(name).unwrap() + 1 + name.len(),
+            "{d}"
+        );
+        assert_eq!(d["source_line"], text);
+        assert!(d["message"].as_str().unwrap().contains(name), "{d}");
+        assert!(
+            d["help"]
+                .as_str()
+                .unwrap()
+                .contains(&format!("did you mean `{fix}`?")),
+            "{d}"
+        );
+    }
+    let ok = ctc_in(d.path(), &["check", "tiny.ctc", "--json"]);
+    assert_eq!(ok.code, 0, "{}", ok.stderr);
+    let v: serde_json::Value = serde_json::from_str(&ok.stdout).expect("JSON on stdout");
+    assert_eq!(v["ok"], true);
+    assert_eq!(v["model"]["states"], 2);
+    assert_eq!(v["model"]["parameters"], 4);
+    assert_eq!(v["model"]["speed"], "V");
+    assert_eq!(v["diagnostics"], serde_json::json!([]));
+}
+
+#[test]
+fn check_json_of_an_error_in_an_include_names_the_included_file() {
+    // Guards: the place of a diagnostic inside an included file is that file's line and
+    // column, as in the rendered text (lib/helpers.ctc:4:9).
+    let lib = "// helpers\n\nfn damp(w) {\n    w * cc\n}\n";
+    let model = format!(
+        "include \"lib/helpers.ctc\";\n{}",
+        TINY.replace("(c - V) * v", "damp(v)")
+    );
+    let d = dir_with(&[("lib/helpers.ctc", lib), ("model.ctc", &model)]);
+    let r = ctc_in(d.path(), &["check", "model.ctc", "--json"]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON on stdout");
+    let d0 = &v["diagnostics"][0];
+    assert!(
+        d0["file"].as_str().unwrap().ends_with("lib/helpers.ctc"),
+        "{d0}"
+    );
+    assert_eq!(
+        (d0["line"].as_u64(), d0["column"].as_u64()),
+        (Some(4), Some(9)),
+        "{d0}"
+    );
+    assert_eq!(d0["source_line"], "    w * cc");
+}
+
+#[test]
+fn check_json_of_a_missing_file_is_one_line_and_no_json() {
+    // Guards: a file that cannot be read is bad input as everywhere (one line, exit 2, nothing
+    // on stdout), not a JSON report.
+    let d = dir_with(&[]);
+    let r = ctc_in(d.path(), &["check", "nosuch.ctc", "--json"]);
+    rejected(&r, "missing file with --json");
+}

@@ -25,6 +25,19 @@
 //! `folds: [[speed, amplitude], …]`); their positions are kept in the path so a speed does not
 //! set the scale of an amplitude.
 //!
+//! Per-field rules ([`FIELD_RULES`]) replace the relative tolerance for numbers that carry their
+//! own accuracy, so that they are checked against it and not against a tolerance they cannot
+//! meet:
+//!
+//! - `.hopf.first_lyapunov_coefficient` (`l₁`) is a finite-difference result with its own error
+//!   estimate in the sibling field `l1_error` (its round-off, ≈ 10⁻¹⁰ absolute, is re-drawn by
+//!   any change in the last bit of the critical eigenvector, e.g. by a solver that finds the
+//!   Hopf speed to a different last digit). Recorded `a ± eₐ` and current `b ± e_b` agree when
+//!   `|a − b| <= eₐ + e_b`: the two results are consistent within their own error bars.
+//! - `.hopf.l1_error` is itself an estimate (an upper bound rounded up to one digit), compared by
+//!   order of magnitude: `a` and `b` agree when `max(a, b) <= 10 · min(a, b)` (both zero is
+//!   agreement; one zero and the other not is a difference).
+//!
 //! Re-recording (only from a commit whose outputs are the reference, e.g. before a refactor):
 //! `CTC_GOLDEN_RECORD=1 cargo test --test golden_outputs`. Without that variable a missing file
 //! is a failure; nothing is ever recorded implicitly. `CTC_GOLDEN_BIN=/path/to/ctc` runs the
@@ -45,6 +58,30 @@ const LINEAR_REL: f64 = 1e-12;
 const DYNAMIC_REL: f64 = 1e-8;
 /// Index-free paths of numeric arrays whose elements are different quantities by position.
 const TUPLE_ARRAYS: &[&str] = &[".folds[]"];
+/// A comparison that replaces the relative tolerance for one field (see the module docs).
+#[derive(Clone, Copy, Debug)]
+enum FieldRule {
+    /// A result with its own error estimate in the sibling field `error`: agrees when
+    /// `|a − b| <= error_a + error_b`.
+    WithinOwnError {
+        /// The key of the error estimate in the same object.
+        error: &'static str,
+    },
+    /// An error estimate: agrees when the larger is at most [`MAGNITUDE_FACTOR`] times the
+    /// smaller.
+    OrderOfMagnitude,
+}
+
+/// The per-field rules, by index-free path.
+const FIELD_RULES: &[(&str, FieldRule)] = &[
+    (
+        ".hopf.first_lyapunov_coefficient",
+        FieldRule::WithinOwnError { error: "l1_error" },
+    ),
+    (".hopf.l1_error", FieldRule::OrderOfMagnitude),
+];
+/// How far two error estimates may differ under [`FieldRule::OrderOfMagnitude`].
+const MAGNITUDE_FACTOR: f64 = 10.0;
 /// At most this many differences are reported per case.
 const MAX_DIFFS: usize = 12;
 
@@ -346,13 +383,68 @@ fn compare(
                 path.push_str(k);
                 column.push('.');
                 column.push_str(k);
-                compare(x, &b[k], path, column, scales, rel, out);
+                match field_rule(column) {
+                    Some(rule) => {
+                        if let Some(problem) = compare_by_rule(rule, (x, &b[k]), (a, b)) {
+                            out.push(format!("{path}: {problem}"));
+                        }
+                    }
+                    None => compare(x, &b[k], path, column, scales, rel, out),
+                }
                 path.truncate(pb);
                 column.truncate(cb);
             }
         }
         _ if was == now => {}
         _ => out.push(format!("{}: {was} is now {now}", at(path))),
+    }
+}
+
+/// The per-field rule of the index-free path `column`, if it has one.
+fn field_rule(column: &str) -> Option<FieldRule> {
+    FIELD_RULES
+        .iter()
+        .find(|(c, _)| *c == column)
+        .map(|&(_, rule)| rule)
+}
+
+/// Compares the recorded and current values `x` of one field under `rule`; `objects` are the
+/// recorded and current objects holding the field (for a sibling error estimate). The
+/// difference, if any.
+fn compare_by_rule(
+    rule: FieldRule,
+    x: (&Value, &Value),
+    objects: (
+        &serde_json::Map<String, Value>,
+        &serde_json::Map<String, Value>,
+    ),
+) -> Option<String> {
+    let (Some(a), Some(b)) = (x.0.as_f64(), x.1.as_f64()) else {
+        return (x.0 != x.1).then(|| format!("{} is now {}", x.0, x.1));
+    };
+    match rule {
+        FieldRule::WithinOwnError { error } => {
+            let err = |o: &serde_json::Map<String, Value>| o.get(error).and_then(Value::as_f64);
+            let (Some(ea), Some(eb)) = (err(objects.0), err(objects.1)) else {
+                return Some(format!("its error estimate `{error}` is missing"));
+            };
+            let allowed = ea + eb;
+            ((a - b).abs() > allowed).then(|| {
+                format!(
+                    "{a:e} ± {ea:e} is now {b:e} ± {eb:e} (|diff| {:.3e} > {error} sum {allowed:.3e})",
+                    (a - b).abs()
+                )
+            })
+        }
+        FieldRule::OrderOfMagnitude => {
+            let (lo, hi) = (a.abs().min(b.abs()), a.abs().max(b.abs()));
+            let agree = a == b || (lo > 0.0 && hi <= MAGNITUDE_FACTOR * lo);
+            (!agree).then(|| {
+                format!(
+                    "error estimate {a:e} is now {b:e} (not within a factor {MAGNITUDE_FACTOR})"
+                )
+            })
+        }
     }
 }
 
@@ -524,4 +616,50 @@ fn golden_diff_rejects_changed_structure_strings_and_integers() {
         assert_eq!(diff(&was, now, DYNAMIC_REL).len(), 1, "{now}");
     }
     assert!(diff(&was, &was, LINEAR_REL).is_empty());
+}
+
+/// Guards the per-field rule of `l₁`: a change within the sum of the two runs' own error
+/// estimates passes (the 1.5e-10 move of the Hopf point found by the critical-speed solver),
+/// one beyond it fails, and a relative 1e-8 is not what decides.
+#[test]
+fn golden_l1_is_checked_against_its_own_error_estimate() {
+    let hopf = |l1: f64, err: f64| serde_json::json!({ "hopf": { "first_lyapunov_coefficient": l1, "l1_error": err } });
+    let was = hopf(9.189808434300961e-4, 5e-11);
+    // 1.2e-8 relative, 1.1e-11 absolute: beyond DYNAMIC_REL, within the error bars.
+    assert!(diff(&was, &hopf(9.189808545e-4, 6e-11), DYNAMIC_REL).is_empty());
+    // 2e-10 absolute: beyond 5e-11 + 6e-11.
+    let d = diff(
+        &was,
+        &hopf(9.189808434300961e-4 + 2e-10, 6e-11),
+        DYNAMIC_REL,
+    );
+    assert_eq!(d.len(), 1, "{d:?}");
+    assert!(
+        d[0].starts_with(".hopf.first_lyapunov_coefficient: "),
+        "{d:?}"
+    );
+    // An exact zero with a zero error (a degenerate Hopf point) must stay exactly zero.
+    assert!(diff(&hopf(0.0, 0.0), &hopf(0.0, 0.0), DYNAMIC_REL).is_empty());
+    assert_eq!(
+        diff(&hopf(0.0, 0.0), &hopf(1e-15, 0.0), DYNAMIC_REL).len(),
+        1
+    );
+}
+
+/// Guards the per-field rule of `l1_error`: an error estimate is compared by order of
+/// magnitude (estm_mft's 1e-10 -> 3e-11 passes), a change by more than a factor 10 either way
+/// fails, and a zero estimate must stay zero.
+#[test]
+fn golden_l1_error_is_compared_by_order_of_magnitude() {
+    let err = |e: f64| serde_json::json!({ "hopf": { "first_lyapunov_coefficient": 0.05, "l1_error": e } });
+    assert!(diff(&err(1e-10), &err(3e-11), DYNAMIC_REL).is_empty());
+    assert!(diff(&err(6e-11), &err(7e-11), DYNAMIC_REL).is_empty());
+    assert!(diff(&err(6e-11), &err(5e-10), DYNAMIC_REL).is_empty());
+    for now in [7e-10, 5e-12] {
+        let d = diff(&err(6e-11), &err(now), DYNAMIC_REL);
+        assert_eq!(d.len(), 1, "{now}: {d:?}");
+        assert!(d[0].starts_with(".hopf.l1_error: "), "{d:?}");
+    }
+    assert!(diff(&err(0.0), &err(0.0), DYNAMIC_REL).is_empty());
+    assert_eq!(diff(&err(0.0), &err(1e-20), DYNAMIC_REL).len(), 1);
 }

@@ -15,21 +15,10 @@ use ctc_models::pacejka_stm::PacejkaStm;
 use ctc_runtime::Model;
 use linear_common::{eigen_residual, pacejka};
 
-/// `models/<file>` parsed with `toml`, in the model's parameter order.
+/// `models/<file>`, in the model's parameter order.
 fn load(model: &dyn Model, file: &str) -> Vec<f64> {
-    let path = format!("{}/models/{file}", env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    let table: toml::Table = text.parse().unwrap();
-    model
-        .info()
-        .params
-        .iter()
-        .map(|p| match &table[p.name] {
-            toml::Value::Float(x) => *x,
-            toml::Value::Integer(i) => *i as f64,
-            other => panic!("{}: {} = {other:?}", file, p.name),
-        })
-        .collect()
+    let pairs = ctc_test_support::param_pairs(ctc_test_support::models_dir().join(file));
+    ctc_test_support::in_order(&pairs, model.info().params.iter().map(|p| p.name))
 }
 
 fn set(model: &dyn Model, p: &[f64], name: &str, value: f64) -> Vec<f64> {

@@ -130,6 +130,40 @@ fn hopf_search_agrees_with_the_linear_critical_speed() {
         let linear = ctc::linear::critical_speed(m, p).unwrap();
         let ours = find_hopf(m, p, &HopfSettings::default());
         match linear {
+            // A neutral mode at the crossing: the crossing is still the critical-speed
+            // solver's. A symmetry (pacejka_lagrange's heading with its lateral velocity) is
+            // reduced away and the Hopf point found at that speed and frequency; a curve of
+            // equilibria that is no symmetry (car_trailer_large_angle) is refused by name.
+            Some(c)
+                if c.kind == ctc::linear::CrossingKind::Oscillatory
+                    && has_neutral_mode(m, p, c.speed) =>
+            {
+                match (entry.name, ours) {
+                    ("car_trailer_large_angle", Err(NonlinearError::NeutralMode { speed, .. })) => {
+                        assert!(
+                            (speed - c.speed).abs() < 1e-8 * c.speed,
+                            "{speed} vs {}",
+                            c.speed
+                        )
+                    }
+                    ("car_trailer_large_angle", other) => {
+                        panic!("car_trailer_large_angle: expected NeutralMode, got {other:?}")
+                    }
+                    (name, Ok(h)) => {
+                        assert!(
+                            (h.speed - c.speed).abs() < 1e-8 * c.speed,
+                            "{name}: {} vs {}",
+                            h.speed,
+                            c.speed
+                        );
+                        assert!(
+                            (h.frequency_hz - c.frequency_hz).abs() < 1e-6 * c.frequency_hz,
+                            "{name}"
+                        );
+                    }
+                    (name, Err(e)) => panic!("{name}: the symmetry was not reduced: {e}"),
+                }
+            }
             Some(c) if c.kind == ctc::linear::CrossingKind::Oscillatory => {
                 let h = ours.unwrap();
                 assert!(
@@ -150,14 +184,24 @@ fn hopf_search_agrees_with_the_linear_critical_speed() {
     }
 }
 
+/// Whether `J(v)` has an eigenvalue within `1e-9 max(1, max|λ|)` of 0, by the linear module's
+/// modal analysis (independent of the nonlinear module's own check).
+fn has_neutral_mode(m: &dyn ctc_runtime::Model, p: &[f64], v: f64) -> bool {
+    let modes = ctc::linear::modal_analysis(m, p, v).unwrap().modes;
+    let norm = |s: &ctc::linear::ModeSummary| s.re.hypot(s.im);
+    let scale = modes.iter().map(|m| norm(&m.summary)).fold(1.0, f64::max);
+    modes.iter().any(|m| norm(&m.summary) <= 1e-9 * scale)
+}
+
 /// A shipped model with its default parameters at its Hopf point (found by `find_hopf`).
-fn at_hopf(name: &str) -> (&'static dyn ctc_runtime::Model, Vec<f64>, f64) {
+/// The model `name`, its parameters at its Hopf speed, and its `l₁` with `l1_error`.
+fn at_hopf(name: &str) -> (&'static dyn ctc_runtime::Model, Vec<f64>, (f64, f64)) {
     let registry = ctc::registry::Registry::shipped();
     let entry = registry.get(name).expect("registered");
     let p = entry.params(None, &[]).expect("defaults").values().to_vec();
     let h = find_hopf(entry.model, &p, &HopfSettings::default()).unwrap();
     let ph = ctc::nonlinear::with_speed(entry.model, &p, h.speed).unwrap();
-    (entry.model, ph, h.first_lyapunov_coefficient)
+    (entry.model, ph, (h.first_lyapunov_coefficient, h.l1_error))
 }
 
 #[test]
@@ -225,8 +269,13 @@ fn l1_is_invariant_under_a_complex_rescaling_of_the_eigenvector() {
 #[test]
 fn l1_is_invariant_under_a_permutation_of_the_states() {
     // Guards that l₁ is a property of the model, not of its state order: the ESTM with its
-    // states relabelled (a permutation similarity) has the same l₁ to its error and 10⁻⁸.
-    let (m, p, l1) = at_hopf("estm");
+    // states relabelled (a permutation similarity) has the same l₁ within the two runs' own
+    // error estimates, |l₁ − l₁'| ≤ l1_error + l1_error' (absolute). l₁ is a finite-difference
+    // result whose round-off (≈ 10⁻¹¹ here) is re-drawn by the last bits of the eigenvector, so
+    // its reported error, not a fixed relative 10⁻⁸, is the bound (with the core's eigen
+    // solver the order (3i + 1) mod n moves it by 1.6e-11 absolute = 1.8e-8 relative, within
+    // 5e-11 + 4e-11; the reversed order by 2.9e-12).
+    let (m, p, (l1, l1_error)) = at_hopf("estm");
     let n = m.info().n();
     for perm in [
         (0..n).rev().collect::<Vec<_>>(),
@@ -234,10 +283,13 @@ fn l1_is_invariant_under_a_permutation_of_the_states() {
     ] {
         let pm = nonlinear_support::Permuted::new(m, perm.clone());
         let ly = first_lyapunov(&pm, &p, HopfSettings::default().fd_step).unwrap();
+        // The bound is no blank cheque: each error estimate is below 10⁻⁷ of l₁.
+        assert!(ly.error.max(l1_error) <= 1e-7 * l1.abs(), "{ly:?}");
         assert!(
-            (ly.l1 - l1).abs() <= ly.error.min(1e-8 * l1.abs()),
-            "perm {perm:?}: l1 {} vs {l1}",
-            ly.l1
+            (ly.l1 - l1).abs() <= ly.error + l1_error,
+            "perm {perm:?}: l1 {} ± {} vs {l1} ± {l1_error}",
+            ly.l1,
+            ly.error
         );
     }
 }

@@ -330,3 +330,30 @@ proptest! {
         prop_assert_eq!(pulse.value(t), if (0.0..c).contains(&t) { amp } else { 0.0 });
     }
 }
+
+#[test]
+fn articulation_state_is_a_role_of_the_model_not_a_state_name() {
+    // Guards roles instead of names: the articulation angle and its rate are the first two
+    // states of the model's `group articulation { … }`; a model with a state named `theta_h`
+    // but no such group has none (the library knows no state names).
+    use ctc::nonlinear::{articulation_rate_state, articulation_state};
+    use ctc_runtime::Model;
+    let registry = ctc::registry::Registry::shipped();
+    let named = |name: &str| {
+        let m = registry.get(name).expect("registered").model;
+        let s = |k: Option<usize>| k.map(|k| m.info().states[k]);
+        (s(articulation_state(m)), s(articulation_rate_state(m)))
+    };
+    for estm in ["estm", "estm_mft", "estm_printed"] {
+        assert_eq!(named(estm), (Some("theta_h"), Some("dtheta_h")), "{estm}");
+    }
+    assert_eq!(named("pacejka_stm"), (Some("n"), Some("n_dot")));
+    assert_eq!(named("trailer_ex14"), (None, None));
+    let estm = registry.get("estm").expect("registered").model;
+    let n = estm.info().n();
+    // The same ESTM with its groups dropped: `theta_h` is still a state, but no role.
+    let bare = nonlinear_support::Permuted::new(estm, (0..n).collect());
+    assert!(bare.info().state_index("theta_h").is_some());
+    assert_eq!(articulation_state(&bare), None);
+    assert_eq!(articulation_rate_state(&bare), None);
+}

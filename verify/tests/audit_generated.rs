@@ -72,7 +72,7 @@ fn parameter_names_match() {
             "vy1", "r1", "theta_h", "dtheta_h", "phi1", "dphi1", "phi2", "dphi2"
         ]
     );
-    assert_eq!(Estm::INFO.outputs, ["Fyh"]);
+    assert_eq!(Estm::INFO.outputs, ["Fyh", "ay1", "ay2", "r2"]);
     assert_eq!(PacejkaStm::INFO.states, ["v", "r", "n", "n_dot"]);
     assert_eq!(TrailerEx14::INFO.states, ["y", "yd", "psi", "psid"]);
 }
