@@ -73,7 +73,15 @@ fn fmu_json_has_the_documented_fields_and_the_archive_the_set_values() {
     assert_eq!(v["fmi"], 2);
     assert_eq!(v["kind"], "both");
     assert_eq!(v["states"].as_array().expect("states").len(), 8);
-    assert_eq!(v["outputs"].as_array().expect("outputs").len(), 9);
+    // 8 states, the hitch force Fyh, the named outputs ay1, ay2, r2.
+    let outputs: Vec<&str> = v["outputs"]
+        .as_array()
+        .expect("outputs")
+        .iter()
+        .map(|o| o.as_str().expect("a name"))
+        .collect();
+    assert_eq!(outputs.len(), 12, "{outputs:?}");
+    assert_eq!(outputs[8..], ["Fyh", "ay1", "ay2", "r2"]);
     let files = entries(&out);
     let names: Vec<&str> = files.iter().map(|f| f.0.as_str()).collect();
     assert!(names.contains(&"modelDescription.xml"), "{names:?}");

@@ -26,8 +26,8 @@
 #define CTC_VR_XD ((unsigned)CTC_N)
 #define CTC_VR_U ((unsigned)(2 * CTC_N))
 #define CTC_VR_Y ((unsigned)(2 * CTC_N + CTC_NU))
-#define CTC_VR_P ((unsigned)(2 * CTC_N + CTC_NU + CTC_NY))
-#define CTC_VR_TIME ((unsigned)(2 * CTC_N + CTC_NU + CTC_NY + CTC_NP))
+#define CTC_VR_P ((unsigned)(2 * CTC_N + CTC_NU + CTC_NY + CTC_NO))
+#define CTC_VR_TIME ((unsigned)(2 * CTC_N + CTC_NU + CTC_NY + CTC_NO + CTC_NP))
 
 /* The Co-Simulation integrator's defaults: those of `ctc simulate`. */
 #ifndef CTC_RTOL
@@ -87,10 +87,15 @@ static int ctc_core_get(ctc_core *c, unsigned vr, double *v)
         *v = ctc_core_derivatives(c)[vr - CTC_VR_XD];
     } else if (vr < CTC_VR_Y) {
         *v = c->u[vr - CTC_VR_U];
-    } else if (vr < CTC_VR_P) {
+    } else if (vr < CTC_VR_Y + CTC_NY) {
         double y[CTC_NY_A];
         ctc_outputs(c->x, c->u, &c->p, y);
         *v = y[vr - CTC_VR_Y];
+    } else if (vr < CTC_VR_P) {
+        /* The named outputs after the unknowns; they may use der(): A x' = ... is solved. */
+        double y[CTC_NYO_A];
+        ctc_named_outputs(c->x, c->u, &c->p, y);
+        *v = y[vr - CTC_VR_Y - CTC_NY];
     } else if (vr < CTC_VR_TIME) {
         *v = c->pv[vr - CTC_VR_P];
     } else if (vr == CTC_VR_TIME) {
@@ -125,8 +130,8 @@ static int ctc_core_set(ctc_core *c, unsigned vr, double v)
     return 0;
 }
 
-/* The directional derivative of the unknowns (derivatives, states and the eliminated unknowns
- * that are outputs) along the seed `dv_known` of the knowns (states and inputs), exact from the
+/* The directional derivative of the unknowns (derivatives, states and the outputs: the
+ * eliminated unknowns and the named outputs) along the seed `dv_known` of the knowns (states and inputs), exact from the
  * generated Jacobians `∂f/∂x`, `∂f/∂u` and the output Jacobians `dy/dx`, `dy/du` (the total
  * derivatives through `ẋ = f(x, u)`; rows NY unknowns, then NO named outputs). Returns 0, or the
  * position + 1 of the first reference that is not supported (an unknown that is not a

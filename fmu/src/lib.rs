@@ -105,7 +105,7 @@ pub struct Fmu {
     pub states: Vec<String>,
     /// The parameter names, in order.
     pub parameters: Vec<String>,
-    /// The output names (the states, then the eliminated unknowns).
+    /// The output names (the states, then the eliminated unknowns, then the named outputs).
     pub outputs: Vec<String>,
 }
 
@@ -156,8 +156,12 @@ pub struct ModelVars {
     pub states: Vec<String>,
     /// Input names.
     pub inputs: Vec<String>,
-    /// Eliminated unknowns (outputs), in declaration order.
-    pub outputs: Vec<String>,
+    /// The outputs after the states: the eliminated unknowns in declaration order, then the
+    /// named `output`s in source order (value references `2n + nu ..`, docs/fmu.md). Each is
+    /// name, description, unit (the `[...]` ending a named output's doc).
+    pub outputs: Vec<(String, String, Option<String>)>,
+    /// How many of [`ModelVars::outputs`] are eliminated unknowns (the rest are named outputs).
+    pub unknowns: usize,
     /// Parameters: name, doc without the unit, unit (the `[...]` ending the doc).
     pub params: Vec<(String, String, Option<String>)>,
 }
@@ -172,7 +176,21 @@ impl ModelVars {
             doc: def.doc.join("\n"),
             states: names(&def.states),
             inputs: names(&def.inputs),
-            outputs: names(&def.unknowns),
+            outputs: def
+                .unknowns
+                .iter()
+                .map(|d| (d.name.to_string(), "eliminated unknown".to_owned(), None))
+                .chain(def.outputs.iter().map(|o| {
+                    let (doc, unit) = split_unit(&o.doc);
+                    let doc = if doc.is_empty() {
+                        "named output".to_owned()
+                    } else {
+                        doc
+                    };
+                    (o.name.to_string(), doc, unit)
+                }))
+                .collect(),
+            unknowns: def.unknowns.len(),
             params: def
                 .params
                 .iter()
@@ -254,6 +272,7 @@ pub fn sources(
          typedef {p}_params ctc_params;\n\
          #define ctc_rhs {p}_rhs\n#define ctc_jacobian {p}_jacobian\n\
          #define ctc_input_jacobian {p}_input_jacobian\n#define ctc_outputs {p}_outputs\n\
+         #define ctc_named_outputs {p}_named_outputs\n\
          #define ctc_output_jacobian {p}_output_jacobian\n\
          #define ctc_output_input_jacobian {p}_output_input_jacobian\n\
          #define ctc_validate {p}_validate\n#define ctc_require_message {p}_require_message\n\
@@ -349,7 +368,7 @@ pub fn build(sys: &System, defaults: &[(String, f64)], opts: &FmuOptions) -> Res
     }
     let archive = zip.finish()?.into_inner();
     let mut outputs = vars.states.clone();
-    outputs.extend(vars.outputs.iter().cloned());
+    outputs.extend(vars.outputs.iter().map(|o| o.0.clone()));
     Ok(Fmu {
         identifier,
         archive,

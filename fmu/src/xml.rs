@@ -3,8 +3,8 @@
 //! concatenation).
 //!
 //! Variables and value references (docs/fmu.md): the states `0..n` (outputs, start 0), their
-//! derivatives `n..2n`, the inputs (start 0), the eliminated unknowns (outputs), the
-//! parameters (tunable, start = the FMU's parameter values) and, in FMI 3, the time.
+//! derivatives `n..2n`, the inputs (start 0), the outputs (the eliminated unknowns, then the
+//! model's named `output`s), the parameters (tunable, start = the FMU's parameter values) and, in FMI 3, the time.
 
 use std::collections::BTreeSet;
 
@@ -89,7 +89,11 @@ pub fn model_description(d: &Description<'_>) -> std::io::Result<String> {
 
 /// The distinct parameter units, sorted.
 fn units(v: &ModelVars) -> BTreeSet<&str> {
-    v.params.iter().filter_map(|p| p.2.as_deref()).collect()
+    v.params
+        .iter()
+        .filter_map(|p| p.2.as_deref())
+        .chain(v.outputs.iter().filter_map(|o| o.2.as_deref()))
+        .collect()
 }
 
 fn unit_definitions(w: &mut W, v: &ModelVars) -> R {
@@ -170,9 +174,10 @@ fn model_variables(d: &Description<'_>, index_base: usize) -> Vec<Var> {
     for s in &v.inputs {
         out.push(var(s, Some("input"), "input", None, zero()));
     }
-    for s in &v.outputs {
-        let desc = Some("eliminated unknown");
-        out.push(var(s, desc, "output", Some("calculated"), Vec::new()));
+    for (name, doc, unit) in &v.outputs {
+        let real = unit.iter().map(|u| ("unit", u.clone())).collect();
+        let desc = first_paragraph(doc);
+        out.push(var(name, Some(&desc), "output", Some("calculated"), real));
     }
     for ((name, doc, unit), value) in v.params.iter().zip(d.values) {
         let mut real = vec![("start", num(*value))];

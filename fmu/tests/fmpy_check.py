@@ -86,7 +86,7 @@ def simulate(fmu, kind, start=None):
     values = {"vx": SPEED}
     values.update(start or {})
     return simulate_fmu(fmu, fmi_type=kind, stop_time=T_END, output_interval=DT,
-                        start_values=values, input=sig, output=STATES + ["Fyh"],
+                        start_values=values, input=sig, output=STATES + OUTPUTS,
                         relative_tolerance=1e-10 if kind == "ModelExchange" else None)
 
 
@@ -106,9 +106,10 @@ for fmi in (2, 3):
               "; ".join(problems))
 
 rows = reference()
-# The ESTM's states as `ctc models --json` lists them (the trajectory also has its outputs:
-# the eliminated Fyh and the named ay1, ay2, r2, which are not variables of the FMU).
+# The ESTM's states as `ctc models --json` lists them, and the outputs after them in the FMU
+# and in the trajectory: the eliminated hitch force Fyh and the named ay1, ay2, r2.
 STATES = next(m for m in json.loads(run("models", "--json")) if m["name"] == "estm")["states"]
+OUTPUTS = ["Fyh", "ay1", "ay2", "r2"]
 rows_m2 = reference(("--set", "m2=1500"))
 for fmi in (2, 3):
     path, info = build("estm", fmi)
@@ -119,14 +120,16 @@ for fmi in (2, 3):
         err = compare(rows, res, STATES)
         check(f"FMI {fmi} {kind} steering pulse matches ctc simulate to {TOL}", err <= TOL,
               f"max |dx| = {err:.3g} over {len(rows)} samples ({time.time() - t0:.2f} s)")
-        # The eliminated unknown (the hitch force, N) to 1e-6 of its largest magnitude. It
-        # depends on the input directly, so at the pulse's end it has two values (before and
-        # after the jump) and the two tools sample different sides: that instant is left out.
-        scale = max(abs(float(r["Fyh"])) for r in rows)
+        # The outputs (the hitch force in N, the accelerations, the trailer yaw rate) to 1e-6
+        # of each one's largest magnitude. They depend on the input directly (through der()),
+        # so at the pulse's end they have two values (before and after the jump) and the two
+        # tools sample different sides: that instant is left out.
         smooth = [r for r in rows if abs(float(r["t"]) - DURATION) > 1e-9]
-        err = compare(smooth, res, ["Fyh"]) / scale
-        check(f"FMI {fmi} {kind} output Fyh matches ctc simulate to {TOL} relative", err <= TOL,
-              f"max |dFyh| / max |Fyh| = {err:.3g}")
+        for y in OUTPUTS:
+            scale = max(abs(float(r[y])) for r in rows)
+            err = compare(smooth, res, [y]) / scale
+            check(f"FMI {fmi} {kind} output {y} matches ctc simulate to {TOL} relative",
+                  err <= TOL, f"max |d{y}| / max |{y}| = {err:.3g}")
         res = simulate(path, kind, {"m2": 1500.0})
         err = compare(rows_m2, res, STATES)
         moved = compare(rows, res, STATES)

@@ -169,7 +169,8 @@ fn every_shipped_model_has_an_fmu_with_the_standard_layout_and_well_formed_xml()
             let (n, nu, ny, np) = (
                 l.states.len(),
                 l.inputs.len(),
-                l.def.unknowns.len(),
+                // The outputs after the states: the unknowns, then the named outputs.
+                l.def.unknowns.len() + l.def.outputs.len(),
                 l.params.len(),
             );
             match fmi {
@@ -198,19 +199,6 @@ fn every_shipped_model_has_an_fmu_with_the_standard_layout_and_well_formed_xml()
                 }
             }
         }
-    }
-}
-
-/// A seeded generator (SplitMix64) of values in [-scale, scale].
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self, scale: f64) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-        z ^= z >> 31;
-        ((z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * scale
     }
 }
 
@@ -353,6 +341,33 @@ impl Loaded {
         }
     }
 
+    fn get_real(&self, c: Inst, vr: &[c_uint]) -> Vec<f64> {
+        let name: &[u8] = match self.fmi {
+            FmiVersion::Fmi2 => b"fmi2GetReal",
+            FmiVersion::Fmi3 => b"fmi3GetFloat64",
+        };
+        let mut out = vec![f64::NAN; vr.len()];
+        // SAFETY: (instance, refs, n, values[, n]) -> status; FMI 3's extra nValues is passed.
+        let s = unsafe {
+            match self.fmi {
+                FmiVersion::Fmi2 => {
+                    let f: libloading::Symbol<
+                        unsafe extern "C" fn(Inst, *const c_uint, usize, *mut f64) -> c_int,
+                    > = self.lib.get(name).expect("get");
+                    f(c, vr.as_ptr(), vr.len(), out.as_mut_ptr())
+                }
+                FmiVersion::Fmi3 => {
+                    let f: libloading::Symbol<
+                        unsafe extern "C" fn(Inst, *const c_uint, usize, *mut f64, usize) -> c_int,
+                    > = self.lib.get(name).expect("get");
+                    f(c, vr.as_ptr(), vr.len(), out.as_mut_ptr(), out.len())
+                }
+            }
+        };
+        assert_eq!(s, 0, "get status");
+        out
+    }
+
     fn derivatives(&self, c: Inst, n: usize) -> Vec<f64> {
         let name: &[u8] = match self.fmi {
             FmiVersion::Fmi2 => b"fmi2GetDerivatives",
@@ -447,15 +462,20 @@ impl Loaded {
 
 #[test]
 fn fmu_derivatives_and_directional_derivatives_equal_the_generated_rust() {
-    let mut rng = Rng(0x5eed_f0f0);
+    let mut rng = ctc_test_support::Rng(0x5eed_f0f0);
     for fmi in [FmiVersion::Fmi2, FmiVersion::Fmi3] {
         for &(model, params) in MODELS {
             let b = build(model, params, fmi);
             let m = ctc_models::by_name(model).expect("a shipped model");
             let info = m.info();
-            // The FMU's outputs are the eliminated unknowns (docs/fmu.md); the model's named
-            // outputs, counted in `info.ny()`, are not variables of the FMU.
-            let (n, nu, ny) = (info.n(), info.nu(), b.sys.lowered.def.unknowns.len());
+            // The FMU's outputs after the states are the eliminated unknowns, then the named
+            // outputs (docs/fmu.md): `info.ny()` of them, as `Model::outputs` writes them.
+            let (n, nu, ny) = (info.n(), info.nu(), info.ny());
+            assert_eq!(
+                ny,
+                b.sys.lowered.def.unknowns.len() + b.sys.lowered.def.outputs.len(),
+                "{model}: outputs = unknowns + named outputs"
+            );
             let p: Vec<f64> = info
                 .params
                 .iter()
@@ -480,8 +500,8 @@ fn fmu_derivatives_and_directional_derivatives_equal_the_generated_rust() {
             let vr_u: Vec<c_uint> = (2 * n as c_uint..(2 * n + nu) as c_uint).collect();
             let vr_p0 = (2 * n + nu + ny) as c_uint;
             for case in 0..6 {
-                let x: Vec<f64> = (0..n).map(|_| rng.next(0.2)).collect();
-                let u: Vec<f64> = (0..nu).map(|_| rng.next(0.1)).collect();
+                let x: Vec<f64> = (0..n).map(|_| rng.uniform(-0.2, 0.2)).collect();
+                let u: Vec<f64> = (0..nu).map(|_| rng.uniform(-0.1, 0.1)).collect();
                 // A different speed in half the cases, through the parameter's value reference.
                 let mut pc = p.clone();
                 if case % 2 == 1
@@ -541,34 +561,9 @@ fn fmu_derivatives_and_directional_derivatives_equal_the_generated_rust() {
                         );
                     }
                 }
-                // The eliminated unknowns (the FMU's outputs after the states): their
-                // directional derivatives are the rows of the generated output Jacobians
-                // (`ny_all × n` and `ny_all × nu` column-major, the unknowns first).
-                let ny_all = info.ny();
-                let (mut jy, mut jyu) = (vec![0.0; ny_all * n], vec![0.0; ny_all * nu]);
-                assert!(m.output_jacobian(&x, &u, &pc, &mut jy));
-                assert!(m.output_input_jacobian(&x, &u, &pc, &mut jyu));
-                let vr_y: Vec<c_uint> =
-                    ((2 * n + nu) as c_uint..(2 * n + nu + ny) as c_uint).collect();
-                for (j, vr) in vr_x.iter().chain(&vr_u).enumerate() {
-                    let col = lib.directional(c, &vr_y, &[*vr], &[1.0]);
-                    for r in 0..ny {
-                        let want = if j < n {
-                            jy[j * ny_all + r]
-                        } else {
-                            jyu[(j - n) * ny_all + r]
-                        };
-                        assert!(
-                            close(col[r], want),
-                            "{model} FMI {}: d {}/d known {j} = {} vs Model::output_jacobian {want}",
-                            fmi.major(),
-                            info.outputs[r],
-                            col[r]
-                        );
-                    }
-                }
+                check_outputs(&lib, c, m, model, fmi, (&x, &u, &pc));
                 // A seed along every known at once is the Jacobian times the seed.
-                let seed: Vec<f64> = (0..n + nu).map(|_| rng.next(1.0)).collect();
+                let seed: Vec<f64> = (0..n + nu).map(|_| rng.uniform(-1.0, 1.0)).collect();
                 let known: Vec<c_uint> = vr_x.iter().chain(&vr_u).copied().collect();
                 let along = lib.directional(c, &vr_xd, &known, &seed);
                 for i in 0..n {
@@ -591,6 +586,59 @@ fn fmu_derivatives_and_directional_derivatives_equal_the_generated_rust() {
     }
 }
 
+/// The outputs after the states at the point `(x, u, p)`: their values are `Model::outputs`,
+/// their directional derivatives the rows of the generated output Jacobians.
+fn check_outputs(
+    lib: &Loaded,
+    c: Inst,
+    m: &dyn ctc_runtime::Model,
+    model: &str,
+    fmi: FmiVersion,
+    (x, u, pc): (&[f64], &[f64], &[f64]),
+) {
+    let info = m.info();
+    let (n, nu, ny) = (info.n(), info.nu(), info.ny());
+    let vr_x: Vec<c_uint> = (0..n as c_uint).collect();
+    let vr_u: Vec<c_uint> = (2 * n as c_uint..(2 * n + nu) as c_uint).collect();
+    // The outputs after the states: their values are `Model::outputs`, their
+    // directional derivatives the rows of the generated output Jacobians
+    // (`ny × n` and `ny × nu` column-major, the unknowns first).
+    let vr_y: Vec<c_uint> = ((2 * n + nu) as c_uint..(2 * n + nu + ny) as c_uint).collect();
+    let got_y = lib.get_real(c, &vr_y);
+    let mut want_y = vec![0.0; ny];
+    m.outputs(x, u, pc, &mut want_y);
+    for r in 0..ny {
+        assert!(
+            close(got_y[r], want_y[r]),
+            "{model} FMI {}: {} = {} vs Model::outputs {}",
+            fmi.major(),
+            info.outputs[r],
+            got_y[r],
+            want_y[r]
+        );
+    }
+    let (mut jy, mut jyu) = (vec![0.0; ny * n], vec![0.0; ny * nu]);
+    assert!(m.output_jacobian(x, u, pc, &mut jy));
+    assert!(m.output_input_jacobian(x, u, pc, &mut jyu));
+    for (j, vr) in vr_x.iter().chain(&vr_u).enumerate() {
+        let col = lib.directional(c, &vr_y, &[*vr], &[1.0]);
+        for r in 0..ny {
+            let want = if j < n {
+                jy[j * ny + r]
+            } else {
+                jyu[(j - n) * ny + r]
+            };
+            assert!(
+                close(col[r], want),
+                "{model} FMI {}: d {}/d known {j} = {} vs Model::output_jacobian {want}",
+                fmi.major(),
+                info.outputs[r],
+                col[r]
+            );
+        }
+    }
+}
+
 #[test]
 fn fmu_rejects_a_wrong_token_and_a_parameter_that_breaks_a_require() {
     // The binary checks the GUID / instantiation token, and a parameter value that breaks one
@@ -606,7 +654,7 @@ fn fmu_rejects_a_wrong_token_and_a_parameter_that_breaks_a_require() {
             fmi.major()
         );
         lib.token = token;
-        let (n, nu, ny) = (info.n(), info.nu(), b.sys.lowered.def.unknowns.len());
+        let (n, nu, ny) = (info.n(), info.nu(), info.ny());
         let vr_c = (2 * n + nu + ny + info.param_index("d1r_C").expect("d1r_C")) as c_uint;
         let c = lib.instantiate();
         assert_eq!(lib.call0(c, "EnterInitializationMode"), 0);
