@@ -226,3 +226,256 @@ fn estm_mft_unstable_cycle_is_the_threshold_inside_the_band() {
         outside.max_abs[k]
     );
 }
+
+/// The mean half-wave peak amplitude `|θ|` of state `state` of `sim` in each of `windows`
+/// equal windows of `[t0, t_end]` (peaks refined by the parabola through their samples,
+/// [`ctc::nonlinear::pulse::half_wave_peaks`]): the simulated amplitude of the oscillation
+/// as it evolves.
+fn amplitude_windows(
+    sim: &ctc::nonlinear::Simulation,
+    state: &str,
+    t0: f64,
+    windows: usize,
+) -> Vec<f64> {
+    let y = sim.series(state).expect("state");
+    let peaks = ctc::nonlinear::pulse::half_wave_peaks(&sim.t, &y);
+    let t_end = *sim.t.last().expect("samples");
+    let w = (t_end - t0) / windows as f64;
+    (0..windows)
+        .map(|i| {
+            let (a, b) = (t0 + i as f64 * w, t0 + (i + 1) as f64 * w);
+            let inside: Vec<f64> = peaks
+                .iter()
+                .filter(|pk| a <= pk[0] && pk[0] < b)
+                .map(|pk| pk[1].abs())
+                .collect();
+            assert!(
+                inside.len() >= 4,
+                "window [{a}, {b}] has {} peaks",
+                inside.len()
+            );
+            inside.iter().sum::<f64>() / inside.len() as f64
+        })
+        .collect()
+}
+
+#[test]
+fn estm_safe_speed_is_the_fold_of_cycles_by_simulation() {
+    // Guards the safe speed against the simulated nonlinear model (issue 15, "checked by
+    // simulation"), on the shipped `estm` whose subcritical branch folds: inside the band
+    // between the refined fold and the Hopf speed, a start 5 % outside an unstable cycle of the
+    // branch grows and one 5 % inside decays, each measured on the simulated amplitude over
+    // successive windows (monotone, and by more than the window-to-window scatter a
+    // cycle itself shows); below the fold (as far below it as the band is wide) a start as
+    // large as the cycle at the fold decays.
+    use ctc::nonlinear::{
+        Input, SafeBound, SimSettings, Status, continue_from_hopf, safe_speed, simulate, with_speed,
+    };
+    let (model, p) = defaults("estm");
+    let settings = ContinuationSettings {
+        max_amplitude: 0.03,
+        ..ContinuationSettings::default()
+    };
+    let hopf = find_hopf(model, &p, &settings.hopf).unwrap();
+    let s = safe_speed(model, &p, 0.3, &hopf, &settings).unwrap();
+    assert_eq!(s.bound, SafeBound::Fold, "{}", s.stop);
+    let (v_f, v_h) = (s.speed, hopf.speed);
+    assert!(v_f < v_h && v_h - v_f < 1e-3, "fold {v_f}, Hopf {v_h}");
+    // The unstable cycles of the band: orbits before the fold, speeds inside (v_f, v_h).
+    let cyc = continue_from_hopf(model, &p, &hopf, &settings).unwrap();
+    let unstable = cyc
+        .orbits
+        .iter()
+        .zip(&cyc.branch)
+        .filter(|(o, b)| {
+            b.stable == Some(false)
+                && b.amplitude < s.amplitude
+                && o.speed.is_some_and(|v| v_f < v && v < v_h)
+        })
+        .max_by(|x, y| x.1.amplitude.total_cmp(&y.1.amplitude))
+        .expect("an unstable cycle inside the band");
+    let (orbit, point) = unstable;
+    let k = model.info().state_index("theta_h").unwrap();
+    let sim = SimSettings {
+        t_end: T_SIM,
+        dt: 0.02,
+        ..SimSettings::default()
+    };
+    let run = |v: f64, x0: &[f64], scale: f64| {
+        let x: Vec<f64> = x0.iter().map(|x| scale * x).collect();
+        let r = simulate(
+            model,
+            &with_speed(model, &p, v).unwrap(),
+            &x,
+            Input::None,
+            &sim,
+        )
+        .unwrap();
+        assert_eq!(r.status, Status::Completed);
+        amplitude_windows(&r, "theta_h", 20.0, 4)
+    };
+    let v_u = orbit.speed.unwrap();
+    let on = run(v_u, &orbit.x0, 1.0);
+    let scatter = on
+        .windows(2)
+        .map(|w| (w[1] - w[0]).abs())
+        .fold(0.0, f64::max);
+    let (outside, inside) = (run(v_u, &orbit.x0, 1.05), run(v_u, &orbit.x0, 0.95));
+    eprintln!(
+        "fold {v_f} ({} rad), Hopf {v_h}; cycle at {v_u} ({} rad, multipliers {:?}): on {on:?}, outside {outside:?}, inside {inside:?}",
+        s.amplitude,
+        point.amplitude,
+        &point.floquet[..2]
+    );
+    let margin = 10.0 * scatter;
+    assert!(
+        outside.windows(2).all(|w| w[1] > w[0] + margin),
+        "outside grows: {outside:?} (scatter {scatter:e})"
+    );
+    assert!(
+        inside.windows(2).all(|w| w[1] < w[0] - margin),
+        "inside decays: {inside:?} (scatter {scatter:e})"
+    );
+    // The distance from the cycle grows at the rate of its unstable Floquet multiplier μ,
+    // ln μ / T, on both sides: to 10 %, as the starts lie 5 % of the cycle's amplitude off it
+    // and the radial rate changes at first order in that.
+    let mu = point
+        .floquet
+        .iter()
+        .map(|m| m[0].hypot(m[1]))
+        .fold(0.0, f64::max);
+    let expected = mu.ln() / point.period;
+    let span = (T_SIM - 20.0) / 4.0;
+    for (side, w) in [("outside", &outside), ("inside", &inside)] {
+        let d: Vec<f64> = w.iter().zip(&on).map(|(a, c)| (a - c).abs()).collect();
+        let rate = (d[3] / d[0]).ln() / (3.0 * span);
+        assert!(
+            (rate - expected).abs() <= 0.1 * expected,
+            "{side}: rate {rate} vs ln μ / T = {expected}"
+        );
+    }
+    // Below the fold: the orbit next to the fold scaled to the fold's amplitude.
+    let near = s.orbit.as_ref().expect("the orbit next to the fold");
+    let scale = s.amplitude / near.amplitude[k];
+    let v_b = v_f - (v_h - v_f);
+    let below = run(v_b, &near.x0, scale);
+    eprintln!("below the fold at {v_b}: {below:?}");
+    assert!(
+        (below[0] - s.amplitude).abs() < 0.1 * s.amplitude,
+        "{below:?}"
+    );
+    assert!(
+        below.windows(2).all(|w| w[1] < w[0] - margin),
+        "below the fold decays: {below:?}"
+    );
+}
+
+/// The simulated time of each run of [`estm_safe_speed_is_the_fold_of_cycles_by_simulation`]:
+/// long enough for the slow radial motion next to the Hopf point (Floquet multipliers
+/// `1 + O(10⁻⁵)` per 1.8 s period) to show over the windows' scatter.
+const T_SIM: f64 = 2000.0;
+
+#[test]
+fn cycles_reports_the_refined_fold_of_cycle_fold_not_the_parabola_in_the_orbit_index() {
+    // Regression (issue 15): `ctc cycles` placed the fold of `estm` at the vertex of the
+    // parabola through three orbits in their index (amplitude 0.0106 rad) while the safe speed
+    // of `ctc hopf-curve` refined it on the branch (0.0153 rad). Guards that `cycles` reports
+    // the safe speed's refinement (the same numbers, same settings), and that the refinement is
+    // right by an independent dense branch: continued with steps 50 x shorter, its orbit of
+    // lowest speed lies next to the fold in amplitude, and no orbit is below the fold's speed.
+    use ctc::nonlinear::{SafeBound, continue_from_hopf, safe_speed};
+    let v = json(&["cycles", "estm", "--max-points", "4", "--json"]);
+    let folds = v["folds"].as_array().expect("folds");
+    assert_eq!(folds.len(), 1, "{folds:?}");
+    let (fv, fa) = (folds[0][0].as_f64().unwrap(), folds[0][1].as_f64().unwrap());
+    let (model, p) = defaults("estm");
+    let settings = ContinuationSettings {
+        max_points: 4,
+        ..ContinuationSettings::default()
+    };
+    let hopf = find_hopf(model, &p, &settings.hopf).unwrap();
+    let s = safe_speed(model, &p, 0.3, &hopf, &settings).unwrap();
+    assert_eq!(s.bound, SafeBound::Fold);
+    assert!(
+        (fv - s.speed).abs() <= 1e-12 * s.speed,
+        "{fv} vs {}",
+        s.speed
+    );
+    assert!(
+        (fa - s.amplitude).abs() <= 1e-9 * s.amplitude,
+        "{fa} vs {}",
+        s.amplitude
+    );
+    let coarse = continue_from_hopf(model, &p, &hopf, &settings).unwrap();
+    let parabola = coarse.folds()[0];
+    let dense = continue_from_hopf(
+        model,
+        &p,
+        &hopf,
+        &ContinuationSettings {
+            max_step: 0.005,
+            max_amplitude: 0.025,
+            ..ContinuationSettings::default()
+        },
+    )
+    .unwrap();
+    let b = &dense.branch;
+    let low = b.iter().min_by(|x, y| x.speed.total_cmp(&y.speed)).unwrap();
+    let spacing = b
+        .windows(2)
+        .map(|w| (w[1].amplitude - w[0].amplitude).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "refined ({fv}, {fa}); parabola {parabola:?}; dense: {} orbits, lowest ({}, {}), amplitude spacing {spacing}",
+        b.len(),
+        low.speed,
+        low.amplitude
+    );
+    assert!(
+        b.iter().all(|o| o.speed >= fv - 1e-9),
+        "an orbit below the fold"
+    );
+    assert!(
+        (low.amplitude - fa).abs() <= spacing,
+        "{} vs {fa}",
+        low.amplitude
+    );
+    assert!(
+        (parabola.1 - fa).abs() > 3.0 * spacing,
+        "the parabola would pass: {parabola:?}"
+    );
+}
+
+#[test]
+fn estm_lagrange_fold_is_refined_on_its_symmetry_reduction() {
+    // Guards the refinement of a branch continued on a symmetry reduction (the heading of
+    // `estm_lagrange` is cyclic, `Cycles::reduced`): `ctc cycles` reports the refined fold,
+    // not the parabola fallback: below every orbit of the branch in speed, with the amplitude
+    // between those of the orbits around it, and more than 10 % from the parabola's (0.0106
+    // rad on `estm`, 0.0153 rad refined).
+    let v = json(&["cycles", "estm_lagrange", "--max-points", "4", "--json"]);
+    assert!(v["reduced"].as_array().is_some_and(|r| !r.is_empty()));
+    let f = |i: usize| v["folds"][0][i].as_f64().expect("a fold");
+    let (fv, fa) = (f(0), f(1));
+    let (model, p) = defaults("estm_lagrange");
+    let settings = ContinuationSettings {
+        max_points: 4,
+        ..ContinuationSettings::default()
+    };
+    let c = ctc::nonlinear::cycles(model, &p, &settings).unwrap();
+    let ks = c.fold_indices();
+    assert_eq!(ks.len(), 1);
+    let k = ks[0];
+    assert!(
+        c.branch.iter().all(|b| b.speed > fv),
+        "{fv}: {:?}",
+        c.branch
+    );
+    let (lo, hi) = (c.branch[k - 1].amplitude, c.branch[k + 1].amplitude);
+    assert!(lo < fa && fa < hi, "{fa} not in ({lo}, {hi})");
+    let parabola = c.folds()[0];
+    assert!(
+        (parabola.1 - fa).abs() > 0.1 * fa,
+        "{parabola:?} vs ({fv}, {fa})"
+    );
+}

@@ -47,7 +47,13 @@ pub fn cycles(args: &CyclesArgs) -> Result<(), CliError> {
     let settings = hi::resolve_cycles(&setup, args)?;
     let out = open_out(&args.out)?;
     let cyc = nonlinear::cycles(setup.model, setup.params.values(), &settings)?;
-    let report = report::cycles(setup.model, setup.name, cyc);
+    let report = report::cycles(
+        setup.model,
+        setup.name,
+        setup.params.values(),
+        &settings,
+        cyc,
+    );
     let written = match out {
         Some(mut out) => {
             render::write_cycles(&mut out, &setup.params.to_toml(), &report)?;

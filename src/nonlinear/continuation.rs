@@ -110,32 +110,50 @@ impl Cycles {
     /// interior extrema of speed along the branch, each located by the vertex of the parabola
     /// through the three points around it, with the amplitude interpolated there. A reversal
     /// by less than `10⁻¹⁰ · max(|v|, 1)` on either side is the Newton noise of a branch at
-    /// constant speed (the centre family of a linear model), not a fold.
+    /// constant speed (the centre family of a linear model), not a fold. The parabola is in
+    /// the orbit index, not the arclength, so near a fold (where the amplitude changes fastest
+    /// along the branch) it places the amplitude poorly: [`super::refined_folds`] refines each
+    /// of these on the branch and falls back to this.
     pub fn folds(&self) -> Vec<(f64, f64)> {
+        self.fold_indices()
+            .into_iter()
+            .map(|k| self.parabola_fold(k))
+            .collect()
+    }
+
+    /// The indices `k` of the orbits at interior extrema of speed along the branch (the
+    /// orbit `k` of each fold, with orbits on both sides), by the test of [`Cycles::folds`].
+    pub fn fold_indices(&self) -> Vec<usize> {
         let b = &self.branch;
-        let mut out = Vec::new();
-        for k in 1..b.len().saturating_sub(1) {
-            let (d0, d1) = (b[k].speed - b[k - 1].speed, b[k + 1].speed - b[k].speed);
-            let noise = 1e-10 * b[k].speed.abs().max(1.0);
-            if d0 * d1 < 0.0 && d0.abs() > noise && d1.abs() > noise {
-                // Parabola v(s) through (s−1, s0, s1) with s = arclength-like index.
-                let (va, vb, vc) = (b[k - 1].speed, b[k].speed, b[k + 1].speed);
-                let curv = va - 2.0 * vb + vc;
-                let (v, t) = if curv != 0.0 {
-                    let t = (va - vc) / (2.0 * curv);
-                    (vb - (vc - va) * (vc - va) / (8.0 * curv), t)
-                } else {
-                    (vb, 0.0)
-                };
-                let amp = if t < 0.0 {
-                    b[k].amplitude + t * (b[k].amplitude - b[k - 1].amplitude)
-                } else {
-                    b[k].amplitude + t * (b[k + 1].amplitude - b[k].amplitude)
-                };
-                out.push((v, amp));
-            }
-        }
-        out
+        (1..b.len().saturating_sub(1))
+            .filter(|&k| {
+                let (d0, d1) = (b[k].speed - b[k - 1].speed, b[k + 1].speed - b[k].speed);
+                let noise = 1e-10 * b[k].speed.abs().max(1.0);
+                d0 * d1 < 0.0 && d0.abs() > noise && d1.abs() > noise
+            })
+            .collect()
+    }
+
+    /// The fold next to orbit `k` (an index of [`Cycles::fold_indices`]) by the vertex of the
+    /// parabola through the speeds of orbits `k − 1, k, k + 1` in their index, with the
+    /// amplitude interpolated linearly there: `(speed, amplitude)`.
+    pub(super) fn parabola_fold(&self, k: usize) -> (f64, f64) {
+        let b = &self.branch;
+        // Parabola v(s) through (s−1, s0, s1) with s = arclength-like index.
+        let (va, vb, vc) = (b[k - 1].speed, b[k].speed, b[k + 1].speed);
+        let curv = va - 2.0 * vb + vc;
+        let (v, t) = if curv != 0.0 {
+            let t = (va - vc) / (2.0 * curv);
+            (vb - (vc - va) * (vc - va) / (8.0 * curv), t)
+        } else {
+            (vb, 0.0)
+        };
+        let amp = if t < 0.0 {
+            b[k].amplitude + t * (b[k].amplitude - b[k - 1].amplitude)
+        } else {
+            b[k].amplitude + t * (b[k + 1].amplitude - b[k].amplitude)
+        };
+        (v, amp)
     }
 }
 

@@ -83,10 +83,11 @@ pub fn safe_speed(
         (v_h, 0.0, SafeBound::Hopf)
     } else if k + 1 < b.len() {
         let (v, a) = refine_fold(model, p, &cyc, k, settings).unwrap_or_else(|_| {
-            cyc.folds()
-                .into_iter()
-                .min_by(|x, y| x.0.total_cmp(&y.0))
-                .unwrap_or((b[k].speed, b[k].amplitude))
+            if cyc.fold_indices().contains(&k) {
+                cyc.parabola_fold(k)
+            } else {
+                (b[k].speed, b[k].amplitude)
+            }
         });
         (v, a, SafeBound::Fold)
     } else {
@@ -130,13 +131,15 @@ fn interpolate_amplitude(cyc: &Cycles, k: usize, v: f64) -> Option<f64> {
     })
 }
 
-/// The fold of cycles next to orbit `k` of `cyc` (the orbit of lowest speed, with orbits on
-/// both sides): with `y = (x₀, T, v)`, the tangent `τ_a` at orbit `k − 1` (oriented along the
-/// branch) and `g(s)` the speed component of the tangent at the pseudo-arclength solution
-/// `⟨y − y_{k−1}, τ_a⟩ = s`, the fold is the zero of `g` between `s = 0` (`g < 0`, descending)
-/// and the projection of orbit `k + 1` (`g > 0`), found by Brent's method to `10⁻⁶` of that
-/// interval (the speed is stationary there, so its error is second order in that). Returns
-/// the speed and the amplitude of the amplitude state at the fold.
+/// The fold of cycles next to orbit `k` of `cyc` (an interior extremum of speed along the
+/// branch, with orbits on both sides: the orbit of lowest speed for the safe speed, any of
+/// [`Cycles::fold_indices`] for `ctc cycles`): with `y = (x₀, T, v)`, the tangent `τ_a` at
+/// orbit `k − 1` (oriented along the branch) and `g(s)` the speed component of the tangent at
+/// the pseudo-arclength solution `⟨y − y_{k−1}, τ_a⟩ = s`, the fold is the zero of `g`
+/// between `s = 0` and the projection of orbit `k + 1`, where `g` has opposite signs (`g < 0`
+/// then `g > 0` at a minimum of speed, the reverse at a maximum), found by Brent's method to
+/// `10⁻⁶` of that interval (the speed is stationary there, so its error is second order in
+/// that). Returns the speed and the amplitude of the amplitude state at the fold.
 ///
 /// # Errors
 /// No sign change of `g` on the interval, or a corrector failure.
@@ -177,7 +180,7 @@ pub fn refine_fold(
     };
     let g0 = tau_a[m - 1];
     let g1 = solve_at(s_end)?.0;
-    if !(g0 < 0.0 && g1 > 0.0 && s_end > 0.0) {
+    if !(g0 * g1 < 0.0 && s_end > 0.0) {
         return Err(no_fold);
     }
     let br = brent(
@@ -191,4 +194,39 @@ pub fn refine_fold(
     )?;
     let (_, v, a) = solve_at(br.root)?;
     Ok((v, a))
+}
+
+/// The folds of cycles of the branch `cyc` of `model` at parameters `p` (continued with
+/// `settings`): each interior extremum of speed ([`Cycles::fold_indices`]) refined by
+/// [`refine_fold`] — the same refinement as the safe speed's — falling back to the parabola of
+/// [`Cycles::folds`] where the refinement fails. `(speed, amplitude)` per fold, in branch
+/// order. A branch continued on a symmetry reduction ([`Cycles::reduced`] not empty) is refined
+/// on the same reduction ([`super::Reduced`], the dropped coordinate removed from the orbits'
+/// initial points).
+pub fn refined_folds(
+    model: &dyn Model,
+    p: &[f64],
+    cyc: &Cycles,
+    settings: &ContinuationSettings,
+) -> Vec<(f64, f64)> {
+    let ks = cyc.fold_indices();
+    if ks.is_empty() {
+        return Vec::new();
+    }
+    let refine = |m: &dyn Model, c: &Cycles, k: usize| {
+        refine_fold(m, p, c, k, settings).unwrap_or_else(|_| cyc.parabola_fold(k))
+    };
+    if cyc.reduced.is_empty() {
+        return ks.into_iter().map(|k| refine(model, cyc, k)).collect();
+    }
+    match super::reduce::symmetry_at(model, p, cyc.hopf.speed) {
+        Ok(Some(r)) => {
+            let mut rc = cyc.clone();
+            for o in &mut rc.orbits {
+                o.x0.remove(r.dropped());
+            }
+            ks.into_iter().map(|k| refine(&r, &rc, k)).collect()
+        }
+        _ => ks.into_iter().map(|k| cyc.parabola_fold(k)).collect(),
+    }
 }

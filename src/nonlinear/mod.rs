@@ -50,7 +50,8 @@
 //!   …], "amplitude_state", "stop", "warning": null|"…"}` (`stable: null` where a non-trivial
 //!   multiplier is within the multipliers' accuracy of the unit circle, counted in
 //!   `warning`); `orbits` (not serialised) holds the full orbits, `folds()` the turning points
-//!   (saddle-node bifurcations of cycles).
+//!   (saddle-node bifurcations of cycles) by a parabola in the orbit index, [`refined_folds`]
+//!   the same turning points refined on the branch (what `ctc cycles` reports).
 //!
 //! **Plots** (`plots.rs`, SVG)
 //! - [`plot_time_responses`]`(&sim, &["theta_h", "Fyh"], path)`,
@@ -87,7 +88,7 @@ mod simulate;
 
 pub use continuation::{BranchPoint, ContinuationSettings, Cycles, continue_from_hopf, cycles};
 pub use cycle_events::{CycleEvent, CycleEvents, cycle_events};
-pub use cycle_fold::{SafeBound, SafeSpeed, refine_fold, safe_speed};
+pub use cycle_fold::{SafeBound, SafeSpeed, refine_fold, refined_folds, safe_speed};
 pub use error::{NonlinearError, Result};
 pub use floquet::Floquet;
 pub use flow::Tolerances;

@@ -5,8 +5,8 @@ use ctc_runtime::Model;
 use serde::Serialize;
 
 use crate::nonlinear::{
-    CycleEvents, Cycles, Divergence, Input, NamedValues, SimSummary, Simulation,
-    articulation_state, cycle_events,
+    ContinuationSettings, CycleEvents, Cycles, Divergence, Input, NamedValues, SimSummary,
+    Simulation, articulation_state, cycle_events, refined_folds,
 };
 
 /// `ctc simulate --json` (and `simulation.json` in `--out`): the library's summary of the run
@@ -103,7 +103,8 @@ pub struct CyclesReport {
     /// The name of the model's speed parameter.
     pub speed_param: String,
     /// Speeds where the branch turns back, with the amplitude there: `[[speed, amplitude], …]`
-    /// (m/s and the amplitude state's unit).
+    /// (m/s and the amplitude state's unit), each refined on the branch ([`refined_folds`],
+    /// the refinement of the safe speed of `ctc hopf-curve`).
     pub folds: Vec<[f64; 2]>,
     /// Period doublings and Neimark–Sacker bifurcations along the branch, from the orbits'
     /// Floquet multipliers and their accuracy ([`cycle_events`]).
@@ -114,12 +115,22 @@ pub struct CyclesReport {
     pub cycles: Cycles,
 }
 
-/// The report of the limit cycles `cycles` of `model` (named `name`).
-pub fn cycles(model: &dyn Model, name: &str, cycles: Cycles) -> CyclesReport {
+/// The report of the limit cycles `cycles` of `model` (named `name`) at parameters `p`,
+/// continued with `settings` (which the refinement of the folds reuses).
+pub fn cycles(
+    model: &dyn Model,
+    name: &str,
+    p: &[f64],
+    settings: &ContinuationSettings,
+    cycles: Cycles,
+) -> CyclesReport {
     CyclesReport {
         model: name.to_owned(),
         speed_param: model.info().speed.unwrap_or_default().to_owned(),
-        folds: cycles.folds().into_iter().map(|(v, a)| [v, a]).collect(),
+        folds: refined_folds(model, p, &cycles, settings)
+            .into_iter()
+            .map(|(v, a)| [v, a])
+            .collect(),
         events: cycle_events(
             &cycles.branch,
             &cycles
