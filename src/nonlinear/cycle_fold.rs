@@ -202,7 +202,7 @@ pub fn refine_fold(
 /// [`Cycles::folds`] where the refinement fails. `(speed, amplitude)` per fold, in branch
 /// order. A branch continued on a symmetry reduction ([`Cycles::reduced`] not empty) is refined
 /// on the same reduction ([`super::Reduced`], the dropped coordinate removed from the orbits'
-/// initial points).
+/// initial points); should the reduction not be found again, every fold is the parabola's.
 pub fn refined_folds(
     model: &dyn Model,
     p: &[f64],
