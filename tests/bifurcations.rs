@@ -1,7 +1,9 @@
 //! `ctc hopf-curve` and the two-parameter analysis behind it: the curve's points against
 //! `ctc critical` and `ctc cycles` at the same parameter values, the Bautin point of the ESTM
 //! along the trailer's rebound blow-off gain, a fold of the Hopf curve of `pacejka_stm`
-//! against an independent eigenvalue scan, the refined fold of cycles, and bad flags.
+//! against an independent eigenvalue scan, the refined fold of cycles (the safe speed's and
+//! `ctc cycles`' one, against a dense branch), the safe speed of `estm` checked by simulation,
+//! and bad flags.
 
 mod cli_support;
 
