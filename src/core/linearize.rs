@@ -142,6 +142,14 @@ impl<'m> Linearizer<'m> {
             })
     }
 
+    /// Whether the remainder `V(0, 0)` is exactly zero at the current parameters (the speed of
+    /// the last [`Linearizer::validate_at`] or [`Linearizer::eval`]): then `f(0, 0) = 0`
+    /// exactly, the equilibrium [`Linearizer::eval`] checks (see there), without `J`.
+    pub(crate) fn remainder_vanishes(&mut self) -> bool {
+        self.model.nonlinear(&self.x, &self.u, &self.p, &mut self.f);
+        self.f.iter().all(|&v| v == 0.0)
+    }
+
     /// `J(speed)`, column-major, after all checks.
     pub(crate) fn eval(&mut self, speed: f64) -> Result<&[f64], CoreError> {
         if !speed.is_finite() {

@@ -24,6 +24,8 @@ pub(crate) struct SpeedForm {
     n: usize,
     /// `[J₀, J₁, J₂]`.
     terms: [Vec<f64>; 3],
+    /// The largest `max_ij |J_fit − J_model| / ‖J_model‖∞` over the check speeds.
+    pub(crate) worst: f64,
 }
 
 /// The basis `[1, 1/V, V]` at `v`.
@@ -42,6 +44,21 @@ impl SpeedForm {
         fit: [f64; 3],
         check: &[f64],
     ) -> Result<Option<Self>, CoreError> {
+        Self::fit_with(lin, fit, check, FIT_TOL, false)
+    }
+
+    /// [`SpeedForm::fit`] with the check tolerance `tol` (relative to `‖J_model‖∞` at each
+    /// check speed); with `exact_constants`, an entry that is bitwise the same at the three fit
+    /// speeds is taken as the constant `J₀` exactly (`J₁ = J₂ = 0`), so that the structural
+    /// zeros and the unit entries of the kinematic rows are reproduced exactly, not to the
+    /// rounding of the fit.
+    pub(crate) fn fit_with(
+        lin: &mut Linearizer<'_>,
+        fit: [f64; 3],
+        check: &[f64],
+        tol: f64,
+        exact_constants: bool,
+    ) -> Result<Option<Self>, CoreError> {
         let n = lin.n();
         let rows = fit.map(basis);
         let Some(inv) = invert3(rows) else {
@@ -52,23 +69,39 @@ impl SpeedForm {
             *s = lin.eval(v)?.to_vec();
         }
         // J_k = Σ_i inv[k][i] J(v_i).
+        let constant = |e: usize| {
+            exact_constants && samples[1][e] == samples[0][e] && samples[2][e] == samples[0][e]
+        };
         let terms = [0, 1, 2].map(|k| {
             (0..n * n)
-                .map(|e| (0..3).map(|i| inv[k][i] * samples[i][e]).sum())
+                .map(|e| match (constant(e), k) {
+                    (true, 0) => samples[0][e],
+                    (true, _) => 0.0,
+                    _ => (0..3).map(|i| inv[k][i] * samples[i][e]).sum(),
+                })
                 .collect::<Vec<f64>>()
         });
-        let form = Self { n, terms };
+        let mut form = Self {
+            n,
+            terms,
+            worst: 0.0,
+        };
         let mut buf = vec![0.0; n * n];
         for &v in check {
             let model = lin.eval(v)?;
             form.eval(v, &mut buf);
-            let tol = FIT_TOL * inf_norm(model, n);
-            if buf
+            let norm = inf_norm(model, n);
+            let diff = buf
                 .iter()
                 .zip(model)
-                .any(|(a, b)| !within((a - b).abs(), tol))
-            {
+                .map(|(a, b)| (a - b).abs())
+                // NaN-propagating maximum, so that a NaN entry fails the test.
+                .fold(0.0, |m: f64, d| if d > m || d.is_nan() { d } else { m });
+            if !within(diff, tol * norm) {
                 return Ok(None);
+            }
+            if norm > 0.0 {
+                form.worst = form.worst.max(diff / norm);
             }
         }
         Ok(Some(form))

@@ -75,8 +75,9 @@ pub use hurwitz::{
 };
 pub use map::{Axis, MapSettings, Region, StabilityMap, stability_map, stability_map_with};
 pub use modes::{
-    DEFAULT_NEUTRAL_TOL, EigenSettings, LeftVectors, ModalAnalysis, Mode, ModeSummary, SpeedPoint,
-    WELL_CONDITIONED, damping_ratio, eigen_sweep, eigen_sweep_with, frequency_hz, modal_analysis,
+    DEFAULT_NEUTRAL_TOL, EigenSettings, FORM_CHECK_EVERY, FORM_MIN_SPEEDS, JacobianSource,
+    LeftVectors, ModalAnalysis, Mode, ModeSummary, SWEEP_FIT_TOL, SpeedPoint, WELL_CONDITIONED,
+    damping_ratio, eigen_sweep, eigen_sweep_with, frequency_hz, modal_analysis,
     modal_analysis_with, participation,
 };
 pub use progress::Progress;

@@ -12,6 +12,7 @@ use super::track::{Predictor, Tracker};
 use super::{LinearError, kmh};
 use crate::core::eigen::{EigenSolver, descending, modulus};
 use crate::core::linearize::{DEFAULT_EQUILIBRIUM_TOL, Linearizer, inf_norm};
+use crate::core::speed_form::SpeedForm;
 
 /// One mode at one speed: a real eigenvalue, or a complex pair `m ± jn` reported once, by its
 /// member with `Im ≥ 0`.
@@ -103,7 +104,45 @@ pub struct EigenSettings {
     /// (and so the labels and shares). Default [`LeftVectors::Schur`]. [`modal_analysis_with`]
     /// always uses [`LeftVectors::Inverse`].
     pub left_vectors: LeftVectors,
+    /// Where [`eigen_sweep_with`] takes `J(V)` from. Default [`JacobianSource::Auto`].
+    pub jacobian: JacobianSource,
 }
+
+/// Where a sweep takes the Jacobian `J(V)` at each speed from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JacobianSource {
+    /// From the speed form `J(V) = J₀ + J₁/V + J₂·V` (see `core::speed_form`: for a mass
+    /// matrix `A` free of the speed and a linearised `B(V)` affine in `V` and `1/V`, `J = −A⁻¹B`
+    /// has these three terms), fitted from the model at three speeds of the list and accepted
+    /// only if it reproduces the model's Jacobian to [`SWEEP_FIT_TOL`] at every
+    /// [`FORM_CHECK_EVERY`]-th speed of the list and at its quartiles: then each speed costs
+    /// `3n²` flops instead of a model Jacobian (with its mass-matrix solve). The model's
+    /// `require` conditions and the equilibrium (`V(0, 0) = 0` exactly) are still checked at
+    /// every speed. Used for lists of at least [`FORM_MIN_SPEEDS`] positive speeds and models
+    /// without neutral eigenvalues at the fit speeds (a rigid-body state: its eigenvalue is zero
+    /// up to rounding, and the sign of that rounding, which the form's last bits would change,
+    /// decides its reported damping ratio ±1); whenever the form does not apply (a
+    /// speed-dependent `A`, the speed inside nonlinear terms, an equilibrium remainder that is
+    /// not exactly zero, any error), the sweep is the [`JacobianSource::Model`] one, errors
+    /// included.
+    #[default]
+    Auto,
+    /// From the model's Jacobian at every speed (the reference).
+    Model,
+}
+
+/// The fewest speeds for which [`JacobianSource::Auto`] fits the speed form (the fit and its
+/// checks cost `3 + ⌈m / FORM_CHECK_EVERY⌉ + 3` model Jacobians).
+pub const FORM_MIN_SPEEDS: usize = 32;
+
+/// [`JacobianSource::Auto`] checks the fitted form against the model at every this many
+/// speeds of the list.
+pub const FORM_CHECK_EVERY: usize = 128;
+
+/// The largest `max_ij |J_form − J_model|` that [`JacobianSource::Auto`] accepts at a check
+/// speed, relative to `‖J_model‖∞` there.
+pub const SWEEP_FIT_TOL: f64 = 1e-13;
 
 /// How the left eigenvectors `w_k` (`w_kᵀ J = λ_k w_kᵀ`) of the participation factors (see
 /// [`participation`]) are computed in a sweep. Both give the same factors up to rounding
@@ -137,6 +176,7 @@ impl Default for EigenSettings {
             neutral_tol: DEFAULT_NEUTRAL_TOL,
             equilibrium_tol: DEFAULT_EQUILIBRIUM_TOL,
             left_vectors: LeftVectors::default(),
+            jacobian: JacobianSource::default(),
         }
     }
 }
@@ -252,6 +292,58 @@ pub fn eigen_sweep_with(
         });
     }
     let mut lin = Linearizer::new(model, params, settings.equilibrium_tol)?;
+    if settings.jacobian == JacobianSource::Auto
+        && let Some(form) = sweep_form(&mut lin, speeds, settings.neutral_tol)
+        && let Ok(Some(points)) = sweep_on(&mut lin, Some(&form), speeds, settings)
+    {
+        return Ok(points);
+    }
+    sweep_on(&mut lin, None, speeds, settings).map(|p| p.expect("the model path always decides"))
+}
+
+/// The speed form of `J` for a sweep over `speeds` (see [`JacobianSource::Auto`]), or `None`
+/// where it does not apply: too few speeds, a speed that is not finite and positive, a model
+/// whose Jacobian is not of the form, a neutral eigenvalue (`|λ| ≤ neutral_tol · ‖J‖∞`) at a
+/// fit speed, or any error at the fit and check speeds.
+fn sweep_form(lin: &mut Linearizer<'_>, speeds: &[f64], neutral_tol: f64) -> Option<SpeedForm> {
+    if speeds.len() < FORM_MIN_SPEEDS || !speeds.iter().all(|&v| v > 0.0 && v.is_finite()) {
+        return None;
+    }
+    let mut sorted = speeds.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    sorted.dedup();
+    let last = sorted.len().checked_sub(1).filter(|&l| l >= 4)?;
+    let fit = [sorted[0], sorted[last / 2], sorted[last]];
+    let mut check = vec![sorted[last / 4], sorted[3 * last / 4]];
+    check.extend(speeds.iter().step_by(FORM_CHECK_EVERY).copied());
+    check.push(speeds[speeds.len() - 1]);
+    let form = SpeedForm::fit_with(lin, fit, &check, SWEEP_FIT_TOL, true).ok()??;
+    // A neutral eigenvalue (a rigid-body state: zero up to rounding) is reported with the
+    // damping ratio ±1 of the sign of its rounding noise: the form's `J`, equal to the model's
+    // to rounding but not bit for bit, would flip it. Such models keep the model path.
+    let n = lin.n();
+    let mut solver = EigenSolver::new(n, false);
+    for v in fit {
+        let j = lin.eval(v).ok()?;
+        let zero = neutral_tol * inf_norm(j, n);
+        solver.solve(j).ok()?;
+        if solver.values.iter().any(|&l| modulus(l) <= zero) {
+            return None;
+        }
+    }
+    Some(form)
+}
+
+/// The sweep with `J` from `form` (if given) or from the model. With a form, `Ok(None)` when
+/// the form cannot decide a speed (a violated `require`, a remainder `V(0, 0)` that is not
+/// exactly zero, a non-finite entry, no convergence): the model path then runs the whole
+/// sweep and reports what it finds.
+fn sweep_on(
+    lin: &mut Linearizer<'_>,
+    form: Option<&SpeedForm>,
+    speeds: &[f64],
+    settings: &EigenSettings,
+) -> Result<Option<Vec<SpeedPoint>>, LinearError> {
     let n = lin.n();
     let groups = Groups::new(lin.info());
     let mut solver = EigenSolver::new(n, true);
@@ -259,16 +351,34 @@ pub fn eigen_sweep_with(
     let mut part_ws = ParticipationWorkspace::new(n);
     let mut predictor = Predictor::new(n);
     let use_left = settings.left_vectors == LeftVectors::Schur && solver.compute_left();
+    let mut buf = vec![0.0; if form.is_some() { n * n } else { 0 }];
     let mut out = Vec::with_capacity(speeds.len());
     for &speed in speeds {
-        let j = lin.eval(speed)?;
+        let j = match form {
+            None => lin.eval(speed)?,
+            Some(form) => {
+                if lin.validate_at(speed).is_err() || !lin.remainder_vanishes() {
+                    return Ok(None);
+                }
+                form.eval(speed, &mut buf);
+                if !buf.iter().all(|x| x.is_finite()) {
+                    return Ok(None);
+                }
+                &buf
+            }
+        };
         let jnorm = inf_norm(j, n);
         if let Some(shifts) = solver.predictions() {
             predictor.predict(speed, shifts);
         }
-        solver
-            .solve(j)
-            .map_err(|_| LinearError::Core(CoreError::NoConvergence { speed: Some(speed) }))?;
+        if solver.solve(j).is_err() {
+            return match form {
+                Some(_) => Ok(None),
+                None => Err(LinearError::Core(CoreError::NoConvergence {
+                    speed: Some(speed),
+                })),
+            };
+        }
         let order = tracker.next(&solver.values, &solver.vectors);
         predictor.push(speed, &solver.values, order);
         let part = if use_left
@@ -297,7 +407,7 @@ pub fn eigen_sweep_with(
             stable,
         });
     }
-    Ok(out)
+    Ok(Some(out))
 }
 
 /// `(max Re λ, stable)`: the largest real part over all eigenvalues, and whether the margin
@@ -589,3 +699,7 @@ pub fn damping_ratio(l: Complex<f64>) -> f64 {
     };
     if r == 0.0 { 0.0 } else { -l.re / r }
 }
+
+#[cfg(test)]
+#[path = "modes_tests.rs"]
+mod tests;
