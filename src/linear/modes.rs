@@ -303,8 +303,8 @@ pub fn eigen_sweep_with(
 
 /// The speed form of `J` for a sweep over `speeds` (see [`JacobianSource::Auto`]), or `None`
 /// where it does not apply: too few speeds, a speed that is not finite and positive, a model
-/// whose Jacobian is not of the form, a neutral eigenvalue (`|λ| ≤ neutral_tol · ‖J‖∞`) at a
-/// fit speed, or any error at the fit and check speeds.
+/// whose Jacobian is not of the form, a neutral eigenvalue (`|λ| ≤ max(neutral_tol,`
+/// [`DEFAULT_NEUTRAL_TOL`]`) · ‖J‖∞`) at a fit speed, or any error at the fit and check speeds.
 fn sweep_form(lin: &mut Linearizer<'_>, speeds: &[f64], neutral_tol: f64) -> Option<SpeedForm> {
     if speeds.len() < FORM_MIN_SPEEDS || !speeds.iter().all(|&v| v > 0.0 && v.is_finite()) {
         return None;
@@ -325,7 +325,9 @@ fn sweep_form(lin: &mut Linearizer<'_>, speeds: &[f64], neutral_tol: f64) -> Opt
     let mut solver = EigenSolver::new(n, false);
     for v in fit {
         let j = lin.eval(v).ok()?;
-        let zero = neutral_tol * inf_norm(j, n);
+        // At least the default threshold, whatever the verdict's setting: the flip is a
+        // matter of the rounding of `J`, not of the stability verdict.
+        let zero = neutral_tol.max(DEFAULT_NEUTRAL_TOL) * inf_norm(j, n);
         solver.solve(j).ok()?;
         if solver.values.iter().any(|&l| modulus(l) <= zero) {
             return None;

@@ -206,3 +206,33 @@ fn form_and_model_paths_agree_on_the_estm() {
         }
     }
 }
+
+/// The defect the golden tests caught: on a model with a rigid-body state, the damping ratio
+/// ±1 of the neutral eigenvalue follows the sign of its rounding noise, which the form's `J`
+/// (equal to the model's only to rounding) flipped. Such models keep the model path, bit for
+/// bit.
+#[test]
+fn neutral_eigenvalue_damping_sign_keeps_the_model_path() {
+    let registry = Registry::shipped();
+    let s = speeds();
+    for name in [
+        "pacejka_lagrange",
+        "estm_lagrange",
+        "car_trailer_large_angle",
+    ] {
+        let entry = registry
+            .entries()
+            .iter()
+            .find(|e| e.name == name)
+            .expect("shipped");
+        let set = entry.params(None, &[]).unwrap();
+        let p = set.values();
+        assert!(!on_form(entry.model, p, &s), "{name}");
+        let auto = sweep(entry.model, p, &s, JacobianSource::Auto);
+        assert_eq!(
+            auto,
+            sweep(entry.model, p, &s, JacobianSource::Model),
+            "{name}"
+        );
+    }
+}
