@@ -41,8 +41,12 @@ c_rhs=$(per_call rhs "$work/driver" "$work/estm_casadi_v3.so" time)
 c_jac=$(per_call jacobian "$work/driver" "$work/estm_casadi_v3.so" time)
 r_rhs=$(per_call rhs "$rust" time)
 r_jac=$(per_call jacobian "$rust" time)
+p_rhs=$(per_call rhs_prepared "$rust" time)
+p_jac=$(per_call jacobian_prepared "$rust" time)
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.3f", a / b }'; }
 echo "instructions per call (callgrind, with libm):"
 echo "  CasADi  (gcc -O3 -march=x86-64-v3): rhs $c_rhs, jacobian $c_jac"
 echo "  project (release, x86-64):          rhs $r_rhs, jacobian $r_jac"
+echo "  prepared (Estm::prepare):          rhs $p_rhs, jacobian $p_jac"
 echo "  ratios (project / CasADi): rhs $(ratio "$r_rhs" "$c_rhs"), jacobian $(ratio "$r_jac" "$c_jac")"
+echo "  ratios (prepared / CasADi): rhs $(ratio "$p_rhs" "$c_rhs"), jacobian $(ratio "$p_jac" "$c_jac")"

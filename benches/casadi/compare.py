@@ -6,8 +6,9 @@
    `ctc analyze estm --speed V --json` to 1e-9 relative. Any difference: exit 1, loudly.
 2. Timing: the C driver (CasADi's code) and the Rust timing program alternate ROUNDS times in
    this one run, each timing rhs and Jacobian with the same call count and repeats; the medians
-   over rounds and their ratios (project / CasADi) are printed, the last line being exactly
-   `rhs ratio R, jacobian ratio J`.
+   over rounds and their ratios (project / CasADi) are printed for the unprepared
+   (`Estm::rhs(x, u, p)`) and the prepared (`Estm::prepare(&p).rhs(x, u)`, issue 16) project
+   paths, the last line being exactly `rhs ratio R, jacobian ratio J`, for the prepared path.
 
 Usage: python compare.py --driver D --lib L --rust R --ctc C --point P --work DIR
        [--rounds 3] [--calls 20000] [--repeats 51]
@@ -135,20 +136,33 @@ def timing(args):
         t = str(args.calls), str(args.repeats)
         cas = records(run([args.driver, args.lib, "time", args.point, *t]))
         rs = records(run([args.rust, "time", args.point, *t]))
-        row = (cas["rhs_ns"][0], rs["rhs_ns"][0], cas["jacobian_ns"][0], rs["jacobian_ns"][0])
+        row = (
+            cas["rhs_ns"][0],
+            rs["rhs_ns"][0],
+            rs["rhs_prepared_ns"][0],
+            cas["jacobian_ns"][0],
+            rs["jacobian_ns"][0],
+            rs["jacobian_prepared_ns"][0],
+        )
         rows.append(row)
         print(
-            f"round {k + 1}: CasADi rhs {row[0]:8.1f} ns, jacobian {row[2]:8.1f} ns | "
-            f"project rhs {row[1]:8.1f} ns, jacobian {row[3]:8.1f} ns | "
-            f"ratios {row[1] / row[0]:.3f}, {row[3] / row[2]:.3f}"
+            f"round {k + 1}: CasADi rhs {row[0]:8.1f} ns, jacobian {row[3]:8.1f} ns | "
+            f"project rhs {row[1]:8.1f} ns, jacobian {row[4]:8.1f} ns | "
+            f"prepared rhs {row[2]:8.1f} ns, jacobian {row[5]:8.1f} ns | "
+            f"ratios unprepared {row[1] / row[0]:.3f}, {row[4] / row[3]:.3f}, "
+            f"prepared {row[2] / row[0]:.3f}, {row[5] / row[3]:.3f}"
         )
-    med = [statistics.median(r[i] for r in rows) for i in range(4)]
+    med = [statistics.median(r[i] for r in rows) for i in range(6)]
     print(
         f"median over {args.rounds} rounds ({args.calls} calls x {args.repeats} repeats each): "
-        f"CasADi rhs {med[0]:.1f} ns, jacobian {med[2]:.1f} ns | "
-        f"project rhs {med[1]:.1f} ns, jacobian {med[3]:.1f} ns"
+        f"CasADi rhs {med[0]:.1f} ns, jacobian {med[3]:.1f} ns | "
+        f"project rhs {med[1]:.1f} ns, jacobian {med[4]:.1f} ns | "
+        f"prepared rhs {med[2]:.1f} ns, jacobian {med[5]:.1f} ns"
     )
-    print(f"rhs ratio {med[1] / med[0]:.3f}, jacobian ratio {med[3] / med[2]:.3f}")
+    print(
+        f"unprepared: rhs ratio {med[1] / med[0]:.3f}, jacobian ratio {med[4] / med[3]:.3f}"
+    )
+    print(f"rhs ratio {med[2] / med[0]:.3f}, jacobian ratio {med[5] / med[3]:.3f}")
 
 
 def main():

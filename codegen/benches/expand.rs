@@ -6,7 +6,11 @@
 //! - `estm/rhs` and `estm/jacobian`: one call of the generated `ctc_models::estm::Estm::rhs` /
 //!   `jacobian` at a non-trivial state (every state non-zero, the dampers off their switching
 //!   point), with the parameters of `models/estm.toml`; and, to split those figures, the
-//!   generated `residual` / `residual_jacobian` alone (without building `A` and solving).
+//!   generated `residual` / `residual_jacobian` alone (without building `A` and solving);
+//! - `estm/rhs_prepared` and `estm/jacobian_prepared`: the same calls through the model
+//!   prepared at those parameters (`Estm::prepare(&p)`, issue 16: parameter-only
+//!   subexpressions and the factorised mass-matrix block computed once, outside the loop), and
+//!   `estm/prepare`, the preparation itself;
 //!
 //! - `scale/polynomial_8000` and `scale/fn_chain_30`: `codegen::expand` of a model whose one
 //!   equation is a polynomial of 8,000 terms, and of one calling a chain of 30 functions that
@@ -93,6 +97,15 @@ fn bench_eval(c: &mut Criterion) {
     group.bench_function("residual_jacobian", |b| {
         b.iter(|| Estm::residual_jacobian(black_box(&x), black_box(&u), black_box(&p)))
     });
+    let prepared = Estm::prepare(&p);
+    assert_eq!(prepared.rhs(&x, &u), f, "prepared rhs at the bench state");
+    group.bench_function("rhs_prepared", |b| {
+        b.iter(|| black_box(&prepared).rhs(black_box(&x), black_box(&u)))
+    });
+    group.bench_function("jacobian_prepared", |b| {
+        b.iter(|| black_box(&prepared).jacobian(black_box(&x), black_box(&u)))
+    });
+    group.bench_function("prepare", |b| b.iter(|| Estm::prepare(black_box(&p))));
     group.finish();
 }
 

@@ -39,6 +39,19 @@ impl Plan {
 
 /// Plans the bindings for evaluating all of `roots`.
 pub fn plan(g: &Graph, roots: &[ExprId]) -> Plan {
+    plan_with(g, roots, &|_| false, None)
+}
+
+/// [`plan`] for a staged body (see `emit::walk::body_staged`): the nodes for which `stop` holds
+/// are values computed elsewhere (leaves here: neither bound nor descended into), and every
+/// reached node that `also` binds is bound too, so that a walk keyed to `also` finds each of
+/// them bound where `also`'s walk did.
+pub fn plan_with(
+    g: &Graph,
+    roots: &[ExprId],
+    stop: &dyn Fn(ExprId) -> bool,
+    also: Option<&Plan>,
+) -> Plan {
     let Some(max) = roots.iter().max() else {
         return Plan {
             bound: vec![],
@@ -58,6 +71,9 @@ pub fn plan(g: &Graph, roots: &[ExprId]) -> Plan {
             continue;
         }
         let id = ExprId::from_index(i);
+        if stop(id) {
+            continue;
+        }
         if let Node::Switch { c, .. } = g.node(id) {
             force[c.index()] = true;
         }
@@ -75,6 +91,9 @@ pub fn plan(g: &Graph, roots: &[ExprId]) -> Plan {
             continue;
         }
         let id = ExprId::from_index(i);
+        if stop(id) {
+            continue;
+        }
         // A sum or product of k operands is a chain of (at most `MAX_CHAIN`) binary operators.
         let chain = match g.node(id) {
             Node::Add(ts) | Node::Mul(ts) => ts.len().clamp(1, MAX_CHAIN) as u32,
@@ -100,7 +119,8 @@ pub fn plan(g: &Graph, roots: &[ExprId]) -> Plan {
             }
             _ => false,
         };
-        if !leaf && (uses[i] >= 2 || force[i] || depth[i] > MAX_INLINE_DEPTH) {
+        let also_bound = also.is_some_and(|p| p.is_bound(id));
+        if !leaf && (uses[i] >= 2 || force[i] || also_bound || depth[i] > MAX_INLINE_DEPTH) {
             bound.push(id);
             is_bound[i] = true;
         }

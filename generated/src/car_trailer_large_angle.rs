@@ -1129,6 +1129,411 @@ impl CarTrailerLargeAngle {
         db[399] = -_C3 * __t2 * __t10;
     }
 }
+/// [`CarTrailerLargeAngle`] prepared at one parameter set ([`CarTrailerLargeAngle::prepare`]): the parameter-only subexpressions of its functions (its mass matrix depends on the state and is factorised at each call), computed once; `rhs`, `jacobian`, `input_jacobian` and `outputs` through it equal [`CarTrailerLargeAngle`]'s at the same parameters bitwise.
+#[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug)]
+pub struct CarTrailerLargeAnglePrepared {
+    /// The parameters.
+    p: CarTrailerLargeAngleParams,
+    /// The parameter-only subexpressions of the functions' bodies.
+    __h: [f64; 3],
+}
+#[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+impl CarTrailerLargeAngle {
+    /// Prepares the model at the parameters `p`: computes what depends on `p` only once ([`CarTrailerLargeAnglePrepared`]).
+    pub fn prepare(p: &CarTrailerLargeAngleParams) -> CarTrailerLargeAnglePrepared {
+        let mut __h = [0.0f64; 3];
+        {
+            let CarTrailerLargeAngleParams {
+                C1: _C1,
+                C2: _C2,
+                C3: _C3,
+                ..
+            } = *p;
+            __h[0] = _C1.powi(2);
+            __h[1] = _C2.powi(2);
+            __h[2] = _C3.powi(2);
+        }
+        CarTrailerLargeAnglePrepared { p: *p, __h }
+    }
+}
+#[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+impl CarTrailerLargeAnglePrepared {
+    /// The parameters it was prepared at.
+    pub fn params(&self) -> &CarTrailerLargeAngleParams {
+        &self.p
+    }
+    /// The residual `R(x, u; p) = B x − V` (bitwise the unprepared `residual`).
+    pub fn residual(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 5>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 5> {
+        let (p, __h) = (&self.p, &self.__h);
+        let (
+            CarTrailerLargeAngleParams {
+                a: _a,
+                b: _b,
+                C1: _C1,
+                C2: _C2,
+                mc: _mc,
+                h: _h,
+                f: _f,
+                g: _g,
+                C3: _C3,
+                Fmax1: _Fmax1,
+                Fmax2: _Fmax2,
+                Fmax3: _Fmax3,
+                V: _V,
+                ..
+            },
+            [_Y_dot, _psi, _psi_dot, _theta, _theta_dot],
+        ) = (*p, <[f64; 5]>::from(*x));
+        let __t0 = _psi - _theta;
+        let __t1 = _psi.cos();
+        let __t2 = _psi.sin();
+        let __t3 = _Y_dot * __t1;
+        let __t4 = -_V * __t2;
+        let __t5 = 1.0 / (_V * __t1 + _Y_dot * __t2);
+        let __t6 = (1.5707963267948966 * _C1 * (__t5 * (__t3 + __t4 + _a * _psi_dot)).atan()
+            / _Fmax1)
+            .atan();
+        let __t7 = (1.5707963267948966 * _C2 * (__t5 * (__t3 + __t4 - _b * _psi_dot)).atan()
+            / _Fmax2)
+            .atan();
+        let __t8 = __t0.cos();
+        let __t9 = _h * __t1;
+        let __t10 = _h * __t2;
+        let __t11 = __t0.sin();
+        let __t12 = __t10 + _g * __t11;
+        let __t13 = _V + _psi_dot * __t12 - _g * _theta_dot * __t11;
+        let __t14 = _g * __t8 + __t9;
+        let __t15 = _Y_dot - _psi_dot * __t14 + _g * _theta_dot * __t8;
+        let __t16 = (1.5707963267948966
+            * _C3
+            * ((__t8 * __t15 - __t11 * __t13) / (__t8 * __t13 + __t11 * __t15)).atan()
+            / _Fmax3)
+            .atan();
+        let __t17 = __t10 + _f * __t11;
+        let __t18 = _psi_dot * __t17;
+        let __t19 = -_f * _theta_dot * __t11;
+        let __t20 = __t18 + __t19;
+        let __t21 = _V + __t18 + __t19;
+        let __t22 = __t9 + _f * __t8;
+        let __t23 = -_psi_dot * __t22;
+        let __t24 = _f * _theta_dot * __t8;
+        let __t25 = _Y_dot + __t23 + __t24;
+        let __t26 = __t2.powi(2);
+        let __t27 = __t1.powi(2);
+        let __t28 = _f * _theta_dot * __t11 - _f * _psi_dot * __t11;
+        let __t29 = __t23 + __t24;
+        let __t30 = __t24 - _f * _psi_dot * __t8;
+        let __t31 = _f * __t8 * __t21;
+        let __t32 = _f * __t11 * __t25;
+        ::ctc_runtime::nalgebra::SVector::<f64, 5>::from([
+            _mc * _psi_dot * __t20
+                + _mc * _theta_dot * __t28
+                + 0.6366197723675814 * _Fmax1 * __t1 * __t6
+                + 0.6366197723675814 * _Fmax2 * __t1 * __t7
+                + 0.6366197723675814 * _Fmax3 * __t8 * __t16,
+            -_psi_dot,
+            _mc * _psi_dot * (__t21 * __t22 - __t17 * __t29 + __t17 * __t25 - __t20 * __t22)
+                + _mc
+                    * _theta_dot
+                    * (-_f * __t8 * __t21 + __t17 * __t30 - _f * __t11 * __t25 - __t22 * __t28)
+                + _mc * (__t21 * __t29 - __t20 * __t25)
+                + 0.6366197723675814 * _Fmax1 * __t6 * (_a * __t27 + _a * __t26)
+                - 0.6366197723675814 * _Fmax2 * __t7 * (_b * __t27 + _b * __t26)
+                - 0.6366197723675814 * _Fmax3 * __t16 * (__t8 * __t14 + __t11 * __t12),
+            -_theta_dot,
+            -_mc * _psi_dot * (__t31 + __t32 - _f * __t11 * __t29 - _f * __t8 * __t20)
+                + _mc * _theta_dot * (__t31 + __t32 + _f * __t8 * __t28 - _f * __t11 * __t30)
+                + 0.6366197723675814 * _Fmax3 * __t16 * (_g * __t8.powi(2) + _g * __t11.powi(2))
+                - _mc * (__t21 * __t30 + __t25 * __t28),
+        ])
+    }
+    /// The right-hand side `ẋ = f(x, u; p) = −A⁻¹ R(x, u; p)`; NaN if `A` is singular.
+    pub fn rhs(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 5>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 5> {
+        let __r = -self.residual(x, u);
+        ::ctc_runtime::solve_mass::<5, 3, 1>(
+            &CarTrailerLargeAngle::mass_matrix_at(x, u, &self.p),
+            &__r,
+            &CarTrailerLargeAngle::UNIT_ROWS,
+            &CarTrailerLargeAngle::OTHER_ROWS,
+            &CarTrailerLargeAngle::OTHER_COLS,
+        )
+    }
+    /// `∂F/∂x` for `F = A ẋ + R` (bitwise the unprepared `residual_jacobian`).
+    pub fn residual_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 5>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 5, 5> {
+        let (p, __h) = (&self.p, &self.__h);
+        let __xd = self.rhs(x, u);
+        let (
+            CarTrailerLargeAngleParams {
+                a: _a,
+                b: _b,
+                C1: _C1,
+                C2: _C2,
+                mc: _mc,
+                h: _h,
+                f: _f,
+                g: _g,
+                C3: _C3,
+                Fmax1: _Fmax1,
+                Fmax2: _Fmax2,
+                Fmax3: _Fmax3,
+                V: _V,
+                ..
+            },
+            [_Y_dot, _psi, _psi_dot, _theta, _theta_dot],
+            [__d_Y_dot, _, __d_psi_dot, _, __d_theta_dot],
+        ) = (*p, <[f64; 5]>::from(*x), <[f64; 5]>::from(__xd));
+        let __t0 = _psi - _theta;
+        let __t1 = _psi.cos();
+        let __t2 = _psi.sin();
+        let __t3 = _V * __t1 + _Y_dot * __t2;
+        let __t4 = _Y_dot * __t1;
+        let __t5 = -_V * __t2;
+        let __t6 = __t4 + __t5;
+        let __t7 = __t4 + __t5 + _a * _psi_dot;
+        let __t8 = 1.0 / __t3;
+        let __t9 = (__t8 * __t7).atan();
+        let __t10 = __t4 + __t5 - _b * _psi_dot;
+        let __t11 = (__t8 * __t10).atan();
+        let __t12 = __t0.cos();
+        let __t13 = _h * __t1;
+        let __t14 = _h * __t2;
+        let __t15 = __t0.sin();
+        let __t16 = __t14 + _g * __t15;
+        let __t17 = _psi_dot * __t16;
+        let __t18 = -_g * _theta_dot * __t15;
+        let __t19 = __t17 + __t18;
+        let __t20 = _V + __t17 + __t18;
+        let __t21 = _g * __t12 + __t13;
+        let __t22 = -_psi_dot * __t21;
+        let __t23 = _g * _theta_dot * __t12;
+        let __t24 = _Y_dot + __t22 + __t23;
+        let __t25 = __t12 * __t24;
+        let __t26 = -__t15 * __t20;
+        let __t27 = __t25 + __t26;
+        let __t28 = __t12 * __t20;
+        let __t29 = __t15 * __t24;
+        let __t30 = __t28 + __t29;
+        let __t31 = 1.0 / __t30;
+        let __t32 = (__t27 * __t31).atan();
+        let __t33 = (1.5707963267948966 * _C3 * __t32 / _Fmax3).atan();
+        let __t34 = __t14 + _f * __t15;
+        let __t35 = _psi_dot * __t34;
+        let __t36 = -_f * _theta_dot * __t15;
+        let __t37 = __t35 + __t36;
+        let __t38 = _V + __t35 + __t36;
+        let __t39 = __t13 + _f * __t12;
+        let __t40 = -_psi_dot * __t39;
+        let __t41 = _f * _theta_dot * __t12;
+        let __t42 = _Y_dot + __t40 + __t41;
+        let __t43 = __t2.powi(2);
+        let __t44 = __t1.powi(2);
+        let __t45 = _a * __t44 + _a * __t43;
+        let __t46 = _b * __t44 + _b * __t43;
+        let __t47 = _g * __t12.powi(2) + _g * __t15.powi(2);
+        let __t48 = __t12 * __t21 + __t15 * __t16;
+        let __t49 = _f * _theta_dot * __t15 - _f * _psi_dot * __t15;
+        let __t50 = __t40 + __t41;
+        let __t51 = __t41 - _f * _psi_dot * __t12;
+        let __t52 = -_f * __t12 * __t38 + __t34 * __t51 - _f * __t15 * __t42 - __t39 * __t49;
+        let __t53 = _f * __t15 * __t38;
+        let __t54 = -_f * __t12 * __t42;
+        let __t55 =
+            _f * __t12 * __t38 + _f * __t15 * __t42 - _f * __t15 * __t50 - _f * __t12 * __t37;
+        let __t56 = __t1 * __t8;
+        let __t57 = 1.0 / __t3.powi(2);
+        let __t58 = __t56 - __t2 * __t57 * __t7;
+        let __t59 = 1.0 / (1.0 + __t57 * __t7.powi(2));
+        let __t60 = 1.0 / (1.0 + 2.4674011002723395 * __h[0] * __t9.powi(2) / _Fmax1.powi(2));
+        let __t61 = __t56 - __t2 * __t57 * __t10;
+        let __t62 = 1.0 / (1.0 + __t57 * __t10.powi(2));
+        let __t63 = 1.0 / (1.0 + 2.4674011002723395 * __h[1] * __t11.powi(2) / _Fmax2.powi(2));
+        let __t64 = 1.0 / __t30.powi(2);
+        let __t65 = __t12 * __t31 - __t15 * __t27 * __t64;
+        let __t66 = 1.0 / (1.0 + __t64 * __t27.powi(2));
+        let __t67 = 1.0 / (1.0 + 2.4674011002723395 * __h[2] * __t32.powi(2) / _Fmax3.powi(2));
+        let __t68 = _mc * _psi_dot * __t34;
+        let __t69 = -_mc * _f * _theta_dot * __t15;
+        let __t70 = _mc * _f * _theta_dot * __t15;
+        let __t71 = -_mc * _f * _psi_dot * __t15;
+        let __t72 = 1.0 + __t57 * __t6 * __t7;
+        let __t73 = 1.0 + __t57 * __t6 * __t10;
+        let __t74 = __t22 + __t23;
+        let __t75 = __t31 * (__t28 + __t29 - __t12 * __t19 - __t15 * __t74)
+            + __t27 * __t64 * (__t25 + __t26 - __t12 * __t74 + __t15 * __t19);
+        let __t76 = __t53 + __t54 + _f * __t12 * __t50 - _f * __t15 * __t37;
+        let __t77 = -_mc * _f * __d_Y_dot * __t15;
+        let __t78 = _mc * _psi_dot * __t76;
+        let __t79 = __t38 * __t49;
+        let __t80 = -__t42 * __t51;
+        let __t81 = _mc * (__t50 * __t51 + __t79 - __t37 * __t49 + __t80);
+        let __t82 = -__t12 * __t16 + __t15 * __t21;
+        let __t83 = -__t31 * __t48 + __t27 * __t64 * __t82;
+        let __t84 = _f * __t12 * __t34 - _f * __t15 * __t39;
+        let __t85 = _mc * _theta_dot * __t84;
+        let __t86 = _g * _theta_dot * __t15 - _g * _psi_dot * __t15;
+        let __t87 = __t23 - _g * _psi_dot * __t12;
+        let __t88 = __t31 * (__t28 + __t29 + __t12 * __t86 - __t15 * __t87)
+            + __t27 * __t64 * (__t25 + __t26 - __t12 * __t87 - __t15 * __t86);
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 5, 5>::zeros();
+        __m[(0, 0)] = _C1 * __t1 * __t58 * __t59 * __t60
+            + _C2 * __t1 * __t61 * __t62 * __t63
+            + _C3 * __t12 * __t65 * __t66 * __t67;
+        __m[(0, 1)] =
+            -_mc * _psi_dot * __t50 + _mc * __d_psi_dot * __t34 + _mc * _theta_dot * __t51
+                - _mc * _f * __d_theta_dot * __t15
+                - 0.6366197723675814
+                    * _Fmax1
+                    * __t2
+                    * (1.5707963267948966 * _C1 * __t9 / _Fmax1).atan()
+                - _C1 * __t1 * __t72 * __t59 * __t60
+                - 0.6366197723675814
+                    * _Fmax2
+                    * __t2
+                    * (1.5707963267948966 * _C2 * __t11 / _Fmax2).atan()
+                - _C2 * __t1 * __t73 * __t62 * __t63
+                - 0.6366197723675814 * _Fmax3 * __t15 * __t33
+                - _C3 * __t12 * __t75 * __t66 * __t67;
+        __m[(0, 2)] = _mc * __t37 + __t68 + __t69 + _a * _C1 * __t1 * __t8 * __t59 * __t60
+            - _b * _C2 * __t1 * __t8 * __t62 * __t63
+            + _C3 * __t12 * __t83 * __t66 * __t67;
+        __m[(0, 3)] = _mc * _f * __d_theta_dot * __t15 + _mc * _psi_dot * __t51
+            - _mc * _f * __d_psi_dot * __t15
+            - _mc * _theta_dot * __t51
+            + 0.6366197723675814 * _Fmax3 * __t15 * __t33
+            + _C3 * __t12 * __t88 * __t66 * __t67;
+        __m[(0, 4)] = _mc * __t49 + __t70 + __t71 + _C3 * __t12 * __t31 * __t47 * __t66 * __t67;
+        __m[(1, 2)] = -1.0;
+        __m[(2, 0)] = __t68 + __t69 - _mc * __t37 + _C1 * __t45 * __t58 * __t59 * __t60
+            - _C2 * __t46 * __t61 * __t62 * __t63
+            - _C3 * __t48 * __t65 * __t66 * __t67;
+        __m[(2, 1)] = _mc * __d_Y_dot * __t34
+            - _mc * _psi_dot * (__t34 * __t38 - __t39 * __t42 + __t39 * __t50 - __t34 * __t37)
+            + _mc * _theta_dot * __t76
+            - _mc * (__t50.powi(2) + __t37.powi(2) - __t37 * __t38 - __t42 * __t50)
+            - _C1 * __t45 * __t72 * __t59 * __t60
+            + _C2 * __t46 * __t73 * __t62 * __t63
+            + _C3 * __t48 * __t75 * __t66 * __t67;
+        __m[(2, 2)] = -2.0 * _mc * _theta_dot * __t84
+            + _a * _C1 * __t8 * __t45 * __t59 * __t60
+            + _b * _C2 * __t8 * __t46 * __t62 * __t63
+            - _C3 * __t48 * __t83 * __t66 * __t67;
+        __m[(2, 3)] = __t77 + __t78 + __t81
+            - 2.0 * _mc * __d_psi_dot * __t84
+            - _mc
+                * _theta_dot
+                * (__t53 + __t54 - __t34 * __t49 - __t39 * __t51
+                    + 2.0 * _f * __t12 * __t51
+                    + 2.0 * _f * __t15 * __t49)
+            + _mc * __d_theta_dot * __t84
+            - _C3 * __t48 * __t88 * __t66 * __t67
+            - 0.6366197723675814 * _Fmax3 * __t33 * __t82;
+        __m[(2, 4)] =
+            _mc * __t52 + _mc * __t55 + __t85 - _C3 * __t31 * __t47 * __t48 * __t66 * __t67;
+        __m[(3, 4)] = -1.0;
+        __m[(4, 0)] = __t70 + __t71 + _C3 * __t47 * __t65 * __t66 * __t67 - _mc * __t49;
+        __m[(4, 1)] =
+            __t77 + __t78 - _mc * _theta_dot * __t76 - _C3 * __t47 * __t75 * __t66 * __t67 + __t81;
+        __m[(4, 2)] = -_mc * __t55 + __t85 + _C3 * __t47 * __t83 * __t66 * __t67 - _mc * __t52;
+        __m[(4, 3)] = _mc * _f * __d_Y_dot * __t15 + _mc * __d_psi_dot * __t84
+            - _mc * _psi_dot * __t76
+            + _mc * _theta_dot * (__t53 + __t54 + _f * __t12 * __t51 + _f * __t15 * __t49)
+            + _C3 * __t47 * __t88 * __t66 * __t67
+            - _mc * (__t79 + __t80 + __t51.powi(2) + __t49.powi(2));
+        __m[(4, 4)] = _C3 * __t31 * __t66 * __t67 * __t47.powi(2);
+        __m
+    }
+    /// `∂F/∂u` (bitwise the unprepared `residual_input_jacobian`).
+    pub fn residual_input_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 5>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 5, 0> {
+        let (p, __h) = (&self.p, &self.__h);
+        let __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 5, 0>::zeros();
+        __m
+    }
+    /// The Jacobian `∂f/∂x = −A⁻¹ ∂F/∂x`; NaN if `A` is singular.
+    pub fn jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 5>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 5, 5> {
+        let __dr = -self.residual_jacobian(x, u);
+        ::ctc_runtime::solve_mass::<5, 3, 5>(
+            &CarTrailerLargeAngle::mass_matrix_at(x, u, &self.p),
+            &__dr,
+            &CarTrailerLargeAngle::UNIT_ROWS,
+            &CarTrailerLargeAngle::OTHER_ROWS,
+            &CarTrailerLargeAngle::OTHER_COLS,
+        )
+    }
+    /// The input Jacobian `∂f/∂u = −A⁻¹ ∂F/∂u`; NaN if `A` is singular.
+    pub fn input_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 5>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 5, 0> {
+        let __dr = -self.residual_input_jacobian(x, u);
+        ::ctc_runtime::solve_mass::<5, 3, 0>(
+            &CarTrailerLargeAngle::mass_matrix_at(x, u, &self.p),
+            &__dr,
+            &CarTrailerLargeAngle::UNIT_ROWS,
+            &CarTrailerLargeAngle::OTHER_ROWS,
+            &CarTrailerLargeAngle::OTHER_COLS,
+        )
+    }
+    /// The outputs (eliminated unknowns, then named outputs) at `x`, `u`.
+    pub fn outputs(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 5>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 0> {
+        let (p, __h) = (&self.p, &self.__h);
+        ::ctc_runtime::nalgebra::SVector::<f64, 0>::from([])
+    }
+}
+impl ::ctc_runtime::Prepared for CarTrailerLargeAnglePrepared {
+    fn rhs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 5>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(CarTrailerLargeAnglePrepared::rhs(self, &x, &u).as_slice());
+    }
+    fn jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 5>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(CarTrailerLargeAnglePrepared::jacobian(self, &x, &u).as_slice());
+    }
+    fn input_jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 5>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(CarTrailerLargeAnglePrepared::input_jacobian(self, &x, &u).as_slice());
+    }
+    fn outputs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 5>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(CarTrailerLargeAnglePrepared::outputs(self, &x, &u).as_slice());
+    }
+}
 impl ::ctc_runtime::Model for CarTrailerLargeAngle {
     fn info(&self) -> &'static ::ctc_runtime::ModelInfo {
         &Self::INFO
@@ -1231,6 +1636,11 @@ impl ::ctc_runtime::Model for CarTrailerLargeAngle {
             .as_slice(),
         );
         true
+    }
+    fn prepare(&self, p: &[f64]) -> ::std::boxed::Box<dyn ::ctc_runtime::Prepared + '_> {
+        ::std::boxed::Box::new(CarTrailerLargeAngle::prepare(
+            &CarTrailerLargeAngleParams::from_slice(p),
+        ))
     }
     fn param_derivatives(&self, p: &[f64], da: &mut [f64], db: &mut [f64]) -> bool {
         CarTrailerLargeAngle::param_derivatives(&CarTrailerLargeAngleParams::from_slice(p), da, db);

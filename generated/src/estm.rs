@@ -2498,6 +2498,739 @@ impl Estm {
         db[3711] = _d2c_B * _d2c_C * _d2c_D * __t4;
     }
 }
+/// [`Estm`] prepared at one parameter set ([`Estm::prepare`]): the parameter-only subexpressions of its functions and the factorised non-kinematic block of its constant mass matrix, computed once; `rhs`, `jacobian`, `input_jacobian` and `outputs` through it equal [`Estm`]'s at the same parameters bitwise.
+#[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug)]
+pub struct EstmPrepared {
+    /// The parameters.
+    p: EstmParams,
+    /// The parameter-only subexpressions of the functions' bodies.
+    __h: [f64; 41],
+    /// The mass matrix `A(p)`.
+    __a: ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8>,
+    /// The LU factorisation of its non-kinematic block (`None`: there is none).
+    __lu: ::core::option::Option<
+        ::ctc_runtime::nalgebra::linalg::LU<
+            f64,
+            ::ctc_runtime::nalgebra::Const<5>,
+            ::ctc_runtime::nalgebra::Const<5>,
+        >,
+    >,
+}
+#[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+impl Estm {
+    /// Prepares the model at the parameters `p`: computes what depends on `p` only once ([`EstmPrepared`]).
+    pub fn prepare(p: &EstmParams) -> EstmPrepared {
+        let mut __h = [0.0f64; 41];
+        {
+            let EstmParams {
+                w1: _w1,
+                w2: _w2,
+                vx: _vx,
+                ..
+            } = *p;
+            let __t0 = 1.0 / _vx;
+            __h[0] = __t0;
+            __h[1] = _w1.powi(2);
+            __h[2] = _w2.powi(2);
+        }
+        {
+            let EstmParams {
+                m1: _m1,
+                m2: _m2,
+                ms1: _ms1,
+                ms2: _ms2,
+                lf1: _lf1,
+                lr1: _lr1,
+                lh1: _lh1,
+                lf2: _lf2,
+                lr2: _lr2,
+                lh2: _lh2,
+                h1: _h1,
+                h2: _h2,
+                w1: _w1,
+                w2: _w2,
+                c1: _c1,
+                c2: _c2,
+                Cf1: _Cf1,
+                Cr1: _Cr1,
+                Cf2: _Cf2,
+                Cr2: _Cr2,
+                ef1: _ef1,
+                er1: _er1,
+                ef2: _ef2,
+                er2: _er2,
+                vx: _vx,
+                d1r_B: _d1r_B,
+                d1r_H: _d1r_H,
+                d1c_B: _d1c_B,
+                d1c_H: _d1c_H,
+                d2r_B: _d2r_B,
+                d2r_H: _d2r_H,
+                d2c_B: _d2c_B,
+                d2c_H: _d2c_H,
+                ..
+            } = *p;
+            let __t0 = 1.0 / _vx;
+            let __t1 = _w1.powi(2);
+            let __t2 = _lh1 + _lh2;
+            let __t3 = _w2.powi(2);
+            let __t4 = -_lr1 * _Cr1 * __t0;
+            let __t5 = _lf1 * _Cf1 * __t0;
+            let __t6 = _Cf1 * __t0;
+            let __t7 = _Cr1 * __t0;
+            let __t8 = _m1 * _vx;
+            let __t9 = _Cf1 * _ef1 + _Cr1 * _er1;
+            let __t10 = __t6 + __t7;
+            let __t11 = __t4 + __t5 + __t8;
+            let __t12 = _lh2 * __t0;
+            let __t13 = -__t0 * __t2 + _lf2 * __t0;
+            let __t14 = __t12 - _lf2 * __t0;
+            let __t15 = _lr2 * __t0;
+            let __t16 = __t12 + __t15;
+            let __t17 = __t0 * __t2 + __t15;
+            let __t18 = -1.0 + _d1r_H;
+            let __t19 = -1.0 + _d1c_H;
+            let __t20 = -1.0 + _d2r_H;
+            let __t21 = -1.0 + _d2c_H;
+            let __t22 = _w1 * _d1r_B;
+            let __t23 = _w1 * _d1c_B;
+            let __t24 = _w2 * _d2r_B;
+            let __t25 = _w2 * _d2c_B;
+            __h[3] = __t1;
+            __h[4] = __t3;
+            __h[5] = __t4 + __t5 + _lh1 * __t10;
+            __h[6] = _Cr1 * __t0 * _lr1.powi(2) + _Cf1 * __t0 * _lf1.powi(2) + _lh1 * __t11;
+            __h[7] = _lr1 * _Cr1 * _er1 - _lf1 * _Cf1 * _ef1 - _lh1 * __t9;
+            __h[8] = -_ms1 * _h1 * _vx;
+            __h[9] = _c1 * __t1 - 9.81 * _ms1 * _h1;
+            __h[10] = __t6 + __t7 + _Cf2 * __t0 + _Cr2 * __t0;
+            __h[11] = __t4 + __t5 + __t8 + _Cf2 * __t13 - _Cr2 * __t17 + _m2 * _vx;
+            __h[12] = _Cf2 + _Cr2;
+            __h[13] = _Cf2 * __t14 + _Cr2 * __t16;
+            __h[14] = -_Cr1 * _er1 - _Cf1 * _ef1;
+            __h[15] = -_Cf2 * _ef2 - _Cr2 * _er2;
+            __h[16] = -_lh2 * __t9;
+            __h[17] = -_lr2 * _Cr2 * __t0 + _lf2 * _Cf2 * __t0 + _lh2 * __t10;
+            __h[18] = _lr2 * _Cr2 * __t17 + _lf2 * _Cf2 * __t13 + _lh2 * __t11;
+            __h[19] = -_lr2 * _Cr2 + _lf2 * _Cf2;
+            __h[20] = -_lr2 * _Cr2 * __t16 + _lf2 * _Cf2 * __t14;
+            __h[21] = _lr2 * _Cr2 * _er2 - _lf2 * _Cf2 * _ef2;
+            __h[22] = -_ms2 * _h2 * _vx;
+            __h[23] = _c2 * __t3 - 9.81 * _ms2 * _h2;
+            __h[24] = __t18;
+            __h[25] = __t19;
+            __h[26] = __t20;
+            __h[27] = __t21;
+            __h[28] = __t22;
+            __h[29] = _d1r_B.powi(2);
+            __h[30] = __t23;
+            __h[31] = _d1c_B.powi(2);
+            __h[32] = __t24;
+            __h[33] = _d2r_B.powi(2);
+            __h[34] = __t25;
+            __h[35] = _d2c_B.powi(2);
+        }
+        {
+            let EstmParams {
+                lf1: _lf1,
+                lh1: _lh1,
+                lh2: _lh2,
+                Cf1: _Cf1,
+                is: _is,
+                ..
+            } = *p;
+            let __t0 = 1.0 / _is;
+            __h[36] = -_lf1 * _Cf1 * __t0 - _lh1 * _Cf1 * __t0;
+            __h[37] = -_Cf1 * __t0;
+            __h[38] = -_lh2 * _Cf1 * __t0;
+        }
+        {
+            let EstmParams { vx: _vx, .. } = *p;
+            let __t0 = 1.0 / _vx;
+            __h[39] = __t0;
+        }
+        {
+            let EstmParams {
+                lh1: _lh1,
+                lh2: _lh2,
+                ..
+            } = *p;
+            __h[40] = _lh1 + _lh2;
+        }
+        let __a = Estm::mass_matrix(p);
+        let __lu = ::ctc_runtime::factor_mass::<8, 5>(&__a, &Estm::OTHER_ROWS, &Estm::OTHER_COLS);
+        EstmPrepared {
+            p: *p,
+            __h,
+            __a,
+            __lu,
+        }
+    }
+}
+#[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+impl EstmPrepared {
+    /// The parameters it was prepared at.
+    pub fn params(&self) -> &EstmParams {
+        &self.p
+    }
+    /// The residual `R(x, u; p) = B x − V` (bitwise the unprepared `residual`).
+    pub fn residual(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 8> {
+        let (p, __h) = (&self.p, &self.__h);
+        let (
+            EstmParams {
+                m1: _m1,
+                m2: _m2,
+                ms1: _ms1,
+                ms2: _ms2,
+                lf1: _lf1,
+                lr1: _lr1,
+                lh1: _lh1,
+                lf2: _lf2,
+                lr2: _lr2,
+                lh2: _lh2,
+                h1: _h1,
+                h2: _h2,
+                w1: _w1,
+                w2: _w2,
+                c1: _c1,
+                c2: _c2,
+                Cf1: _Cf1,
+                Cr1: _Cr1,
+                Cf2: _Cf2,
+                Cr2: _Cr2,
+                ef1: _ef1,
+                er1: _er1,
+                ef2: _ef2,
+                er2: _er2,
+                is: _is,
+                vx: _vx,
+                d1r_B: _d1r_B,
+                d1r_C: _d1r_C,
+                d1r_D: _d1r_D,
+                d1r_R: _d1r_R,
+                d1r_K: _d1r_K,
+                d1r_G: _d1r_G,
+                d1r_H: _d1r_H,
+                d1c_B: _d1c_B,
+                d1c_C: _d1c_C,
+                d1c_D: _d1c_D,
+                d1c_R: _d1c_R,
+                d1c_K: _d1c_K,
+                d1c_G: _d1c_G,
+                d1c_H: _d1c_H,
+                d2r_B: _d2r_B,
+                d2r_C: _d2r_C,
+                d2r_D: _d2r_D,
+                d2r_R: _d2r_R,
+                d2r_K: _d2r_K,
+                d2r_G: _d2r_G,
+                d2r_H: _d2r_H,
+                d2c_B: _d2c_B,
+                d2c_C: _d2c_C,
+                d2c_D: _d2c_D,
+                d2c_R: _d2c_R,
+                d2c_K: _d2c_K,
+                d2c_G: _d2c_G,
+                d2c_H: _d2c_H,
+                ..
+            },
+            [_vy1, _r1, _theta_h, _dtheta_h, _phi1, _dphi1, _phi2, _dphi2],
+            [_delta_H],
+        ) = (*p, <[f64; 8]>::from(*x), <[f64; 1]>::from(*u));
+        let __t0 = _delta_H / _is - __h[0] * _vy1 - _lf1 * __h[0] * _r1 + _ef1 * _phi1;
+        let __t1 = __h[0] * _vy1 - _lr1 * __h[0] * _r1 - _er1 * _phi1;
+        let __t2 = _w1 * _dphi1;
+        let __t3 = _w1 * _d1r_B * _dphi1;
+        let __t4 = __t3.atan();
+        let __t5 = __t3 - __t4;
+        let __t6 = _d1r_D * (_d1r_C * (__t3 - _d1r_R * __t5 + _d1r_K * __t4).atan()).sin()
+            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t5) * __t5.abs().powf(_d1r_H);
+        let __t7 = _w1 * _d1c_B * _dphi1;
+        let __t8 = __t7.atan();
+        let __t9 = __t7 - __t8;
+        let __t10 = -_w1 * _dphi1;
+        let __t11 = -_w1 * _d1r_B * _dphi1;
+        let __t12 = __t11.atan();
+        let __t13 = __t11 - __t12;
+        let __t14 = _d1r_D
+            * (_d1r_C * (__t11 + _d1r_R * (__t3 + __t12) + _d1r_K * __t12).atan()).sin()
+            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t13) * __t13.abs().powf(_d1r_H);
+        let __t15 = -_w1 * _d1c_B * _dphi1;
+        let __t16 = __t15.atan();
+        let __t17 = __t15 - __t16;
+        let __t18 = _dtheta_h - _r1;
+        let __t19 = __h[0] * (_vy1 - _lh1 * _r1 + _lh2 * __t18);
+        let __t20 = _theta_h + __t19 - _lf2 * __h[0] * __t18 - _ef2 * _phi2;
+        let __t21 = _theta_h + __t19 + _lr2 * __h[0] * __t18 - _er2 * _phi2;
+        let __t22 = _w2 * _dphi2;
+        let __t23 = _w2 * _d2r_B * _dphi2;
+        let __t24 = __t23.atan();
+        let __t25 = __t23 - __t24;
+        let __t26 = _d2r_D * (_d2r_C * (__t23 - _d2r_R * __t25 + _d2r_K * __t24).atan()).sin()
+            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t25) * __t25.abs().powf(_d2r_H);
+        let __t27 = _w2 * _d2c_B * _dphi2;
+        let __t28 = __t27.atan();
+        let __t29 = __t27 - __t28;
+        let __t30 = -_w2 * _dphi2;
+        let __t31 = -_w2 * _d2r_B * _dphi2;
+        let __t32 = __t31.atan();
+        let __t33 = __t31 - __t32;
+        let __t34 = _d2r_D
+            * (_d2r_C * (__t31 + _d2r_R * (__t23 + __t32) + _d2r_K * __t32).atan()).sin()
+            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t33) * __t33.abs().powf(_d2r_H);
+        let __t35 = -_w2 * _d2c_B * _dphi2;
+        let __t36 = __t35.atan();
+        let __t37 = __t35 - __t36;
+        let __t38 = _Cf1 * __t0 - _Cr1 * __t1 - _m1 * _vx * _r1;
+        ::ctc_runtime::nalgebra::SVector::<f64, 8>::from([
+            -_dtheta_h,
+            -_dphi1,
+            -_dphi2,
+            -_lr1 * _Cr1 * __t1 - _lf1 * _Cf1 * __t0 - _lh1 * __t38,
+            _c1 * _phi1 * __h[1]
+                + _w1
+                    * ((if __t2 >= 0.0 {
+                        __t6
+                    } else {
+                        _d1c_D * (_d1c_C * (__t7 - _d1c_R * __t9 + _d1c_K * __t8).atan()).sin()
+                            + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t9) * __t9.abs().powf(_d1c_H)
+                    }) - (if __t10 >= 0.0 {
+                        __t14
+                    } else {
+                        _d1c_D
+                            * (_d1c_C * (__t15 + _d1c_R * (__t7 + __t16) + _d1c_K * __t16).atan())
+                                .sin()
+                            + _d1c_D
+                                * _d1c_G
+                                * ::ctc_runtime::sign(__t17)
+                                * __t17.abs().powf(_d1c_H)
+                    }))
+                - 9.81 * _ms1 * _h1 * _phi1
+                - _ms1 * _h1 * _vx * _r1,
+            _Cr1 * __t1 - _Cf1 * __t0
+                + _Cf2 * __t20
+                + _Cr2 * __t21
+                + _m1 * _vx * _r1
+                + _m2 * _vx * _r1,
+            -_lr2 * _Cr2 * __t21 + _lf2 * _Cf2 * __t20 - _lh2 * __t38,
+            _c2 * _phi2 * __h[2]
+                + _w2
+                    * ((if __t22 >= 0.0 {
+                        __t26
+                    } else {
+                        _d2c_D * (_d2c_C * (__t27 - _d2c_R * __t29 + _d2c_K * __t28).atan()).sin()
+                            + _d2c_D
+                                * _d2c_G
+                                * ::ctc_runtime::sign(__t29)
+                                * __t29.abs().powf(_d2c_H)
+                    }) - (if __t30 >= 0.0 {
+                        __t34
+                    } else {
+                        _d2c_D
+                            * (_d2c_C * (__t35 + _d2c_R * (__t27 + __t36) + _d2c_K * __t36).atan())
+                                .sin()
+                            + _d2c_D
+                                * _d2c_G
+                                * ::ctc_runtime::sign(__t37)
+                                * __t37.abs().powf(_d2c_H)
+                    }))
+                - 9.81 * _ms2 * _h2 * _phi2
+                - _ms2 * _h2 * _vx * _r1,
+        ])
+    }
+    /// The right-hand side `ẋ = f(x, u; p) = −A⁻¹ R(x, u; p)`; NaN if `A` is singular.
+    pub fn rhs(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 8> {
+        let __r = -self.residual(x, u);
+        ::ctc_runtime::solve_mass_factored::<8, 5, 1>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__r,
+            &Estm::UNIT_ROWS,
+            &Estm::OTHER_ROWS,
+            &Estm::OTHER_COLS,
+        )
+    }
+    /// `∂F/∂x` for `F = A ẋ + R` (bitwise the unprepared `residual_jacobian`).
+    pub fn residual_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8> {
+        let (p, __h) = (&self.p, &self.__h);
+        let (
+            EstmParams {
+                w1: _w1,
+                w2: _w2,
+                d1r_B: _d1r_B,
+                d1r_C: _d1r_C,
+                d1r_D: _d1r_D,
+                d1r_R: _d1r_R,
+                d1r_K: _d1r_K,
+                d1r_G: _d1r_G,
+                d1r_H: _d1r_H,
+                d1c_B: _d1c_B,
+                d1c_C: _d1c_C,
+                d1c_D: _d1c_D,
+                d1c_R: _d1c_R,
+                d1c_K: _d1c_K,
+                d1c_G: _d1c_G,
+                d1c_H: _d1c_H,
+                d2r_B: _d2r_B,
+                d2r_C: _d2r_C,
+                d2r_D: _d2r_D,
+                d2r_R: _d2r_R,
+                d2r_K: _d2r_K,
+                d2r_G: _d2r_G,
+                d2r_H: _d2r_H,
+                d2c_B: _d2c_B,
+                d2c_C: _d2c_C,
+                d2c_D: _d2c_D,
+                d2c_R: _d2c_R,
+                d2c_K: _d2c_K,
+                d2c_G: _d2c_G,
+                d2c_H: _d2c_H,
+                ..
+            },
+            [_, _, _, _, _, _dphi1, _, _dphi2],
+        ) = (*p, <[f64; 8]>::from(*x));
+        let __t0 = _w1 * _dphi1;
+        let __t1 = _w1 * _d1r_B * _dphi1;
+        let __t2 = __t1.atan();
+        let __t3 = __t1 - __t2;
+        let __t4 = __t1 - _d1r_R * __t3 + _d1r_K * __t2;
+        let __t5 = ::ctc_runtime::sign(__t3);
+        let __t6 = _w1 * _d1c_B * _dphi1;
+        let __t7 = __t6.atan();
+        let __t8 = __t6 - __t7;
+        let __t9 = __t6 - _d1c_R * __t8 + _d1c_K * __t7;
+        let __t10 = ::ctc_runtime::sign(__t8);
+        let __t11 = -_w1 * _dphi1;
+        let __t12 = -_w1 * _d1r_B * _dphi1;
+        let __t13 = __t12.atan();
+        let __t14 = __t12 - __t13;
+        let __t15 = __t12 + _d1r_R * (__t1 + __t13) + _d1r_K * __t13;
+        let __t16 = ::ctc_runtime::sign(__t14);
+        let __t17 = -_w1 * _d1c_B * _dphi1;
+        let __t18 = __t17.atan();
+        let __t19 = __t17 - __t18;
+        let __t20 = __t17 + _d1c_R * (__t6 + __t18) + _d1c_K * __t18;
+        let __t21 = ::ctc_runtime::sign(__t19);
+        let __t22 = _w2 * _dphi2;
+        let __t23 = _w2 * _d2r_B * _dphi2;
+        let __t24 = __t23.atan();
+        let __t25 = __t23 - __t24;
+        let __t26 = __t23 - _d2r_R * __t25 + _d2r_K * __t24;
+        let __t27 = ::ctc_runtime::sign(__t25);
+        let __t28 = _w2 * _d2c_B * _dphi2;
+        let __t29 = __t28.atan();
+        let __t30 = __t28 - __t29;
+        let __t31 = __t28 - _d2c_R * __t30 + _d2c_K * __t29;
+        let __t32 = ::ctc_runtime::sign(__t30);
+        let __t33 = -_w2 * _dphi2;
+        let __t34 = -_w2 * _d2r_B * _dphi2;
+        let __t35 = __t34.atan();
+        let __t36 = __t34 - __t35;
+        let __t37 = __t34 + _d2r_R * (__t23 + __t35) + _d2r_K * __t35;
+        let __t38 = ::ctc_runtime::sign(__t36);
+        let __t39 = -_w2 * _d2c_B * _dphi2;
+        let __t40 = __t39.atan();
+        let __t41 = __t39 - __t40;
+        let __t42 = __t39 + _d2c_R * (__t28 + __t40) + _d2c_K * __t40;
+        let __t43 = ::ctc_runtime::sign(__t41);
+        let __t44 = __t3.abs().powf(__h[24]);
+        let __t45 = if __t3 > 0.0 {
+            __t44
+        } else if __t3 < 0.0 {
+            -__t44
+        } else {
+            0.0
+        };
+        let __t46 = __t8.abs().powf(__h[25]);
+        let __t47 = if __t8 > 0.0 {
+            __t46
+        } else if __t8 < 0.0 {
+            -__t46
+        } else {
+            0.0
+        };
+        let __t48 = __t14.abs().powf(__h[24]);
+        let __t49 = if __t14 > 0.0 {
+            __t48
+        } else if __t14 < 0.0 {
+            -__t48
+        } else {
+            0.0
+        };
+        let __t50 = __t19.abs().powf(__h[25]);
+        let __t51 = if __t19 > 0.0 {
+            __t50
+        } else if __t19 < 0.0 {
+            -__t50
+        } else {
+            0.0
+        };
+        let __t52 = __t25.abs().powf(__h[26]);
+        let __t53 = if __t25 > 0.0 {
+            __t52
+        } else if __t25 < 0.0 {
+            -__t52
+        } else {
+            0.0
+        };
+        let __t54 = __t30.abs().powf(__h[27]);
+        let __t55 = if __t30 > 0.0 {
+            __t54
+        } else if __t30 < 0.0 {
+            -__t54
+        } else {
+            0.0
+        };
+        let __t56 = __t36.abs().powf(__h[26]);
+        let __t57 = if __t36 > 0.0 {
+            __t56
+        } else if __t36 < 0.0 {
+            -__t56
+        } else {
+            0.0
+        };
+        let __t58 = __t41.abs().powf(__h[27]);
+        let __t59 = if __t41 > 0.0 {
+            __t58
+        } else if __t41 < 0.0 {
+            -__t58
+        } else {
+            0.0
+        };
+        let __t60 = _dphi1.powi(2);
+        let __t61 = 1.0 / (1.0 + __h[3] * __t60 * __h[29]);
+        let __t62 = __h[28] - _w1 * _d1r_B * __t61;
+        let __t63 = __h[28] - _d1r_R * __t62 + _w1 * _d1r_B * _d1r_K * __t61;
+        let __t64 = 1.0 / (1.0 + __t4.powi(2));
+        let __t65 = (_d1r_C * __t4.atan()).cos();
+        let __t66 = 1.0 / (1.0 + __h[3] * __t60 * __h[31]);
+        let __t67 = __h[30] - _w1 * _d1c_B * __t66;
+        let __t68 = __h[30] - _d1c_R * __t67 + _w1 * _d1c_B * _d1c_K * __t66;
+        let __t69 = 1.0 / (1.0 + __t9.powi(2));
+        let __t70 = (_d1c_C * __t9.atan()).cos();
+        let __t71 = 1.0 / (1.0 + __t15.powi(2));
+        let __t72 = (_d1r_C * __t15.atan()).cos();
+        let __t73 = 1.0 / (1.0 + __t20.powi(2));
+        let __t74 = (_d1c_C * __t20.atan()).cos();
+        let __t75 = _dphi2.powi(2);
+        let __t76 = 1.0 / (1.0 + __h[4] * __t75 * __h[33]);
+        let __t77 = __h[32] - _w2 * _d2r_B * __t76;
+        let __t78 = __h[32] - _d2r_R * __t77 + _w2 * _d2r_B * _d2r_K * __t76;
+        let __t79 = 1.0 / (1.0 + __t26.powi(2));
+        let __t80 = (_d2r_C * __t26.atan()).cos();
+        let __t81 = 1.0 / (1.0 + __h[4] * __t75 * __h[35]);
+        let __t82 = __h[34] - _w2 * _d2c_B * __t81;
+        let __t83 = __h[34] - _d2c_R * __t82 + _w2 * _d2c_B * _d2c_K * __t81;
+        let __t84 = 1.0 / (1.0 + __t31.powi(2));
+        let __t85 = (_d2c_C * __t31.atan()).cos();
+        let __t86 = 1.0 / (1.0 + __t37.powi(2));
+        let __t87 = (_d2r_C * __t37.atan()).cos();
+        let __t88 = 1.0 / (1.0 + __t42.powi(2));
+        let __t89 = (_d2c_C * __t42.atan()).cos();
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 8>::zeros();
+        __m[(0, 3)] = -1.0;
+        __m[(1, 5)] = -1.0;
+        __m[(2, 7)] = -1.0;
+        __m[(3, 0)] = __h[5];
+        __m[(3, 1)] = __h[6];
+        __m[(3, 4)] = __h[7];
+        __m[(4, 1)] = __h[8];
+        __m[(4, 4)] = __h[9];
+        __m[(4, 5)] = _w1
+            * ((if __t0 > 0.0 {
+                _d1r_C * _d1r_D * __t63 * __t65 * __t64
+                    + _d1r_D * _d1r_G * _d1r_H * __t5 * __t45 * __t62
+            } else if __t0 < 0.0 {
+                _d1c_C * _d1c_D * __t68 * __t70 * __t69
+                    + _d1c_D * _d1c_G * _d1c_H * __t10 * __t47 * __t67
+            } else {
+                0.5 * _d1r_C * _d1r_D * __t63 * __t65 * __t64
+                    + 0.5 * _d1r_D * _d1r_G * _d1r_H * __t5 * __t45 * __t62
+                    + 0.5 * _d1c_C * _d1c_D * __t68 * __t70 * __t69
+                    + 0.5 * _d1c_D * _d1c_G * _d1c_H * __t10 * __t47 * __t67
+            }) - (if __t11 > 0.0 {
+                -_d1r_C * _d1r_D * __t63 * __t72 * __t71
+                    - _d1r_D * _d1r_G * _d1r_H * __t16 * __t49 * __t62
+            } else if __t11 < 0.0 {
+                -_d1c_C * _d1c_D * __t68 * __t74 * __t73
+                    - _d1c_D * _d1c_G * _d1c_H * __t21 * __t51 * __t67
+            } else {
+                -0.5 * _d1r_C * _d1r_D * __t63 * __t72 * __t71
+                    - 0.5 * _d1r_D * _d1r_G * _d1r_H * __t16 * __t49 * __t62
+                    - 0.5 * _d1c_C * _d1c_D * __t68 * __t74 * __t73
+                    - 0.5 * _d1c_D * _d1c_G * _d1c_H * __t21 * __t51 * __t67
+            }));
+        __m[(5, 0)] = __h[10];
+        __m[(5, 1)] = __h[11];
+        __m[(5, 2)] = __h[12];
+        __m[(5, 3)] = __h[13];
+        __m[(5, 4)] = __h[14];
+        __m[(5, 6)] = __h[15];
+        __m[(6, 0)] = __h[17];
+        __m[(6, 1)] = __h[18];
+        __m[(6, 2)] = __h[19];
+        __m[(6, 3)] = __h[20];
+        __m[(6, 4)] = __h[16];
+        __m[(6, 6)] = __h[21];
+        __m[(7, 1)] = __h[22];
+        __m[(7, 6)] = __h[23];
+        __m[(7, 7)] = _w2
+            * ((if __t22 > 0.0 {
+                _d2r_C * _d2r_D * __t78 * __t80 * __t79
+                    + _d2r_D * _d2r_G * _d2r_H * __t27 * __t53 * __t77
+            } else if __t22 < 0.0 {
+                _d2c_C * _d2c_D * __t83 * __t85 * __t84
+                    + _d2c_D * _d2c_G * _d2c_H * __t32 * __t55 * __t82
+            } else {
+                0.5 * _d2r_C * _d2r_D * __t78 * __t80 * __t79
+                    + 0.5 * _d2r_D * _d2r_G * _d2r_H * __t27 * __t53 * __t77
+                    + 0.5 * _d2c_C * _d2c_D * __t83 * __t85 * __t84
+                    + 0.5 * _d2c_D * _d2c_G * _d2c_H * __t32 * __t55 * __t82
+            }) - (if __t33 > 0.0 {
+                -_d2r_C * _d2r_D * __t78 * __t87 * __t86
+                    - _d2r_D * _d2r_G * _d2r_H * __t38 * __t57 * __t77
+            } else if __t33 < 0.0 {
+                -_d2c_C * _d2c_D * __t83 * __t89 * __t88
+                    - _d2c_D * _d2c_G * _d2c_H * __t43 * __t59 * __t82
+            } else {
+                -0.5 * _d2r_C * _d2r_D * __t78 * __t87 * __t86
+                    - 0.5 * _d2r_D * _d2r_G * _d2r_H * __t38 * __t57 * __t77
+                    - 0.5 * _d2c_C * _d2c_D * __t83 * __t89 * __t88
+                    - 0.5 * _d2c_D * _d2c_G * _d2c_H * __t43 * __t59 * __t82
+            }));
+        __m
+    }
+    /// `∂F/∂u` (bitwise the unprepared `residual_input_jacobian`).
+    pub fn residual_input_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 1> {
+        let (p, __h) = (&self.p, &self.__h);
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 1>::zeros();
+        __m[(3, 0)] = __h[36];
+        __m[(5, 0)] = __h[37];
+        __m[(6, 0)] = __h[38];
+        __m
+    }
+    /// The Jacobian `∂f/∂x = −A⁻¹ ∂F/∂x`; NaN if `A` is singular.
+    pub fn jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8> {
+        let __dr = -self.residual_jacobian(x, u);
+        ::ctc_runtime::solve_mass_factored::<8, 5, 8>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__dr,
+            &Estm::UNIT_ROWS,
+            &Estm::OTHER_ROWS,
+            &Estm::OTHER_COLS,
+        )
+    }
+    /// The input Jacobian `∂f/∂u = −A⁻¹ ∂F/∂u`; NaN if `A` is singular.
+    pub fn input_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 1> {
+        let __dr = -self.residual_input_jacobian(x, u);
+        ::ctc_runtime::solve_mass_factored::<8, 5, 1>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__dr,
+            &Estm::UNIT_ROWS,
+            &Estm::OTHER_ROWS,
+            &Estm::OTHER_COLS,
+        )
+    }
+    /// The outputs (eliminated unknowns, then named outputs) at `x`, `u`.
+    pub fn outputs(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
+        let (p, __h) = (&self.p, &self.__h);
+        let __xd = self.rhs(x, u);
+        let (
+            EstmParams {
+                m1: _m1,
+                ms1: _ms1,
+                lf1: _lf1,
+                lr1: _lr1,
+                lh2: _lh2,
+                h1: _h1,
+                Cf1: _Cf1,
+                Cr1: _Cr1,
+                ef1: _ef1,
+                er1: _er1,
+                is: _is,
+                vx: _vx,
+                ..
+            },
+            [_vy1, _r1, _, _dtheta_h, _phi1, _, _, _],
+            [_delta_H],
+            [__d_vy1, __d_r1, _, __d_dtheta_h, _, __d_dphi1, _, _],
+        ) = (
+            *p,
+            <[f64; 8]>::from(*x),
+            <[f64; 1]>::from(*u),
+            <[f64; 8]>::from(__xd),
+        );
+        let _Fyh = _ms1 * _h1 * __d_dphi1
+            + _Cf1 * (_delta_H / _is - __h[39] * _vy1 - _lf1 * __h[39] * _r1 + _ef1 * _phi1)
+            - _Cr1 * (__h[39] * _vy1 - _lr1 * __h[39] * _r1 - _er1 * _phi1)
+            - _m1 * _vx * _r1
+            - _m1 * __d_vy1;
+        let _ay1 = __d_vy1 + _vx * _r1;
+        let _ay2 = __d_vy1 + _vx * _r1 - __d_r1 * __h[40] + _lh2 * __d_dtheta_h;
+        let _r2 = -_dtheta_h + _r1;
+        ::ctc_runtime::nalgebra::SVector::<f64, 4>::from([_Fyh, _ay1, _ay2, _r2])
+    }
+}
+impl ::ctc_runtime::Prepared for EstmPrepared {
+    fn rhs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 8>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 1>::from_column_slice(u),
+        );
+        out.copy_from_slice(EstmPrepared::rhs(self, &x, &u).as_slice());
+    }
+    fn jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 8>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 1>::from_column_slice(u),
+        );
+        out.copy_from_slice(EstmPrepared::jacobian(self, &x, &u).as_slice());
+    }
+    fn input_jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 8>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 1>::from_column_slice(u),
+        );
+        out.copy_from_slice(EstmPrepared::input_jacobian(self, &x, &u).as_slice());
+    }
+    fn outputs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 8>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 1>::from_column_slice(u),
+        );
+        out.copy_from_slice(EstmPrepared::outputs(self, &x, &u).as_slice());
+    }
+}
 impl ::ctc_runtime::Model for Estm {
     fn info(&self) -> &'static ::ctc_runtime::ModelInfo {
         &Self::INFO
@@ -2563,6 +3296,9 @@ impl ::ctc_runtime::Model for Estm {
             Estm::output_input_jacobian(&x, &u, &EstmParams::from_slice(p)).as_slice(),
         );
         true
+    }
+    fn prepare(&self, p: &[f64]) -> ::std::boxed::Box<dyn ::ctc_runtime::Prepared + '_> {
+        ::std::boxed::Box::new(Estm::prepare(&EstmParams::from_slice(p)))
     }
     fn param_derivatives(&self, p: &[f64], da: &mut [f64], db: &mut [f64]) -> bool {
         Estm::param_derivatives(&EstmParams::from_slice(p), da, db);

@@ -2604,6 +2604,758 @@ impl EstmLagrange {
         db[4697] = _d2c_B * _d2c_C * _d2c_D * __t5;
     }
 }
+/// [`EstmLagrange`] prepared at one parameter set ([`EstmLagrange::prepare`]): the parameter-only subexpressions of its functions (its mass matrix depends on the state and is factorised at each call), computed once; `rhs`, `jacobian`, `input_jacobian` and `outputs` through it equal [`EstmLagrange`]'s at the same parameters bitwise.
+#[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug)]
+pub struct EstmLagrangePrepared {
+    /// The parameters.
+    p: EstmLagrangeParams,
+    /// The parameter-only subexpressions of the functions' bodies.
+    __h: [f64; 55],
+}
+#[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+impl EstmLagrange {
+    /// Prepares the model at the parameters `p`: computes what depends on `p` only once ([`EstmLagrangePrepared`]).
+    pub fn prepare(p: &EstmLagrangeParams) -> EstmLagrangePrepared {
+        let mut __h = [0.0f64; 55];
+        {
+            let EstmLagrangeParams {
+                lh1: _lh1,
+                lf2: _lf2,
+                lr2: _lr2,
+                lh2: _lh2,
+                h1: _h1,
+                h2: _h2,
+                w1: _w1,
+                w2: _w2,
+                vx: _vx,
+                ..
+            } = *p;
+            let __t0 = 1.0 / _vx;
+            let __t1 = _h1.powi(2);
+            let __t2 = _lh1 + _lh2;
+            let __t3 = _h2.powi(2);
+            __h[0] = __t0;
+            __h[1] = __t1;
+            __h[2] = __t2;
+            __h[3] = __t3;
+            __h[4] = _w1.powi(2);
+            __h[5] = _w2.powi(2);
+            __h[6] = _lh1 + _lh2 - _lf2;
+            __h[7] = _lh2 - _lf2;
+            __h[8] = _lh1 + _lh2 + _lr2;
+            __h[9] = _lh2 + _lr2;
+        }
+        {
+            let EstmLagrangeParams {
+                lf1: _lf1,
+                lr1: _lr1,
+                lh1: _lh1,
+                lf2: _lf2,
+                lr2: _lr2,
+                lh2: _lh2,
+                h1: _h1,
+                h2: _h2,
+                w1: _w1,
+                w2: _w2,
+                c1: _c1,
+                c2: _c2,
+                Cf1: _Cf1,
+                Cr1: _Cr1,
+                Cf2: _Cf2,
+                Cr2: _Cr2,
+                ef1: _ef1,
+                er1: _er1,
+                ef2: _ef2,
+                er2: _er2,
+                vx: _vx,
+                d1r_B: _d1r_B,
+                d1r_H: _d1r_H,
+                d1c_B: _d1c_B,
+                d1c_H: _d1c_H,
+                d2r_B: _d2r_B,
+                d2r_H: _d2r_H,
+                d2c_B: _d2c_B,
+                d2c_H: _d2c_H,
+                ..
+            } = *p;
+            let __t0 = 1.0 / _vx;
+            let __t1 = _h1.powi(2);
+            let __t2 = _lh1 + _lh2;
+            let __t3 = _h2.powi(2);
+            let __t4 = _w1.powi(2);
+            let __t5 = _w2.powi(2);
+            let __t6 = _lh1 + _lh2 - _lf2;
+            let __t7 = _lh2 - _lf2;
+            let __t8 = _lh1 + _lh2 + _lr2;
+            let __t9 = _lh2 + _lr2;
+            let __t10 = -_lr1 * _Cr1 * __t0;
+            let __t11 = _lh2 * __t0;
+            let __t12 = -__t0 * __t2 + _lf2 * __t0;
+            let __t13 = __t11 - _lf2 * __t0;
+            let __t14 = _lr2 * __t0;
+            let __t15 = __t11 + __t14;
+            let __t16 = __t0 * __t2 + __t14;
+            let __t17 = _lf1 * _Cf1 * __t0;
+            let __t18 = -1.0 + _d1r_H;
+            let __t19 = -1.0 + _d1c_H;
+            let __t20 = -1.0 + _d2r_H;
+            let __t21 = -1.0 + _d2c_H;
+            let __t22 = _w1 * _d1r_B;
+            let __t23 = _w1 * _d1c_B;
+            let __t24 = _w2 * _d2r_B;
+            let __t25 = _w2 * _d2c_B;
+            __h[10] = __t1;
+            __h[11] = __t2;
+            __h[12] = __t3;
+            __h[13] = __t4;
+            __h[14] = __t5;
+            __h[15] = -_Cr1 * _er1;
+            __h[16] = -_Cf2 * _ef2;
+            __h[17] = -_Cr2 * _er2;
+            __h[18] = -_Cf1 * _ef1;
+            __h[19] = _Cr1 * __t0 + _Cf2 * __t0 + _Cr2 * __t0 + _Cf1 * __t0;
+            __h[20] = -_Cr1 - _Cf2 - _Cr2 - _Cf1;
+            __h[21] = __t10 + _Cf2 * __t12 - _Cr2 * __t16 + __t17;
+            __h[22] = _Cf2 + _Cr2;
+            __h[23] = _Cf2 * __t13 + _Cr2 * __t15;
+            __h[24] = _Cf2 * _ef2 * __t6;
+            __h[25] = _Cr2 * _er2 * __t8;
+            __h[26] = __t10 + __t17 - _Cf2 * __t0 * __t6 - _Cr2 * __t0 * __t8;
+            __h[27] = -_lf1 * _Cf1 + _lr1 * _Cr1 + _Cf2 * __t6 + _Cr2 * __t8;
+            __h[28] = _Cf1 * __t0 * _lf1.powi(2) + _Cr1 * __t0 * _lr1.powi(2) - _Cf2 * __t6 * __t12
+                + _Cr2 * __t8 * __t16;
+            __h[29] = -_Cf2 * __t6 - _Cr2 * __t8;
+            __h[30] = -_Cf2 * __t6 * __t13 - _Cr2 * __t8 * __t15;
+            __h[31] = -_lf1 * _Cf1 * _ef1 + _lr1 * _Cr1 * _er1;
+            __h[32] = -_Cf2 * _ef2 * __t7;
+            __h[33] = -_Cr2 * _er2 * __t9;
+            __h[34] = _Cf2 * __t0 * __t7 + _Cr2 * __t0 * __t9;
+            __h[35] = -_Cf2 * __t7 - _Cr2 * __t9;
+            __h[36] = _Cf2 * __t7 * __t12 - _Cr2 * __t9 * __t16;
+            __h[37] = _Cf2 * __t7 + _Cr2 * __t9;
+            __h[38] = _Cf2 * __t7 * __t13 + _Cr2 * __t9 * __t15;
+            __h[39] = _c1 * __t4;
+            __h[40] = _c2 * __t5;
+            __h[41] = __t18;
+            __h[42] = __t19;
+            __h[43] = __t20;
+            __h[44] = __t21;
+            __h[45] = __t22;
+            __h[46] = _d1r_B.powi(2);
+            __h[47] = __t23;
+            __h[48] = _d1c_B.powi(2);
+            __h[49] = __t24;
+            __h[50] = _d2r_B.powi(2);
+            __h[51] = __t25;
+            __h[52] = _d2c_B.powi(2);
+        }
+        {
+            let EstmLagrangeParams {
+                lf1: _lf1,
+                Cf1: _Cf1,
+                is: _is,
+                ..
+            } = *p;
+            let __t0 = 1.0 / _is;
+            __h[53] = -_Cf1 * __t0;
+            __h[54] = -_lf1 * _Cf1 * __t0;
+        }
+        EstmLagrangePrepared { p: *p, __h }
+    }
+}
+#[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+impl EstmLagrangePrepared {
+    /// The parameters it was prepared at.
+    pub fn params(&self) -> &EstmLagrangeParams {
+        &self.p
+    }
+    /// The residual `R(x, u; p) = B x − V` (bitwise the unprepared `residual`).
+    pub fn residual(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 9>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 9> {
+        let (p, __h) = (&self.p, &self.__h);
+        let (
+            EstmLagrangeParams {
+                ms1: _ms1,
+                ms2: _ms2,
+                lf1: _lf1,
+                lr1: _lr1,
+                lh1: _lh1,
+                lf2: _lf2,
+                lr2: _lr2,
+                lh2: _lh2,
+                h1: _h1,
+                h2: _h2,
+                w1: _w1,
+                w2: _w2,
+                c1: _c1,
+                c2: _c2,
+                Cf1: _Cf1,
+                Cr1: _Cr1,
+                Cf2: _Cf2,
+                Cr2: _Cr2,
+                ef1: _ef1,
+                er1: _er1,
+                ef2: _ef2,
+                er2: _er2,
+                is: _is,
+                vx: _vx,
+                d1r_B: _d1r_B,
+                d1r_C: _d1r_C,
+                d1r_D: _d1r_D,
+                d1r_R: _d1r_R,
+                d1r_K: _d1r_K,
+                d1r_G: _d1r_G,
+                d1r_H: _d1r_H,
+                d1c_B: _d1c_B,
+                d1c_C: _d1c_C,
+                d1c_D: _d1c_D,
+                d1c_R: _d1c_R,
+                d1c_K: _d1c_K,
+                d1c_G: _d1c_G,
+                d1c_H: _d1c_H,
+                d2r_B: _d2r_B,
+                d2r_C: _d2r_C,
+                d2r_D: _d2r_D,
+                d2r_R: _d2r_R,
+                d2r_K: _d2r_K,
+                d2r_G: _d2r_G,
+                d2r_H: _d2r_H,
+                d2c_B: _d2c_B,
+                d2c_C: _d2c_C,
+                d2c_D: _d2c_D,
+                d2c_R: _d2c_R,
+                d2c_K: _d2c_K,
+                d2c_G: _d2c_G,
+                d2c_H: _d2c_H,
+                ..
+            },
+            [
+                _Y_dot,
+                _psi,
+                _psi_dot,
+                _theta_h,
+                _theta_h_dot,
+                _phi1,
+                _phi1_dot,
+                _phi2,
+                _phi2_dot,
+            ],
+            [_delta_H],
+        ) = (*p, <[f64; 9]>::from(*x), <[f64; 1]>::from(*u));
+        let __t0 = -_vx * _psi;
+        let __t1 = _Y_dot + __t0;
+        let __t2 = _psi_dot - _theta_h_dot;
+        let __t3 = _delta_H / _is - __h[0] * __t1 - _lf1 * __h[0] * _psi_dot + _ef1 * _phi1;
+        let __t4 = __h[0] * __t1 - _lr1 * __h[0] * _psi_dot - _er1 * _phi1;
+        let __t5 = __h[0] * (_Y_dot + __t0 - _lh1 * _psi_dot - _lh2 * __t2);
+        let __t6 = _theta_h + __t5 + _lf2 * __h[0] * __t2 - _ef2 * _phi2;
+        let __t7 = _theta_h + __t5 - _lr2 * __h[0] * __t2 - _er2 * _phi2;
+        let __t8 = _w1 * _phi1_dot;
+        let __t9 = _w1 * _d1r_B * _phi1_dot;
+        let __t10 = __t9.atan();
+        let __t11 = __t9 - __t10;
+        let __t12 = _d1r_D * (_d1r_C * (__t9 - _d1r_R * __t11 + _d1r_K * __t10).atan()).sin()
+            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t11) * __t11.abs().powf(_d1r_H);
+        let __t13 = _w1 * _d1c_B * _phi1_dot;
+        let __t14 = __t13.atan();
+        let __t15 = __t13 - __t14;
+        let __t16 = -_w1 * _phi1_dot;
+        let __t17 = -_w1 * _d1r_B * _phi1_dot;
+        let __t18 = __t17.atan();
+        let __t19 = __t17 - __t18;
+        let __t20 = _d1r_D
+            * (_d1r_C * (__t17 + _d1r_R * (__t9 + __t18) + _d1r_K * __t18).atan()).sin()
+            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t19) * __t19.abs().powf(_d1r_H);
+        let __t21 = -_w1 * _d1c_B * _phi1_dot;
+        let __t22 = __t21.atan();
+        let __t23 = __t21 - __t22;
+        let __t24 = _w2 * _phi2_dot;
+        let __t25 = _w2 * _d2r_B * _phi2_dot;
+        let __t26 = __t25.atan();
+        let __t27 = __t25 - __t26;
+        let __t28 = _d2r_D * (_d2r_C * (__t25 - _d2r_R * __t27 + _d2r_K * __t26).atan()).sin()
+            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t27) * __t27.abs().powf(_d2r_H);
+        let __t29 = _w2 * _d2c_B * _phi2_dot;
+        let __t30 = __t29.atan();
+        let __t31 = __t29 - __t30;
+        let __t32 = -_w2 * _phi2_dot;
+        let __t33 = -_w2 * _d2r_B * _phi2_dot;
+        let __t34 = __t33.atan();
+        let __t35 = __t33 - __t34;
+        let __t36 = _d2r_D
+            * (_d2r_C * (__t33 + _d2r_R * (__t25 + __t34) + _d2r_K * __t34).atan()).sin()
+            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t35) * __t35.abs().powf(_d2r_H);
+        let __t37 = -_w2 * _d2c_B * _phi2_dot;
+        let __t38 = __t37.atan();
+        let __t39 = __t37 - __t38;
+        let __t40 = _phi1.sin();
+        let __t41 = _phi1.cos();
+        let __t42 = _Y_dot - _h1 * _phi1_dot * __t41;
+        let __t43 = _phi1_dot.powi(2);
+        let __t44 = _phi2.sin();
+        let __t45 = _phi2.cos();
+        let __t46 = _Y_dot - _psi_dot * __h[2] + _lh2 * _theta_h_dot - _h2 * _phi2_dot * __t45;
+        let __t47 = _phi2_dot.powi(2);
+        ::ctc_runtime::nalgebra::SVector::<f64, 9>::from([
+            _Cr1 * __t4
+                + _Cf2 * __t6
+                + _Cr2 * __t7
+                + _ms1 * _h1 * __t40 * __t43
+                + _ms2 * _h2 * __t44 * __t47
+                - _Cf1 * __t3,
+            -_psi_dot,
+            -_ms2 * _h2 * __h[2] * __t44 * __t47
+                - _lf1 * _Cf1 * __t3
+                - _lr1 * _Cr1 * __t4
+                - _Cf2 * __t6 * __h[6]
+                - _Cr2 * __t7 * __h[8],
+            -_theta_h_dot,
+            _Cf2 * __t6 * __h[7] + _Cr2 * __t7 * __h[9] + _ms2 * _lh2 * _h2 * __t44 * __t47,
+            -_phi1_dot,
+            _w1 * ((if __t8 >= 0.0 {
+                __t12
+            } else {
+                _d1c_D * (_d1c_C * (__t13 - _d1c_R * __t15 + _d1c_K * __t14).atan()).sin()
+                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t15) * __t15.abs().powf(_d1c_H)
+            }) - (if __t16 >= 0.0 {
+                __t20
+            } else {
+                _d1c_D * (_d1c_C * (__t21 + _d1c_R * (__t13 + __t22) + _d1c_K * __t22).atan()).sin()
+                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t23) * __t23.abs().powf(_d1c_H)
+            })) + _ms1 * _phi1_dot * (_phi1_dot * __t40 * __t41 * __h[1] + _h1 * __t40 * __t42)
+                - 9.81 * _ms1 * _h1 * __t40
+                + _c1 * _phi1 * __h[4]
+                - _ms1 * (__t40 * __t41 * __t43 * __h[1] + _h1 * _phi1_dot * __t40 * __t42),
+            -_phi2_dot,
+            _w2 * ((if __t24 >= 0.0 {
+                __t28
+            } else {
+                _d2c_D * (_d2c_C * (__t29 - _d2c_R * __t31 + _d2c_K * __t30).atan()).sin()
+                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t31) * __t31.abs().powf(_d2c_H)
+            }) - (if __t32 >= 0.0 {
+                __t36
+            } else {
+                _d2c_D * (_d2c_C * (__t37 + _d2c_R * (__t29 + __t38) + _d2c_K * __t38).atan()).sin()
+                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t39) * __t39.abs().powf(_d2c_H)
+            })) + _ms2 * _phi2_dot * (_phi2_dot * __t44 * __t45 * __h[3] + _h2 * __t44 * __t46)
+                - 9.81 * _ms2 * _h2 * __t44
+                + _c2 * _phi2 * __h[5]
+                - _ms2 * (__t44 * __t45 * __t47 * __h[3] + _h2 * _phi2_dot * __t44 * __t46),
+        ])
+    }
+    /// The right-hand side `ẋ = f(x, u; p) = −A⁻¹ R(x, u; p)`; NaN if `A` is singular.
+    pub fn rhs(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 9>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 9> {
+        let __r = -self.residual(x, u);
+        ::ctc_runtime::solve_mass::<9, 5, 1>(
+            &EstmLagrange::mass_matrix_at(x, u, &self.p),
+            &__r,
+            &EstmLagrange::UNIT_ROWS,
+            &EstmLagrange::OTHER_ROWS,
+            &EstmLagrange::OTHER_COLS,
+        )
+    }
+    /// `∂F/∂x` for `F = A ẋ + R` (bitwise the unprepared `residual_jacobian`).
+    pub fn residual_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 9>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 9, 9> {
+        let (p, __h) = (&self.p, &self.__h);
+        let __xd = self.rhs(x, u);
+        let (
+            EstmLagrangeParams {
+                ms1: _ms1,
+                ms2: _ms2,
+                lh2: _lh2,
+                h1: _h1,
+                h2: _h2,
+                w1: _w1,
+                w2: _w2,
+                d1r_B: _d1r_B,
+                d1r_C: _d1r_C,
+                d1r_D: _d1r_D,
+                d1r_R: _d1r_R,
+                d1r_K: _d1r_K,
+                d1r_G: _d1r_G,
+                d1r_H: _d1r_H,
+                d1c_B: _d1c_B,
+                d1c_C: _d1c_C,
+                d1c_D: _d1c_D,
+                d1c_R: _d1c_R,
+                d1c_K: _d1c_K,
+                d1c_G: _d1c_G,
+                d1c_H: _d1c_H,
+                d2r_B: _d2r_B,
+                d2r_C: _d2r_C,
+                d2r_D: _d2r_D,
+                d2r_R: _d2r_R,
+                d2r_K: _d2r_K,
+                d2r_G: _d2r_G,
+                d2r_H: _d2r_H,
+                d2c_B: _d2c_B,
+                d2c_C: _d2c_C,
+                d2c_D: _d2c_D,
+                d2c_R: _d2c_R,
+                d2c_K: _d2c_K,
+                d2c_G: _d2c_G,
+                d2c_H: _d2c_H,
+                ..
+            },
+            [
+                _Y_dot,
+                _,
+                _psi_dot,
+                _,
+                _theta_h_dot,
+                _phi1,
+                _phi1_dot,
+                _phi2,
+                _phi2_dot,
+            ],
+            [
+                __d_Y_dot,
+                _,
+                __d_psi_dot,
+                _,
+                __d_theta_h_dot,
+                _,
+                __d_phi1_dot,
+                _,
+                __d_phi2_dot,
+            ],
+        ) = (*p, <[f64; 9]>::from(*x), <[f64; 9]>::from(__xd));
+        let __t0 = _w1 * _phi1_dot;
+        let __t1 = _w1 * _d1r_B * _phi1_dot;
+        let __t2 = __t1.atan();
+        let __t3 = __t1 - __t2;
+        let __t4 = __t1 - _d1r_R * __t3 + _d1r_K * __t2;
+        let __t5 = ::ctc_runtime::sign(__t3);
+        let __t6 = _w1 * _d1c_B * _phi1_dot;
+        let __t7 = __t6.atan();
+        let __t8 = __t6 - __t7;
+        let __t9 = __t6 - _d1c_R * __t8 + _d1c_K * __t7;
+        let __t10 = ::ctc_runtime::sign(__t8);
+        let __t11 = -_w1 * _phi1_dot;
+        let __t12 = -_w1 * _d1r_B * _phi1_dot;
+        let __t13 = __t12.atan();
+        let __t14 = __t12 - __t13;
+        let __t15 = __t12 + _d1r_R * (__t1 + __t13) + _d1r_K * __t13;
+        let __t16 = ::ctc_runtime::sign(__t14);
+        let __t17 = -_w1 * _d1c_B * _phi1_dot;
+        let __t18 = __t17.atan();
+        let __t19 = __t17 - __t18;
+        let __t20 = __t17 + _d1c_R * (__t6 + __t18) + _d1c_K * __t18;
+        let __t21 = ::ctc_runtime::sign(__t19);
+        let __t22 = _w2 * _phi2_dot;
+        let __t23 = _w2 * _d2r_B * _phi2_dot;
+        let __t24 = __t23.atan();
+        let __t25 = __t23 - __t24;
+        let __t26 = __t23 - _d2r_R * __t25 + _d2r_K * __t24;
+        let __t27 = ::ctc_runtime::sign(__t25);
+        let __t28 = _w2 * _d2c_B * _phi2_dot;
+        let __t29 = __t28.atan();
+        let __t30 = __t28 - __t29;
+        let __t31 = __t28 - _d2c_R * __t30 + _d2c_K * __t29;
+        let __t32 = ::ctc_runtime::sign(__t30);
+        let __t33 = -_w2 * _phi2_dot;
+        let __t34 = -_w2 * _d2r_B * _phi2_dot;
+        let __t35 = __t34.atan();
+        let __t36 = __t34 - __t35;
+        let __t37 = __t34 + _d2r_R * (__t23 + __t35) + _d2r_K * __t35;
+        let __t38 = ::ctc_runtime::sign(__t36);
+        let __t39 = -_w2 * _d2c_B * _phi2_dot;
+        let __t40 = __t39.atan();
+        let __t41 = __t39 - __t40;
+        let __t42 = __t39 + _d2c_R * (__t28 + __t40) + _d2c_K * __t40;
+        let __t43 = ::ctc_runtime::sign(__t41);
+        let __t44 = _phi1.sin();
+        let __t45 = _phi1.cos();
+        let __t46 = _Y_dot - _h1 * _phi1_dot * __t45;
+        let __t47 = _phi1_dot.powi(2);
+        let __t48 = _phi2.sin();
+        let __t49 = _phi2.cos();
+        let __t50 = _Y_dot - _psi_dot * __h[11] + _lh2 * _theta_h_dot - _h2 * _phi2_dot * __t49;
+        let __t51 = _phi2_dot.powi(2);
+        let __t52 = __t45.powi(2);
+        let __t53 = __t49.powi(2);
+        let __t54 = __t3.abs().powf(__h[41]);
+        let __t55 = if __t3 > 0.0 {
+            __t54
+        } else if __t3 < 0.0 {
+            -__t54
+        } else {
+            0.0
+        };
+        let __t56 = __t8.abs().powf(__h[42]);
+        let __t57 = if __t8 > 0.0 {
+            __t56
+        } else if __t8 < 0.0 {
+            -__t56
+        } else {
+            0.0
+        };
+        let __t58 = __t14.abs().powf(__h[41]);
+        let __t59 = if __t14 > 0.0 {
+            __t58
+        } else if __t14 < 0.0 {
+            -__t58
+        } else {
+            0.0
+        };
+        let __t60 = __t19.abs().powf(__h[42]);
+        let __t61 = if __t19 > 0.0 {
+            __t60
+        } else if __t19 < 0.0 {
+            -__t60
+        } else {
+            0.0
+        };
+        let __t62 = __t25.abs().powf(__h[43]);
+        let __t63 = if __t25 > 0.0 {
+            __t62
+        } else if __t25 < 0.0 {
+            -__t62
+        } else {
+            0.0
+        };
+        let __t64 = __t30.abs().powf(__h[44]);
+        let __t65 = if __t30 > 0.0 {
+            __t64
+        } else if __t30 < 0.0 {
+            -__t64
+        } else {
+            0.0
+        };
+        let __t66 = __t36.abs().powf(__h[43]);
+        let __t67 = if __t36 > 0.0 {
+            __t66
+        } else if __t36 < 0.0 {
+            -__t66
+        } else {
+            0.0
+        };
+        let __t68 = __t41.abs().powf(__h[44]);
+        let __t69 = if __t41 > 0.0 {
+            __t68
+        } else if __t41 < 0.0 {
+            -__t68
+        } else {
+            0.0
+        };
+        let __t70 = 1.0 / (1.0 + __t47 * __h[13] * __h[46]);
+        let __t71 = __h[45] - _w1 * _d1r_B * __t70;
+        let __t72 = __h[45] - _d1r_R * __t71 + _w1 * _d1r_B * _d1r_K * __t70;
+        let __t73 = 1.0 / (1.0 + __t4.powi(2));
+        let __t74 = (_d1r_C * __t4.atan()).cos();
+        let __t75 = 1.0 / (1.0 + __t47 * __h[13] * __h[48]);
+        let __t76 = __h[47] - _w1 * _d1c_B * __t75;
+        let __t77 = __h[47] - _d1c_R * __t76 + _w1 * _d1c_B * _d1c_K * __t75;
+        let __t78 = 1.0 / (1.0 + __t9.powi(2));
+        let __t79 = (_d1c_C * __t9.atan()).cos();
+        let __t80 = 1.0 / (1.0 + __t15.powi(2));
+        let __t81 = (_d1r_C * __t15.atan()).cos();
+        let __t82 = 1.0 / (1.0 + __t20.powi(2));
+        let __t83 = (_d1c_C * __t20.atan()).cos();
+        let __t84 = 1.0 / (1.0 + __t51 * __h[14] * __h[50]);
+        let __t85 = __h[49] - _w2 * _d2r_B * __t84;
+        let __t86 = __h[49] - _d2r_R * __t85 + _w2 * _d2r_B * _d2r_K * __t84;
+        let __t87 = 1.0 / (1.0 + __t26.powi(2));
+        let __t88 = (_d2r_C * __t26.atan()).cos();
+        let __t89 = 1.0 / (1.0 + __t51 * __h[14] * __h[52]);
+        let __t90 = __h[51] - _w2 * _d2c_B * __t89;
+        let __t91 = __h[51] - _d2c_R * __t90 + _w2 * _d2c_B * _d2c_K * __t89;
+        let __t92 = 1.0 / (1.0 + __t31.powi(2));
+        let __t93 = (_d2c_C * __t31.atan()).cos();
+        let __t94 = 1.0 / (1.0 + __t37.powi(2));
+        let __t95 = (_d2r_C * __t37.atan()).cos();
+        let __t96 = 1.0 / (1.0 + __t42.powi(2));
+        let __t97 = (_d2c_C * __t42.atan()).cos();
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 9, 9>::zeros();
+        __m[(0, 0)] = __h[19];
+        __m[(0, 1)] = __h[20];
+        __m[(0, 2)] = __h[21];
+        __m[(0, 3)] = __h[22];
+        __m[(0, 4)] = __h[23];
+        __m[(0, 5)] =
+            __h[15] + __h[18] + _ms1 * _h1 * __t45 * __t47 + _ms1 * _h1 * __d_phi1_dot * __t44;
+        __m[(0, 6)] = 2.0 * _ms1 * _h1 * _phi1_dot * __t44;
+        __m[(0, 7)] =
+            __h[16] + __h[17] + _ms2 * _h2 * __t49 * __t51 + _ms2 * _h2 * __d_phi2_dot * __t48;
+        __m[(0, 8)] = 2.0 * _ms2 * _h2 * _phi2_dot * __t48;
+        __m[(1, 2)] = -1.0;
+        __m[(2, 0)] = __h[26];
+        __m[(2, 1)] = __h[27];
+        __m[(2, 2)] = __h[28];
+        __m[(2, 3)] = __h[29];
+        __m[(2, 4)] = __h[30];
+        __m[(2, 5)] = __h[31];
+        __m[(2, 7)] = __h[24] + __h[25]
+            - _ms2 * _h2 * __h[11] * __t49 * __t51
+            - _ms2 * _h2 * __d_phi2_dot * __h[11] * __t48;
+        __m[(2, 8)] = -2.0 * _ms2 * _h2 * _phi2_dot * __h[11] * __t48;
+        __m[(3, 4)] = -1.0;
+        __m[(4, 0)] = __h[34];
+        __m[(4, 1)] = __h[35];
+        __m[(4, 2)] = __h[36];
+        __m[(4, 3)] = __h[37];
+        __m[(4, 4)] = __h[38];
+        __m[(4, 7)] = __h[32]
+            + __h[33]
+            + _ms2 * _lh2 * _h2 * __t49 * __t51
+            + _ms2 * _lh2 * _h2 * __d_phi2_dot * __t48;
+        __m[(4, 8)] = 2.0 * _ms2 * _lh2 * _h2 * _phi2_dot * __t48;
+        __m[(5, 6)] = -1.0;
+        __m[(6, 5)] = __h[39]
+            + _ms1 * _h1 * __d_Y_dot * __t44
+            + _ms1 * _phi1_dot * (_h1 * __t45 * __t46 + _phi1_dot * __h[10] * __t52)
+            - 9.81 * _ms1 * _h1 * __t45
+            - _ms1 * (__t47 * __h[10] * __t52 + _h1 * _phi1_dot * __t45 * __t46);
+        __m[(6, 6)] = _w1
+            * ((if __t0 > 0.0 {
+                _d1r_C * _d1r_D * __t72 * __t74 * __t73
+                    + _d1r_D * _d1r_G * _d1r_H * __t5 * __t55 * __t71
+            } else if __t0 < 0.0 {
+                _d1c_C * _d1c_D * __t77 * __t79 * __t78
+                    + _d1c_D * _d1c_G * _d1c_H * __t10 * __t57 * __t76
+            } else {
+                0.5 * _d1r_C * _d1r_D * __t72 * __t74 * __t73
+                    + 0.5 * _d1r_D * _d1r_G * _d1r_H * __t5 * __t55 * __t71
+                    + 0.5 * _d1c_C * _d1c_D * __t77 * __t79 * __t78
+                    + 0.5 * _d1c_D * _d1c_G * _d1c_H * __t10 * __t57 * __t76
+            }) - (if __t11 > 0.0 {
+                -_d1r_C * _d1r_D * __t72 * __t81 * __t80
+                    - _d1r_D * _d1r_G * _d1r_H * __t16 * __t59 * __t71
+            } else if __t11 < 0.0 {
+                -_d1c_C * _d1c_D * __t77 * __t83 * __t82
+                    - _d1c_D * _d1c_G * _d1c_H * __t21 * __t61 * __t76
+            } else {
+                -0.5 * _d1r_C * _d1r_D * __t72 * __t81 * __t80
+                    - 0.5 * _d1r_D * _d1r_G * _d1r_H * __t16 * __t59 * __t71
+                    - 0.5 * _d1c_C * _d1c_D * __t77 * __t83 * __t82
+                    - 0.5 * _d1c_D * _d1c_G * _d1c_H * __t21 * __t61 * __t76
+            }));
+        __m[(7, 8)] = -1.0;
+        __m[(8, 7)] = __h[40] + _ms2 * _h2 * __d_Y_dot * __t48
+            - _ms2 * _h2 * __d_psi_dot * __h[11] * __t48
+            + _ms2 * _lh2 * _h2 * __d_theta_h_dot * __t48
+            + _ms2 * _phi2_dot * (_h2 * __t49 * __t50 + _phi2_dot * __h[12] * __t53)
+            - 9.81 * _ms2 * _h2 * __t49
+            - _ms2 * (__t51 * __h[12] * __t53 + _h2 * _phi2_dot * __t49 * __t50);
+        __m[(8, 8)] = _w2
+            * ((if __t22 > 0.0 {
+                _d2r_C * _d2r_D * __t86 * __t88 * __t87
+                    + _d2r_D * _d2r_G * _d2r_H * __t27 * __t63 * __t85
+            } else if __t22 < 0.0 {
+                _d2c_C * _d2c_D * __t91 * __t93 * __t92
+                    + _d2c_D * _d2c_G * _d2c_H * __t32 * __t65 * __t90
+            } else {
+                0.5 * _d2r_C * _d2r_D * __t86 * __t88 * __t87
+                    + 0.5 * _d2r_D * _d2r_G * _d2r_H * __t27 * __t63 * __t85
+                    + 0.5 * _d2c_C * _d2c_D * __t91 * __t93 * __t92
+                    + 0.5 * _d2c_D * _d2c_G * _d2c_H * __t32 * __t65 * __t90
+            }) - (if __t33 > 0.0 {
+                -_d2r_C * _d2r_D * __t86 * __t95 * __t94
+                    - _d2r_D * _d2r_G * _d2r_H * __t38 * __t67 * __t85
+            } else if __t33 < 0.0 {
+                -_d2c_C * _d2c_D * __t91 * __t97 * __t96
+                    - _d2c_D * _d2c_G * _d2c_H * __t43 * __t69 * __t90
+            } else {
+                -0.5 * _d2r_C * _d2r_D * __t86 * __t95 * __t94
+                    - 0.5 * _d2r_D * _d2r_G * _d2r_H * __t38 * __t67 * __t85
+                    - 0.5 * _d2c_C * _d2c_D * __t91 * __t97 * __t96
+                    - 0.5 * _d2c_D * _d2c_G * _d2c_H * __t43 * __t69 * __t90
+            }));
+        __m
+    }
+    /// `∂F/∂u` (bitwise the unprepared `residual_input_jacobian`).
+    pub fn residual_input_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 9>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 9, 1> {
+        let (p, __h) = (&self.p, &self.__h);
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 9, 1>::zeros();
+        __m[(0, 0)] = __h[53];
+        __m[(2, 0)] = __h[54];
+        __m
+    }
+    /// The Jacobian `∂f/∂x = −A⁻¹ ∂F/∂x`; NaN if `A` is singular.
+    pub fn jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 9>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 9, 9> {
+        let __dr = -self.residual_jacobian(x, u);
+        ::ctc_runtime::solve_mass::<9, 5, 9>(
+            &EstmLagrange::mass_matrix_at(x, u, &self.p),
+            &__dr,
+            &EstmLagrange::UNIT_ROWS,
+            &EstmLagrange::OTHER_ROWS,
+            &EstmLagrange::OTHER_COLS,
+        )
+    }
+    /// The input Jacobian `∂f/∂u = −A⁻¹ ∂F/∂u`; NaN if `A` is singular.
+    pub fn input_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 9>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 9, 1> {
+        let __dr = -self.residual_input_jacobian(x, u);
+        ::ctc_runtime::solve_mass::<9, 5, 1>(
+            &EstmLagrange::mass_matrix_at(x, u, &self.p),
+            &__dr,
+            &EstmLagrange::UNIT_ROWS,
+            &EstmLagrange::OTHER_ROWS,
+            &EstmLagrange::OTHER_COLS,
+        )
+    }
+    /// The outputs (eliminated unknowns, then named outputs) at `x`, `u`.
+    pub fn outputs(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 9>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 0> {
+        let (p, __h) = (&self.p, &self.__h);
+        ::ctc_runtime::nalgebra::SVector::<f64, 0>::from([])
+    }
+}
+impl ::ctc_runtime::Prepared for EstmLagrangePrepared {
+    fn rhs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 9>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 1>::from_column_slice(u),
+        );
+        out.copy_from_slice(EstmLagrangePrepared::rhs(self, &x, &u).as_slice());
+    }
+    fn jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 9>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 1>::from_column_slice(u),
+        );
+        out.copy_from_slice(EstmLagrangePrepared::jacobian(self, &x, &u).as_slice());
+    }
+    fn input_jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 9>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 1>::from_column_slice(u),
+        );
+        out.copy_from_slice(EstmLagrangePrepared::input_jacobian(self, &x, &u).as_slice());
+    }
+    fn outputs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 9>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 1>::from_column_slice(u),
+        );
+        out.copy_from_slice(EstmLagrangePrepared::outputs(self, &x, &u).as_slice());
+    }
+}
 impl ::ctc_runtime::Model for EstmLagrange {
     fn info(&self) -> &'static ::ctc_runtime::ModelInfo {
         &Self::INFO
@@ -2686,6 +3438,9 @@ impl ::ctc_runtime::Model for EstmLagrange {
                 .as_slice(),
         );
         true
+    }
+    fn prepare(&self, p: &[f64]) -> ::std::boxed::Box<dyn ::ctc_runtime::Prepared + '_> {
+        ::std::boxed::Box::new(EstmLagrange::prepare(&EstmLagrangeParams::from_slice(p)))
     }
     fn param_derivatives(&self, p: &[f64], da: &mut [f64], db: &mut [f64]) -> bool {
         EstmLagrange::param_derivatives(&EstmLagrangeParams::from_slice(p), da, db);

@@ -3266,6 +3266,1186 @@ impl EstmMft {
         db[3903] = _d2c_B * _d2c_C * _d2c_D * __t7;
     }
 }
+/// [`EstmMft`] prepared at one parameter set ([`EstmMft::prepare`]): the parameter-only subexpressions of its functions and the factorised non-kinematic block of its constant mass matrix, computed once; `rhs`, `jacobian`, `input_jacobian` and `outputs` through it equal [`EstmMft`]'s at the same parameters bitwise.
+#[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug)]
+pub struct EstmMftPrepared {
+    /// The parameters.
+    p: EstmMftParams,
+    /// The parameter-only subexpressions of the functions' bodies.
+    __h: [f64; 96],
+    /// The mass matrix `A(p)`.
+    __a: ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8>,
+    /// The LU factorisation of its non-kinematic block (`None`: there is none).
+    __lu: ::core::option::Option<
+        ::ctc_runtime::nalgebra::linalg::LU<
+            f64,
+            ::ctc_runtime::nalgebra::Const<5>,
+            ::ctc_runtime::nalgebra::Const<5>,
+        >,
+    >,
+}
+#[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+impl EstmMft {
+    /// Prepares the model at the parameters `p`: computes what depends on `p` only once ([`EstmMftPrepared`]).
+    pub fn prepare(p: &EstmMftParams) -> EstmMftPrepared {
+        let mut __h = [0.0f64; 96];
+        {
+            let EstmMftParams {
+                m1: _m1,
+                m2: _m2,
+                lf1: _lf1,
+                lr1: _lr1,
+                lh1: _lh1,
+                lf2: _lf2,
+                lr2: _lr2,
+                lh2: _lh2,
+                w1: _w1,
+                w2: _w2,
+                vx: _vx,
+                mu: _mu,
+                tyre_C: _tyre_C,
+                ..
+            } = *p;
+            let __t0 = 1.0 / _vx;
+            let __t1 = 1.0 / (2.0 * _lh2 - _lf2 + _lr2);
+            let __t2 = -2.0 * _m2 * _lh2 * __t1;
+            let __t3 = _lf1 + _lr1;
+            let __t4 = 1.0 / __t3;
+            let __t5 = _m1 * _lf1 + (_lf1 + _lh1) * (_m2 + __t2);
+            let __t6 = _m1 + _m2 + __t2 - __t4 * __t5;
+            let __t7 = 1.0 / _mu;
+            let __t8 = 1.0 / __t6;
+            let __t9 = 1.0 / _tyre_C;
+            let __t10 = 1.0 / __t5;
+            let __t11 = 1.0 / _m2;
+            let __t12 = 1.0 / _lh2;
+            let __t13 = _lh2 - 0.5 * _lf2 + 0.5 * _lr2;
+            __h[0] = __t0;
+            __h[1] = __t1;
+            __h[2] = __t3;
+            __h[3] = __t4;
+            __h[4] = __t5;
+            __h[5] = __t6;
+            __h[6] = __t7;
+            __h[7] = __t8;
+            __h[8] = __t9;
+            __h[9] = __t10;
+            __h[10] = _w1.powi(2);
+            __h[11] = __t11;
+            __h[12] = __t12;
+            __h[13] = __t13;
+            __h[14] = _w2.powi(2);
+        }
+        {
+            let EstmMftParams {
+                m1: _m1,
+                m2: _m2,
+                ms1: _ms1,
+                ms2: _ms2,
+                lf1: _lf1,
+                lr1: _lr1,
+                lh1: _lh1,
+                lf2: _lf2,
+                lr2: _lr2,
+                lh2: _lh2,
+                h1: _h1,
+                h2: _h2,
+                w1: _w1,
+                w2: _w2,
+                c1: _c1,
+                c2: _c2,
+                Cf1: _Cf1,
+                Cr1: _Cr1,
+                Cf2: _Cf2,
+                Cr2: _Cr2,
+                ef1: _ef1,
+                er1: _er1,
+                ef2: _ef2,
+                er2: _er2,
+                vx: _vx,
+                mu: _mu,
+                tyre_C: _tyre_C,
+                d1r_B: _d1r_B,
+                d1r_H: _d1r_H,
+                d1c_B: _d1c_B,
+                d1c_H: _d1c_H,
+                d2r_B: _d2r_B,
+                d2r_H: _d2r_H,
+                d2c_B: _d2c_B,
+                d2c_H: _d2c_H,
+                ..
+            } = *p;
+            let __t0 = 1.0 / _vx;
+            let __t1 = 1.0 / (2.0 * _lh2 - _lf2 + _lr2);
+            let __t2 = -2.0 * _m2 * _lh2 * __t1;
+            let __t3 = _lf1 + _lr1;
+            let __t4 = 1.0 / __t3;
+            let __t5 = _m1 * _lf1 + (_lf1 + _lh1) * (_m2 + __t2);
+            let __t6 = _m1 + _m2 + __t2 - __t4 * __t5;
+            let __t7 = 1.0 / _mu;
+            let __t8 = 1.0 / __t6;
+            let __t9 = 1.0 / _tyre_C;
+            let __t10 = 1.0 / __t5;
+            let __t11 = _w1.powi(2);
+            let __t12 = 1.0 / _m2;
+            let __t13 = 1.0 / _lh2;
+            let __t14 = _lh2 - 0.5 * _lf2 + 0.5 * _lr2;
+            let __t15 = _w2.powi(2);
+            let __t16 = _m1 * _vx;
+            let __t17 = 1.0 / _mu.powi(2);
+            let __t18 = 1.0 / _tyre_C.powi(2);
+            let __t19 = _Cr1 * __t0 * __t7 * __t9 * __t3 * __t10;
+            let __t20 = _Cf1 * __t0 * __t7 * __t9 * __t8;
+            let __t21 = -1.0 + _d1r_H;
+            let __t22 = -1.0 + _d1c_H;
+            let __t23 = 1.0 / _m2.powi(2);
+            let __t24 = 1.0 / _lh2.powi(2);
+            let __t25 = __t12 * __t13 * _Cf2 * __t0 * __t7 * __t9 * __t14;
+            let __t26 = __t14.powi(2);
+            let __t27 = __t12 * __t13 * _Cr2 * __t0 * __t7 * __t9 * __t14;
+            let __t28 = -1.0 + _d2r_H;
+            let __t29 = -1.0 + _d2c_H;
+            let __t30 = _lr1 * _Cr1 * __t0 * __t7 * __t9 * __t3 * __t10;
+            let __t31 = _lf1 * _Cf1 * __t0 * __t7 * __t9 * __t8;
+            let __t32 = __t0 * (_lh2 + _lh1);
+            let __t33 = __t32 - _lf2 * __t0;
+            let __t34 = __t12 * __t13 * _Cf2 * __t7 * __t9 * __t14 * __t33;
+            let __t35 = _lr2 * __t0;
+            let __t36 = __t32 + __t35;
+            let __t37 = __t12 * __t13 * _Cr2 * __t7 * __t9 * __t14 * __t36;
+            let __t38 = __t12 * __t13 * _Cf2 * __t7 * __t9 * __t14;
+            let __t39 = __t12 * __t13 * _Cr2 * __t7 * __t9 * __t14;
+            let __t40 = _lf2 * __t0 - _lh2 * __t0;
+            let __t41 = __t12 * __t13 * _Cf2 * __t7 * __t9 * __t14 * __t40;
+            let __t42 = __t35 + _lh2 * __t0;
+            let __t43 = __t12 * __t13 * _Cr2 * __t7 * __t9 * __t14 * __t42;
+            let __t44 = _Cr1 * _er1 * __t7 * __t9 * __t3 * __t10;
+            let __t45 = _Cf1 * _ef1 * __t7 * __t9 * __t8;
+            let __t46 = _w1 * _d1r_B;
+            let __t47 = _w1 * _d1c_B;
+            let __t48 = __t12 * __t13 * _Cf2 * _ef2 * __t7 * __t9 * __t14;
+            let __t49 = __t12 * __t13 * _Cr2 * _er2 * __t7 * __t9 * __t14;
+            let __t50 = _w2 * _d2r_B;
+            let __t51 = _w2 * _d2c_B;
+            __h[15] = __t0;
+            __h[16] = __t1;
+            __h[17] = __t3;
+            __h[18] = __t4;
+            __h[19] = __t5;
+            __h[20] = __t6;
+            __h[21] = __t7;
+            __h[22] = __t8;
+            __h[23] = __t9;
+            __h[24] = __t10;
+            __h[25] = __t11;
+            __h[26] = __t12;
+            __h[27] = __t13;
+            __h[28] = __t14;
+            __h[29] = __t15;
+            __h[30] = __t16;
+            __h[31] = -_ms1 * _h1 * _vx;
+            __h[32] = _c1 * __t11 - 9.81 * _ms1 * _h1;
+            __h[33] = _m2 * _vx;
+            __h[34] = -_ms2 * _h2 * _vx;
+            __h[35] = _c2 * __t15 - 9.81 * _ms2 * _h2;
+            __h[36] = __t17;
+            __h[37] = __t18;
+            __h[38] = __t19;
+            __h[39] = __t3.powi(2);
+            __h[40] = _Cr1.powi(2);
+            __h[41] = __t20;
+            __h[42] = _Cf1.powi(2);
+            __h[43] = __t21;
+            __h[44] = __t22;
+            __h[45] = __t23;
+            __h[46] = __t24;
+            __h[47] = __t25;
+            __h[48] = _Cf2.powi(2);
+            __h[49] = __t26;
+            __h[50] = __t27;
+            __h[51] = _Cr2.powi(2);
+            __h[52] = __t28;
+            __h[53] = __t29;
+            __h[54] = __t30;
+            __h[55] = __t31;
+            __h[56] = __t33;
+            __h[57] = __t34;
+            __h[58] = __t36;
+            __h[59] = __t37;
+            __h[60] = __t38;
+            __h[61] = __t39;
+            __h[62] = __t40;
+            __h[63] = __t41;
+            __h[64] = __t42;
+            __h[65] = __t43;
+            __h[66] = __t44;
+            __h[67] = __t45;
+            __h[68] = __t46;
+            __h[69] = _d1r_B.powi(2);
+            __h[70] = __t47;
+            __h[71] = _d1c_B.powi(2);
+            __h[72] = __t48;
+            __h[73] = __t49;
+            __h[74] = __t50;
+            __h[75] = _d2r_B.powi(2);
+            __h[76] = __t51;
+            __h[77] = _d2c_B.powi(2);
+        }
+        {
+            let EstmMftParams {
+                m1: _m1,
+                m2: _m2,
+                lf1: _lf1,
+                lr1: _lr1,
+                lh1: _lh1,
+                lf2: _lf2,
+                lr2: _lr2,
+                lh2: _lh2,
+                Cf1: _Cf1,
+                is: _is,
+                vx: _vx,
+                mu: _mu,
+                tyre_C: _tyre_C,
+                ..
+            } = *p;
+            let __t0 = 1.0 / _is;
+            let __t1 = 1.0 / _vx;
+            let __t2 = -2.0 * _m2 * _lh2 / (2.0 * _lh2 - _lf2 + _lr2);
+            let __t3 =
+                _m1 + _m2 + __t2 - (_m1 * _lf1 + (_lf1 + _lh1) * (_m2 + __t2)) / (_lf1 + _lr1);
+            let __t4 = 1.0 / _mu;
+            let __t5 = 1.0 / __t3;
+            let __t6 = 1.0 / _tyre_C;
+            let __t7 = _Cf1 * __t0 * __t4 * __t6 * __t5;
+            __h[78] = __t0;
+            __h[79] = __t1;
+            __h[80] = __t3;
+            __h[81] = __t4;
+            __h[82] = __t5;
+            __h[83] = __t6;
+            __h[84] = _Cf1.powi(2);
+            __h[85] = __t7;
+        }
+        {
+            let EstmMftParams {
+                m1: _m1,
+                m2: _m2,
+                lf1: _lf1,
+                lr1: _lr1,
+                lh1: _lh1,
+                lf2: _lf2,
+                lr2: _lr2,
+                lh2: _lh2,
+                vx: _vx,
+                mu: _mu,
+                tyre_C: _tyre_C,
+                ..
+            } = *p;
+            let __t0 = 1.0 / _vx;
+            let __t1 = -2.0 * _m2 * _lh2 / (2.0 * _lh2 - _lf2 + _lr2);
+            let __t2 = _lf1 + _lr1;
+            let __t3 = 1.0 / __t2;
+            let __t4 = _m1 * _lf1 + (_lf1 + _lh1) * (_m2 + __t1);
+            let __t5 = _m1 + _m2 + __t1 - __t3 * __t4;
+            let __t6 = 1.0 / _mu;
+            let __t7 = 1.0 / __t5;
+            let __t8 = 1.0 / _tyre_C;
+            let __t9 = 1.0 / __t4;
+            __h[86] = __t0;
+            __h[87] = __t2;
+            __h[88] = __t3;
+            __h[89] = __t4;
+            __h[90] = __t5;
+            __h[91] = __t6;
+            __h[92] = __t7;
+            __h[93] = __t8;
+            __h[94] = __t9;
+        }
+        {
+            let EstmMftParams {
+                lh1: _lh1,
+                lh2: _lh2,
+                ..
+            } = *p;
+            __h[95] = _lh2 + _lh1;
+        }
+        let __a = EstmMft::mass_matrix(p);
+        let __lu =
+            ::ctc_runtime::factor_mass::<8, 5>(&__a, &EstmMft::OTHER_ROWS, &EstmMft::OTHER_COLS);
+        EstmMftPrepared {
+            p: *p,
+            __h,
+            __a,
+            __lu,
+        }
+    }
+}
+#[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+impl EstmMftPrepared {
+    /// The parameters it was prepared at.
+    pub fn params(&self) -> &EstmMftParams {
+        &self.p
+    }
+    /// The residual `R(x, u; p) = B x − V` (bitwise the unprepared `residual`).
+    pub fn residual(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 8> {
+        let (p, __h) = (&self.p, &self.__h);
+        let (
+            EstmMftParams {
+                m1: _m1,
+                m2: _m2,
+                ms1: _ms1,
+                ms2: _ms2,
+                lf1: _lf1,
+                lr1: _lr1,
+                lh1: _lh1,
+                lf2: _lf2,
+                lr2: _lr2,
+                lh2: _lh2,
+                h1: _h1,
+                h2: _h2,
+                w1: _w1,
+                w2: _w2,
+                c1: _c1,
+                c2: _c2,
+                Cf1: _Cf1,
+                Cr1: _Cr1,
+                Cf2: _Cf2,
+                Cr2: _Cr2,
+                ef1: _ef1,
+                er1: _er1,
+                ef2: _ef2,
+                er2: _er2,
+                is: _is,
+                vx: _vx,
+                mu: _mu,
+                tyre_C: _tyre_C,
+                tyre_E: _tyre_E,
+                d1r_B: _d1r_B,
+                d1r_C: _d1r_C,
+                d1r_D: _d1r_D,
+                d1r_R: _d1r_R,
+                d1r_K: _d1r_K,
+                d1r_G: _d1r_G,
+                d1r_H: _d1r_H,
+                d1c_B: _d1c_B,
+                d1c_C: _d1c_C,
+                d1c_D: _d1c_D,
+                d1c_R: _d1c_R,
+                d1c_K: _d1c_K,
+                d1c_G: _d1c_G,
+                d1c_H: _d1c_H,
+                d2r_B: _d2r_B,
+                d2r_C: _d2r_C,
+                d2r_D: _d2r_D,
+                d2r_R: _d2r_R,
+                d2r_K: _d2r_K,
+                d2r_G: _d2r_G,
+                d2r_H: _d2r_H,
+                d2c_B: _d2c_B,
+                d2c_C: _d2c_C,
+                d2c_D: _d2c_D,
+                d2c_R: _d2c_R,
+                d2c_K: _d2c_K,
+                d2c_G: _d2c_G,
+                d2c_H: _d2c_H,
+                ..
+            },
+            [_vy1, _r1, _theta_h, _dtheta_h, _phi1, _dphi1, _phi2, _dphi2],
+            [_delta_H],
+        ) = (*p, <[f64; 8]>::from(*x), <[f64; 1]>::from(*u));
+        let __t0 = _delta_H / _is - __h[0] * _vy1 - _lf1 * __h[0] * _r1 + _ef1 * _phi1;
+        let __t1 = 0.1019367991845056 * _Cf1 * __h[6] * __h[8] * __t0 * __h[7];
+        let __t2 = (_tyre_C
+            * (__t1
+                + _tyre_E
+                    * (__t1.atan() - 0.1019367991845056 * _Cf1 * __h[6] * __h[8] * __t0 * __h[7]))
+                .atan())
+        .sin();
+        let __t3 = __h[0] * _vy1 - _lr1 * __h[0] * _r1 - _er1 * _phi1;
+        let __t4 = -0.1019367991845056 * _Cr1 * __h[6] * __h[8] * __h[2] * __h[9] * __t3;
+        let __t5 = (_tyre_C
+            * (__t4
+                + _tyre_E
+                    * (__t4.atan()
+                        + 0.1019367991845056 * _Cr1 * __h[6] * __h[8] * __h[2] * __h[9] * __t3))
+                .atan())
+        .sin();
+        let __t6 = _w1 * _dphi1;
+        let __t7 = _w1 * _d1r_B * _dphi1;
+        let __t8 = __t7.atan();
+        let __t9 = __t7 - __t8;
+        let __t10 = _d1r_D * (_d1r_C * (__t7 - _d1r_R * __t9 + _d1r_K * __t8).atan()).sin()
+            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t9) * __t9.abs().powf(_d1r_H);
+        let __t11 = _w1 * _d1c_B * _dphi1;
+        let __t12 = __t11.atan();
+        let __t13 = __t11 - __t12;
+        let __t14 = -_w1 * _dphi1;
+        let __t15 = -_w1 * _d1r_B * _dphi1;
+        let __t16 = __t15.atan();
+        let __t17 = __t15 - __t16;
+        let __t18 = _d1r_D
+            * (_d1r_C * (__t15 + _d1r_R * (__t7 + __t16) + _d1r_K * __t16).atan()).sin()
+            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t17) * __t17.abs().powf(_d1r_H);
+        let __t19 = -_w1 * _d1c_B * _dphi1;
+        let __t20 = __t19.atan();
+        let __t21 = __t19 - __t20;
+        let __t22 = _dtheta_h - _r1;
+        let __t23 = __h[0] * (_vy1 - _lh1 * _r1 + _lh2 * __t22);
+        let __t24 = _theta_h + __t23 - _lf2 * __h[0] * __t22 - _ef2 * _phi2;
+        let __t25 =
+            -0.2038735983690112 * __h[11] * __h[12] * _Cf2 * __h[6] * __h[8] * __h[13] * __t24;
+        let __t26 = (_tyre_C
+            * (__t25
+                + _tyre_E
+                    * (__t25.atan()
+                        + 0.2038735983690112
+                            * __h[11]
+                            * __h[12]
+                            * _Cf2
+                            * __h[6]
+                            * __h[8]
+                            * __h[13]
+                            * __t24))
+                .atan())
+        .sin();
+        let __t27 = _theta_h + __t23 + _lr2 * __h[0] * __t22 - _er2 * _phi2;
+        let __t28 =
+            -0.2038735983690112 * __h[11] * __h[12] * _Cr2 * __h[6] * __h[8] * __h[13] * __t27;
+        let __t29 = (_tyre_C
+            * (__t28
+                + _tyre_E
+                    * (__t28.atan()
+                        + 0.2038735983690112
+                            * __h[11]
+                            * __h[12]
+                            * _Cr2
+                            * __h[6]
+                            * __h[8]
+                            * __h[13]
+                            * __t27))
+                .atan())
+        .sin();
+        let __t30 = _w2 * _dphi2;
+        let __t31 = _w2 * _d2r_B * _dphi2;
+        let __t32 = __t31.atan();
+        let __t33 = __t31 - __t32;
+        let __t34 = _d2r_D * (_d2r_C * (__t31 - _d2r_R * __t33 + _d2r_K * __t32).atan()).sin()
+            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t33) * __t33.abs().powf(_d2r_H);
+        let __t35 = _w2 * _d2c_B * _dphi2;
+        let __t36 = __t35.atan();
+        let __t37 = __t35 - __t36;
+        let __t38 = -_w2 * _dphi2;
+        let __t39 = -_w2 * _d2r_B * _dphi2;
+        let __t40 = __t39.atan();
+        let __t41 = __t39 - __t40;
+        let __t42 = _d2r_D
+            * (_d2r_C * (__t39 + _d2r_R * (__t31 + __t40) + _d2r_K * __t40).atan()).sin()
+            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t41) * __t41.abs().powf(_d2r_H);
+        let __t43 = -_w2 * _d2c_B * _dphi2;
+        let __t44 = __t43.atan();
+        let __t45 = __t43 - __t44;
+        let __t46 = _mu * __h[5] * __t2 + _mu * __h[3] * __h[4] * __t5
+            - 0.1019367991845056 * _m1 * _vx * _r1;
+        ::ctc_runtime::nalgebra::SVector::<f64, 8>::from([
+            -_dtheta_h,
+            -_dphi1,
+            -_dphi2,
+            9.81 * _lr1 * _mu * __h[3] * __h[4] * __t5
+                - 9.81 * _lf1 * _mu * __h[5] * __t2
+                - 9.81 * _lh1 * __t46,
+            _c1 * _phi1 * __h[10]
+                + _w1
+                    * ((if __t6 >= 0.0 {
+                        __t10
+                    } else {
+                        _d1c_D * (_d1c_C * (__t11 - _d1c_R * __t13 + _d1c_K * __t12).atan()).sin()
+                            + _d1c_D
+                                * _d1c_G
+                                * ::ctc_runtime::sign(__t13)
+                                * __t13.abs().powf(_d1c_H)
+                    }) - (if __t14 >= 0.0 {
+                        __t18
+                    } else {
+                        _d1c_D
+                            * (_d1c_C * (__t19 + _d1c_R * (__t11 + __t20) + _d1c_K * __t20).atan())
+                                .sin()
+                            + _d1c_D
+                                * _d1c_G
+                                * ::ctc_runtime::sign(__t21)
+                                * __t21.abs().powf(_d1c_H)
+                    }))
+                - 9.81 * _ms1 * _h1 * _phi1
+                - _ms1 * _h1 * _vx * _r1,
+            -9.81 * _mu * __h[5] * __t2
+                - 9.81 * _mu * __h[3] * __h[4] * __t5
+                - 9.81 * _m2 * _lh2 * _mu * __t26 * __h[1]
+                - 9.81 * _m2 * _lh2 * _mu * __t29 * __h[1]
+                + _m1 * _vx * _r1
+                + _m2 * _vx * _r1,
+            9.81 * _m2 * _lr2 * _lh2 * _mu * __t29 * __h[1]
+                - 9.81 * _m2 * _lf2 * _lh2 * _mu * __t26 * __h[1]
+                - 9.81 * _lh2 * __t46,
+            _c2 * _phi2 * __h[14]
+                + _w2
+                    * ((if __t30 >= 0.0 {
+                        __t34
+                    } else {
+                        _d2c_D * (_d2c_C * (__t35 - _d2c_R * __t37 + _d2c_K * __t36).atan()).sin()
+                            + _d2c_D
+                                * _d2c_G
+                                * ::ctc_runtime::sign(__t37)
+                                * __t37.abs().powf(_d2c_H)
+                    }) - (if __t38 >= 0.0 {
+                        __t42
+                    } else {
+                        _d2c_D
+                            * (_d2c_C * (__t43 + _d2c_R * (__t35 + __t44) + _d2c_K * __t44).atan())
+                                .sin()
+                            + _d2c_D
+                                * _d2c_G
+                                * ::ctc_runtime::sign(__t45)
+                                * __t45.abs().powf(_d2c_H)
+                    }))
+                - 9.81 * _ms2 * _h2 * _phi2
+                - _ms2 * _h2 * _vx * _r1,
+        ])
+    }
+    /// The right-hand side `ẋ = f(x, u; p) = −A⁻¹ R(x, u; p)`; NaN if `A` is singular.
+    pub fn rhs(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 8> {
+        let __r = -self.residual(x, u);
+        ::ctc_runtime::solve_mass_factored::<8, 5, 1>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__r,
+            &EstmMft::UNIT_ROWS,
+            &EstmMft::OTHER_ROWS,
+            &EstmMft::OTHER_COLS,
+        )
+    }
+    /// `∂F/∂x` for `F = A ẋ + R` (bitwise the unprepared `residual_jacobian`).
+    pub fn residual_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8> {
+        let (p, __h) = (&self.p, &self.__h);
+        let (
+            EstmMftParams {
+                m2: _m2,
+                lf1: _lf1,
+                lr1: _lr1,
+                lh1: _lh1,
+                lf2: _lf2,
+                lr2: _lr2,
+                lh2: _lh2,
+                w1: _w1,
+                w2: _w2,
+                Cf1: _Cf1,
+                Cr1: _Cr1,
+                Cf2: _Cf2,
+                Cr2: _Cr2,
+                ef1: _ef1,
+                er1: _er1,
+                ef2: _ef2,
+                er2: _er2,
+                is: _is,
+                mu: _mu,
+                tyre_C: _tyre_C,
+                tyre_E: _tyre_E,
+                d1r_B: _d1r_B,
+                d1r_C: _d1r_C,
+                d1r_D: _d1r_D,
+                d1r_R: _d1r_R,
+                d1r_K: _d1r_K,
+                d1r_G: _d1r_G,
+                d1r_H: _d1r_H,
+                d1c_B: _d1c_B,
+                d1c_C: _d1c_C,
+                d1c_D: _d1c_D,
+                d1c_R: _d1c_R,
+                d1c_K: _d1c_K,
+                d1c_G: _d1c_G,
+                d1c_H: _d1c_H,
+                d2r_B: _d2r_B,
+                d2r_C: _d2r_C,
+                d2r_D: _d2r_D,
+                d2r_R: _d2r_R,
+                d2r_K: _d2r_K,
+                d2r_G: _d2r_G,
+                d2r_H: _d2r_H,
+                d2c_B: _d2c_B,
+                d2c_C: _d2c_C,
+                d2c_D: _d2c_D,
+                d2c_R: _d2c_R,
+                d2c_K: _d2c_K,
+                d2c_G: _d2c_G,
+                d2c_H: _d2c_H,
+                ..
+            },
+            [_vy1, _r1, _theta_h, _dtheta_h, _phi1, _dphi1, _phi2, _dphi2],
+            [_delta_H],
+        ) = (*p, <[f64; 8]>::from(*x), <[f64; 1]>::from(*u));
+        let __t0 = _delta_H / _is - __h[15] * _vy1 - _lf1 * __h[15] * _r1 + _ef1 * _phi1;
+        let __t1 = 0.1019367991845056 * _Cf1 * __h[21] * __h[23] * __t0 * __h[22];
+        let __t2 = __t1
+            + _tyre_E
+                * (__t1.atan() - 0.1019367991845056 * _Cf1 * __h[21] * __h[23] * __t0 * __h[22]);
+        let __t3 = __h[15] * _vy1 - _lr1 * __h[15] * _r1 - _er1 * _phi1;
+        let __t4 = -0.1019367991845056 * _Cr1 * __h[21] * __h[23] * __h[17] * __h[24] * __t3;
+        let __t5 = __t4
+            + _tyre_E
+                * (__t4.atan()
+                    + 0.1019367991845056 * _Cr1 * __h[21] * __h[23] * __h[17] * __h[24] * __t3);
+        let __t6 = _w1 * _dphi1;
+        let __t7 = _w1 * _d1r_B * _dphi1;
+        let __t8 = __t7.atan();
+        let __t9 = __t7 - __t8;
+        let __t10 = __t7 - _d1r_R * __t9 + _d1r_K * __t8;
+        let __t11 = ::ctc_runtime::sign(__t9);
+        let __t12 = _w1 * _d1c_B * _dphi1;
+        let __t13 = __t12.atan();
+        let __t14 = __t12 - __t13;
+        let __t15 = __t12 - _d1c_R * __t14 + _d1c_K * __t13;
+        let __t16 = ::ctc_runtime::sign(__t14);
+        let __t17 = -_w1 * _dphi1;
+        let __t18 = -_w1 * _d1r_B * _dphi1;
+        let __t19 = __t18.atan();
+        let __t20 = __t18 - __t19;
+        let __t21 = __t18 + _d1r_R * (__t7 + __t19) + _d1r_K * __t19;
+        let __t22 = ::ctc_runtime::sign(__t20);
+        let __t23 = -_w1 * _d1c_B * _dphi1;
+        let __t24 = __t23.atan();
+        let __t25 = __t23 - __t24;
+        let __t26 = __t23 + _d1c_R * (__t12 + __t24) + _d1c_K * __t24;
+        let __t27 = ::ctc_runtime::sign(__t25);
+        let __t28 = _dtheta_h - _r1;
+        let __t29 = __h[15] * (_vy1 - _lh1 * _r1 + _lh2 * __t28);
+        let __t30 = _theta_h + __t29 - _lf2 * __h[15] * __t28 - _ef2 * _phi2;
+        let __t31 =
+            -0.2038735983690112 * __h[26] * __h[27] * _Cf2 * __h[21] * __h[23] * __h[28] * __t30;
+        let __t32 = __t31
+            + _tyre_E
+                * (__t31.atan()
+                    + 0.2038735983690112
+                        * __h[26]
+                        * __h[27]
+                        * _Cf2
+                        * __h[21]
+                        * __h[23]
+                        * __h[28]
+                        * __t30);
+        let __t33 = _theta_h + __t29 + _lr2 * __h[15] * __t28 - _er2 * _phi2;
+        let __t34 =
+            -0.2038735983690112 * __h[26] * __h[27] * _Cr2 * __h[21] * __h[23] * __h[28] * __t33;
+        let __t35 = __t34
+            + _tyre_E
+                * (__t34.atan()
+                    + 0.2038735983690112
+                        * __h[26]
+                        * __h[27]
+                        * _Cr2
+                        * __h[21]
+                        * __h[23]
+                        * __h[28]
+                        * __t33);
+        let __t36 = _w2 * _dphi2;
+        let __t37 = _w2 * _d2r_B * _dphi2;
+        let __t38 = __t37.atan();
+        let __t39 = __t37 - __t38;
+        let __t40 = __t37 - _d2r_R * __t39 + _d2r_K * __t38;
+        let __t41 = ::ctc_runtime::sign(__t39);
+        let __t42 = _w2 * _d2c_B * _dphi2;
+        let __t43 = __t42.atan();
+        let __t44 = __t42 - __t43;
+        let __t45 = __t42 - _d2c_R * __t44 + _d2c_K * __t43;
+        let __t46 = ::ctc_runtime::sign(__t44);
+        let __t47 = -_w2 * _dphi2;
+        let __t48 = -_w2 * _d2r_B * _dphi2;
+        let __t49 = __t48.atan();
+        let __t50 = __t48 - __t49;
+        let __t51 = __t48 + _d2r_R * (__t37 + __t49) + _d2r_K * __t49;
+        let __t52 = ::ctc_runtime::sign(__t50);
+        let __t53 = -_w2 * _d2c_B * _dphi2;
+        let __t54 = __t53.atan();
+        let __t55 = __t53 - __t54;
+        let __t56 = __t53 + _d2c_R * (__t42 + __t54) + _d2c_K * __t54;
+        let __t57 = ::ctc_runtime::sign(__t55);
+        let __t58 = 1.0
+            / (1.0
+                + 0.010391111027982222 * __h[36] * __h[37] * __h[39] * __h[40] * __t3.powi(2)
+                    / __h[19].powi(2));
+        let __t59 = 1.0 / (1.0 + __t5.powi(2));
+        let __t60 = __h[38]
+            - _tyre_E * (__h[38] - _Cr1 * __h[15] * __h[21] * __h[23] * __h[17] * __h[24] * __t58);
+        let __t61 = (_tyre_C * __t5.atan()).cos();
+        let __t62 = 1.0
+            / (1.0
+                + 0.010391111027982222 * __h[36] * __h[37] * __t0.powi(2) * __h[42]
+                    / __h[20].powi(2));
+        let __t63 = 1.0 / (1.0 + __t2.powi(2));
+        let __t64 =
+            __h[41] - _tyre_E * (__h[41] - _Cf1 * __h[15] * __h[21] * __h[23] * __h[22] * __t62);
+        let __t65 = (_tyre_C * __t2.atan()).cos();
+        let __t66 = _mu * _tyre_C * __h[20] * __t64 * __t65 * __t63;
+        let __t67 = _mu * _tyre_C * __h[18] * __h[19] * __t60 * __t61 * __t59;
+        let __t68 = __t66 + __t67;
+        let __t69 = __t9.abs().powf(__h[43]);
+        let __t70 = if __t9 > 0.0 {
+            __t69
+        } else if __t9 < 0.0 {
+            -__t69
+        } else {
+            0.0
+        };
+        let __t71 = __t14.abs().powf(__h[44]);
+        let __t72 = if __t14 > 0.0 {
+            __t71
+        } else if __t14 < 0.0 {
+            -__t71
+        } else {
+            0.0
+        };
+        let __t73 = __t20.abs().powf(__h[43]);
+        let __t74 = if __t20 > 0.0 {
+            __t73
+        } else if __t20 < 0.0 {
+            -__t73
+        } else {
+            0.0
+        };
+        let __t75 = __t25.abs().powf(__h[44]);
+        let __t76 = if __t25 > 0.0 {
+            __t75
+        } else if __t25 < 0.0 {
+            -__t75
+        } else {
+            0.0
+        };
+        let __t77 = 1.0
+            / (1.0
+                + 0.04156444411192889
+                    * __h[45]
+                    * __h[46]
+                    * __h[36]
+                    * __h[37]
+                    * __h[49]
+                    * __h[48]
+                    * __t30.powi(2));
+        let __t78 = 1.0 / (1.0 + __t32.powi(2));
+        let __t79 = __h[47]
+            - _tyre_E
+                * (__h[47]
+                    - __h[26] * __h[27] * _Cf2 * __h[15] * __h[21] * __h[23] * __h[28] * __t77);
+        let __t80 = (_tyre_C * __t32.atan()).cos();
+        let __t81 = 1.0
+            / (1.0
+                + 0.04156444411192889
+                    * __h[45]
+                    * __h[46]
+                    * __h[36]
+                    * __h[37]
+                    * __h[49]
+                    * __h[51]
+                    * __t33.powi(2));
+        let __t82 = 1.0 / (1.0 + __t35.powi(2));
+        let __t83 = __h[50]
+            - _tyre_E
+                * (__h[50]
+                    - __h[26] * __h[27] * _Cr2 * __h[15] * __h[21] * __h[23] * __h[28] * __t81);
+        let __t84 = (_tyre_C * __t35.atan()).cos();
+        let __t85 = __t39.abs().powf(__h[52]);
+        let __t86 = if __t39 > 0.0 {
+            __t85
+        } else if __t39 < 0.0 {
+            -__t85
+        } else {
+            0.0
+        };
+        let __t87 = __t44.abs().powf(__h[53]);
+        let __t88 = if __t44 > 0.0 {
+            __t87
+        } else if __t44 < 0.0 {
+            -__t87
+        } else {
+            0.0
+        };
+        let __t89 = __t50.abs().powf(__h[52]);
+        let __t90 = if __t50 > 0.0 {
+            __t89
+        } else if __t50 < 0.0 {
+            -__t89
+        } else {
+            0.0
+        };
+        let __t91 = __t55.abs().powf(__h[53]);
+        let __t92 = if __t55 > 0.0 {
+            __t91
+        } else if __t55 < 0.0 {
+            -__t91
+        } else {
+            0.0
+        };
+        let __t93 = __h[54]
+            - _tyre_E
+                * (__h[54] - _lr1 * _Cr1 * __h[15] * __h[21] * __h[23] * __h[17] * __h[24] * __t58);
+        let __t94 = __h[55]
+            - _tyre_E * (__h[55] - _lf1 * _Cf1 * __h[15] * __h[21] * __h[23] * __h[22] * __t62);
+        let __t95 = _mu * _tyre_C * __h[20] * __t65 * __t94 * __t63;
+        let __t96 = -_mu * _tyre_C * __h[18] * __h[19] * __t61 * __t93 * __t59;
+        let __t97 = __h[30] + __t95 + __t96;
+        let __t98 = __h[57]
+            - _tyre_E
+                * (__h[57]
+                    - __h[26] * __h[27] * _Cf2 * __h[21] * __h[23] * __h[28] * __h[56] * __t77);
+        let __t99 = __h[59]
+            - _tyre_E
+                * (__h[59]
+                    - __h[26] * __h[27] * _Cr2 * __h[21] * __h[23] * __h[28] * __h[58] * __t81);
+        let __t100 = __h[60]
+            - _tyre_E * (__h[60] - __h[26] * __h[27] * _Cf2 * __h[21] * __h[23] * __h[28] * __t77);
+        let __t101 = __h[61]
+            - _tyre_E * (__h[61] - __h[26] * __h[27] * _Cr2 * __h[21] * __h[23] * __h[28] * __t81);
+        let __t102 = __h[63]
+            - _tyre_E
+                * (__h[63]
+                    - __h[26] * __h[27] * _Cf2 * __h[21] * __h[23] * __h[28] * __h[62] * __t77);
+        let __t103 = __h[65]
+            - _tyre_E
+                * (__h[65]
+                    - __h[26] * __h[27] * _Cr2 * __h[21] * __h[23] * __h[28] * __h[64] * __t81);
+        let __t104 = __h[66]
+            - _tyre_E * (__h[66] - _Cr1 * _er1 * __h[21] * __h[23] * __h[17] * __h[24] * __t58);
+        let __t105 =
+            __h[67] - _tyre_E * (__h[67] - _Cf1 * _ef1 * __h[21] * __h[23] * __h[22] * __t62);
+        let __t106 = _mu * _tyre_C * __h[20] * __t65 * __t105 * __t63
+            + _mu * _tyre_C * __h[18] * __h[19] * __t61 * __t104 * __t59;
+        let __t107 = _dphi1.powi(2);
+        let __t108 = 1.0 / (1.0 + __h[25] * __t107 * __h[69]);
+        let __t109 = __h[68] - _w1 * _d1r_B * __t108;
+        let __t110 = __h[68] - _d1r_R * __t109 + _w1 * _d1r_B * _d1r_K * __t108;
+        let __t111 = 1.0 / (1.0 + __t10.powi(2));
+        let __t112 = (_d1r_C * __t10.atan()).cos();
+        let __t113 = 1.0 / (1.0 + __h[25] * __t107 * __h[71]);
+        let __t114 = __h[70] - _w1 * _d1c_B * __t113;
+        let __t115 = __h[70] - _d1c_R * __t114 + _w1 * _d1c_B * _d1c_K * __t113;
+        let __t116 = 1.0 / (1.0 + __t15.powi(2));
+        let __t117 = (_d1c_C * __t15.atan()).cos();
+        let __t118 = 1.0 / (1.0 + __t21.powi(2));
+        let __t119 = (_d1r_C * __t21.atan()).cos();
+        let __t120 = 1.0 / (1.0 + __t26.powi(2));
+        let __t121 = (_d1c_C * __t26.atan()).cos();
+        let __t122 = __h[72]
+            - _tyre_E
+                * (__h[72] - __h[26] * __h[27] * _Cf2 * _ef2 * __h[21] * __h[23] * __h[28] * __t77);
+        let __t123 = __h[73]
+            - _tyre_E
+                * (__h[73] - __h[26] * __h[27] * _Cr2 * _er2 * __h[21] * __h[23] * __h[28] * __t81);
+        let __t124 = _dphi2.powi(2);
+        let __t125 = 1.0 / (1.0 + __h[29] * __t124 * __h[75]);
+        let __t126 = __h[74] - _w2 * _d2r_B * __t125;
+        let __t127 = __h[74] - _d2r_R * __t126 + _w2 * _d2r_B * _d2r_K * __t125;
+        let __t128 = 1.0 / (1.0 + __t40.powi(2));
+        let __t129 = (_d2r_C * __t40.atan()).cos();
+        let __t130 = 1.0 / (1.0 + __h[29] * __t124 * __h[77]);
+        let __t131 = __h[76] - _w2 * _d2c_B * __t130;
+        let __t132 = __h[76] - _d2c_R * __t131 + _w2 * _d2c_B * _d2c_K * __t130;
+        let __t133 = 1.0 / (1.0 + __t45.powi(2));
+        let __t134 = (_d2c_C * __t45.atan()).cos();
+        let __t135 = 1.0 / (1.0 + __t51.powi(2));
+        let __t136 = (_d2r_C * __t51.atan()).cos();
+        let __t137 = 1.0 / (1.0 + __t56.powi(2));
+        let __t138 = (_d2c_C * __t56.atan()).cos();
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 8>::zeros();
+        __m[(0, 3)] = -1.0;
+        __m[(1, 5)] = -1.0;
+        __m[(2, 7)] = -1.0;
+        __m[(3, 0)] = -_lr1 * _mu * _tyre_C * __h[18] * __h[19] * __t60 * __t61 * __t59
+            + _lf1 * _mu * _tyre_C * __h[20] * __t64 * __t65 * __t63
+            + _lh1 * __t68;
+        __m[(3, 1)] = _lr1 * _mu * _tyre_C * __h[18] * __h[19] * __t61 * __t93 * __t59
+            + _lf1 * _mu * _tyre_C * __h[20] * __t65 * __t94 * __t63
+            + _lh1 * __t97;
+        __m[(3, 4)] = _lr1 * _mu * _tyre_C * __h[18] * __h[19] * __t61 * __t104 * __t59
+            - _lf1 * _mu * _tyre_C * __h[20] * __t65 * __t105 * __t63
+            - _lh1 * __t106;
+        __m[(4, 1)] = __h[31];
+        __m[(4, 4)] = __h[32];
+        __m[(4, 5)] = _w1
+            * ((if __t6 > 0.0 {
+                _d1r_C * _d1r_D * __t110 * __t112 * __t111
+                    + _d1r_D * _d1r_G * _d1r_H * __t11 * __t70 * __t109
+            } else if __t6 < 0.0 {
+                _d1c_C * _d1c_D * __t115 * __t117 * __t116
+                    + _d1c_D * _d1c_G * _d1c_H * __t16 * __t72 * __t114
+            } else {
+                0.5 * _d1r_C * _d1r_D * __t110 * __t112 * __t111
+                    + 0.5 * _d1r_D * _d1r_G * _d1r_H * __t11 * __t70 * __t109
+                    + 0.5 * _d1c_C * _d1c_D * __t115 * __t117 * __t116
+                    + 0.5 * _d1c_D * _d1c_G * _d1c_H * __t16 * __t72 * __t114
+            }) - (if __t17 > 0.0 {
+                -_d1r_C * _d1r_D * __t110 * __t119 * __t118
+                    - _d1r_D * _d1r_G * _d1r_H * __t22 * __t74 * __t109
+            } else if __t17 < 0.0 {
+                -_d1c_C * _d1c_D * __t115 * __t121 * __t120
+                    - _d1c_D * _d1c_G * _d1c_H * __t27 * __t76 * __t114
+            } else {
+                -0.5 * _d1r_C * _d1r_D * __t110 * __t119 * __t118
+                    - 0.5 * _d1r_D * _d1r_G * _d1r_H * __t22 * __t74 * __t109
+                    - 0.5 * _d1c_C * _d1c_D * __t115 * __t121 * __t120
+                    - 0.5 * _d1c_D * _d1c_G * _d1c_H * __t27 * __t76 * __t114
+            }));
+        __m[(5, 0)] = __t66
+            + __t67
+            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t79 * __t80 * __h[16] * __t78
+            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t83 * __t84 * __h[16] * __t82;
+        __m[(5, 1)] = __h[30] + __h[33] + __t95 + __t96
+            - 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t80 * __t98 * __h[16] * __t78
+            - 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t84 * __t99 * __h[16] * __t82;
+        __m[(5, 2)] = 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t80 * __t100 * __h[16] * __t78
+            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t84 * __t101 * __h[16] * __t82;
+        __m[(5, 3)] = -2.0 * _m2 * _lh2 * _mu * _tyre_C * __t80 * __t102 * __h[16] * __t78
+            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t84 * __t103 * __h[16] * __t82;
+        __m[(5, 4)] = -_mu * _tyre_C * __h[20] * __t65 * __t105 * __t63
+            - _mu * _tyre_C * __h[18] * __h[19] * __t61 * __t104 * __t59;
+        __m[(5, 6)] = -2.0 * _m2 * _lh2 * _mu * _tyre_C * __t80 * __t122 * __h[16] * __t78
+            - 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t84 * __t123 * __h[16] * __t82;
+        __m[(6, 0)] = -2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t83 * __t84 * __h[16] * __t82
+            + 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t79 * __t80 * __h[16] * __t78
+            + _lh2 * __t68;
+        __m[(6, 1)] = 2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t84 * __t99 * __h[16] * __t82
+            - 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t80 * __t98 * __h[16] * __t78
+            + _lh2 * __t97;
+        __m[(6, 2)] = -2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t84 * __t101 * __h[16] * __t82
+            + 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t80 * __t100 * __h[16] * __t78;
+        __m[(6, 3)] = -2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t84 * __t103 * __h[16] * __t82
+            - 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t80 * __t102 * __h[16] * __t78;
+        __m[(6, 4)] = -_lh2 * __t106;
+        __m[(6, 6)] = 2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t84 * __t123 * __h[16] * __t82
+            - 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t80 * __t122 * __h[16] * __t78;
+        __m[(7, 1)] = __h[34];
+        __m[(7, 6)] = __h[35];
+        __m[(7, 7)] = _w2
+            * ((if __t36 > 0.0 {
+                _d2r_C * _d2r_D * __t127 * __t129 * __t128
+                    + _d2r_D * _d2r_G * _d2r_H * __t41 * __t86 * __t126
+            } else if __t36 < 0.0 {
+                _d2c_C * _d2c_D * __t132 * __t134 * __t133
+                    + _d2c_D * _d2c_G * _d2c_H * __t46 * __t88 * __t131
+            } else {
+                0.5 * _d2r_C * _d2r_D * __t127 * __t129 * __t128
+                    + 0.5 * _d2r_D * _d2r_G * _d2r_H * __t41 * __t86 * __t126
+                    + 0.5 * _d2c_C * _d2c_D * __t132 * __t134 * __t133
+                    + 0.5 * _d2c_D * _d2c_G * _d2c_H * __t46 * __t88 * __t131
+            }) - (if __t47 > 0.0 {
+                -_d2r_C * _d2r_D * __t127 * __t136 * __t135
+                    - _d2r_D * _d2r_G * _d2r_H * __t52 * __t90 * __t126
+            } else if __t47 < 0.0 {
+                -_d2c_C * _d2c_D * __t132 * __t138 * __t137
+                    - _d2c_D * _d2c_G * _d2c_H * __t57 * __t92 * __t131
+            } else {
+                -0.5 * _d2r_C * _d2r_D * __t127 * __t136 * __t135
+                    - 0.5 * _d2r_D * _d2r_G * _d2r_H * __t52 * __t90 * __t126
+                    - 0.5 * _d2c_C * _d2c_D * __t132 * __t138 * __t137
+                    - 0.5 * _d2c_D * _d2c_G * _d2c_H * __t57 * __t92 * __t131
+            }));
+        __m
+    }
+    /// `∂F/∂u` (bitwise the unprepared `residual_input_jacobian`).
+    pub fn residual_input_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 1> {
+        let (p, __h) = (&self.p, &self.__h);
+        let (
+            EstmMftParams {
+                lf1: _lf1,
+                lh1: _lh1,
+                lh2: _lh2,
+                Cf1: _Cf1,
+                ef1: _ef1,
+                mu: _mu,
+                tyre_C: _tyre_C,
+                tyre_E: _tyre_E,
+                ..
+            },
+            [_vy1, _r1, _, _, _phi1, _, _, _],
+            [_delta_H],
+        ) = (*p, <[f64; 8]>::from(*x), <[f64; 1]>::from(*u));
+        let __t0 = __h[78] * _delta_H - __h[79] * _vy1 - _lf1 * __h[79] * _r1 + _ef1 * _phi1;
+        let __t1 = 0.1019367991845056 * _Cf1 * __h[81] * __h[83] * __t0 * __h[82];
+        let __t2 = __t1
+            + _tyre_E
+                * (__t1.atan() - 0.1019367991845056 * _Cf1 * __h[81] * __h[83] * __t0 * __h[82]);
+        let __t3 = 1.0 / (1.0 + __t2.powi(2));
+        let __t4 = (_tyre_C * __t2.atan()).cos();
+        let __t5 = __h[85]
+            - _tyre_E
+                * (__h[85]
+                    - _Cf1 * __h[78] * __h[81] * __h[83] * __h[82]
+                        / (1.0
+                            + 0.010391111027982222 * __t0.powi(2) * __h[84]
+                                / (_mu.powi(2) * _tyre_C.powi(2) * __h[80].powi(2))));
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 1>::zeros();
+        __m[(3, 0)] = -_lf1 * _mu * _tyre_C * __h[80] * __t4 * __t5 * __t3
+            - _lh1 * _mu * _tyre_C * __h[80] * __t4 * __t5 * __t3;
+        __m[(5, 0)] = -_mu * _tyre_C * __h[80] * __t4 * __t5 * __t3;
+        __m[(6, 0)] = -_lh2 * _mu * _tyre_C * __h[80] * __t4 * __t5 * __t3;
+        __m
+    }
+    /// The Jacobian `∂f/∂x = −A⁻¹ ∂F/∂x`; NaN if `A` is singular.
+    pub fn jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8> {
+        let __dr = -self.residual_jacobian(x, u);
+        ::ctc_runtime::solve_mass_factored::<8, 5, 8>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__dr,
+            &EstmMft::UNIT_ROWS,
+            &EstmMft::OTHER_ROWS,
+            &EstmMft::OTHER_COLS,
+        )
+    }
+    /// The input Jacobian `∂f/∂u = −A⁻¹ ∂F/∂u`; NaN if `A` is singular.
+    pub fn input_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 1> {
+        let __dr = -self.residual_input_jacobian(x, u);
+        ::ctc_runtime::solve_mass_factored::<8, 5, 1>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__dr,
+            &EstmMft::UNIT_ROWS,
+            &EstmMft::OTHER_ROWS,
+            &EstmMft::OTHER_COLS,
+        )
+    }
+    /// The outputs (eliminated unknowns, then named outputs) at `x`, `u`.
+    pub fn outputs(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
+        let (p, __h) = (&self.p, &self.__h);
+        let __xd = self.rhs(x, u);
+        let (
+            EstmMftParams {
+                m1: _m1,
+                ms1: _ms1,
+                lf1: _lf1,
+                lr1: _lr1,
+                lh2: _lh2,
+                h1: _h1,
+                Cf1: _Cf1,
+                Cr1: _Cr1,
+                ef1: _ef1,
+                er1: _er1,
+                is: _is,
+                vx: _vx,
+                mu: _mu,
+                tyre_C: _tyre_C,
+                tyre_E: _tyre_E,
+                ..
+            },
+            [_vy1, _r1, _, _dtheta_h, _phi1, _, _, _],
+            [_delta_H],
+            [__d_vy1, __d_r1, _, __d_dtheta_h, _, __d_dphi1, _, _],
+        ) = (
+            *p,
+            <[f64; 8]>::from(*x),
+            <[f64; 1]>::from(*u),
+            <[f64; 8]>::from(__xd),
+        );
+        let _Fyh = {
+            let __t0 = _delta_H / _is - __h[86] * _vy1 - _lf1 * __h[86] * _r1 + _ef1 * _phi1;
+            let __t1 = 0.1019367991845056 * _Cf1 * __h[91] * __h[93] * __t0 * __h[92];
+            let __t2 = __h[86] * _vy1 - _lr1 * __h[86] * _r1 - _er1 * _phi1;
+            let __t3 = -0.1019367991845056 * _Cr1 * __h[91] * __h[93] * __h[87] * __h[94] * __t2;
+            _ms1 * _h1 * __d_dphi1
+                + 9.81
+                    * _mu
+                    * __h[90]
+                    * (_tyre_C
+                        * (__t1
+                            + _tyre_E
+                                * (__t1.atan()
+                                    - 0.1019367991845056
+                                        * _Cf1
+                                        * __h[91]
+                                        * __h[93]
+                                        * __t0
+                                        * __h[92]))
+                            .atan())
+                    .sin()
+                + 9.81
+                    * _mu
+                    * __h[88]
+                    * __h[89]
+                    * (_tyre_C
+                        * (__t3
+                            + _tyre_E
+                                * (__t3.atan()
+                                    + 0.1019367991845056
+                                        * _Cr1
+                                        * __h[91]
+                                        * __h[93]
+                                        * __h[87]
+                                        * __h[94]
+                                        * __t2))
+                            .atan())
+                    .sin()
+                - _m1 * _vx * _r1
+                - _m1 * __d_vy1
+        };
+        let _ay1 = __d_vy1 + _vx * _r1;
+        let _ay2 = __d_vy1 + _vx * _r1 - __d_r1 * __h[95] + _lh2 * __d_dtheta_h;
+        let _r2 = -_dtheta_h + _r1;
+        ::ctc_runtime::nalgebra::SVector::<f64, 4>::from([_Fyh, _ay1, _ay2, _r2])
+    }
+}
+impl ::ctc_runtime::Prepared for EstmMftPrepared {
+    fn rhs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 8>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 1>::from_column_slice(u),
+        );
+        out.copy_from_slice(EstmMftPrepared::rhs(self, &x, &u).as_slice());
+    }
+    fn jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 8>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 1>::from_column_slice(u),
+        );
+        out.copy_from_slice(EstmMftPrepared::jacobian(self, &x, &u).as_slice());
+    }
+    fn input_jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 8>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 1>::from_column_slice(u),
+        );
+        out.copy_from_slice(EstmMftPrepared::input_jacobian(self, &x, &u).as_slice());
+    }
+    fn outputs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 8>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 1>::from_column_slice(u),
+        );
+        out.copy_from_slice(EstmMftPrepared::outputs(self, &x, &u).as_slice());
+    }
+}
 impl ::ctc_runtime::Model for EstmMft {
     fn info(&self) -> &'static ::ctc_runtime::ModelInfo {
         &Self::INFO
@@ -3335,6 +4515,9 @@ impl ::ctc_runtime::Model for EstmMft {
             EstmMft::output_input_jacobian(&x, &u, &EstmMftParams::from_slice(p)).as_slice(),
         );
         true
+    }
+    fn prepare(&self, p: &[f64]) -> ::std::boxed::Box<dyn ::ctc_runtime::Prepared + '_> {
+        ::std::boxed::Box::new(EstmMft::prepare(&EstmMftParams::from_slice(p)))
     }
     fn param_derivatives(&self, p: &[f64], da: &mut [f64], db: &mut [f64]) -> bool {
         EstmMft::param_derivatives(&EstmMftParams::from_slice(p), da, db);

@@ -795,6 +795,248 @@ impl PacejkaLagrange {
         db[324] = -_C3 * __t12 * __t11;
     }
 }
+/// [`PacejkaLagrange`] prepared at one parameter set ([`PacejkaLagrange::prepare`]): the parameter-only subexpressions of its functions and the factorised non-kinematic block of its constant mass matrix, computed once; `rhs`, `jacobian`, `input_jacobian` and `outputs` through it equal [`PacejkaLagrange`]'s at the same parameters bitwise.
+#[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug)]
+pub struct PacejkaLagrangePrepared {
+    /// The parameters.
+    p: PacejkaLagrangeParams,
+    /// The parameter-only subexpressions of the functions' bodies.
+    __h: [f64; 13],
+    /// The mass matrix `A(p)`.
+    __a: ::ctc_runtime::nalgebra::SMatrix<f64, 5, 5>,
+    /// The LU factorisation of its non-kinematic block (`None`: there is none).
+    __lu: ::core::option::Option<
+        ::ctc_runtime::nalgebra::linalg::LU<
+            f64,
+            ::ctc_runtime::nalgebra::Const<3>,
+            ::ctc_runtime::nalgebra::Const<3>,
+        >,
+    >,
+}
+#[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+impl PacejkaLagrange {
+    /// Prepares the model at the parameters `p`: computes what depends on `p` only once ([`PacejkaLagrangePrepared`]).
+    pub fn prepare(p: &PacejkaLagrangeParams) -> PacejkaLagrangePrepared {
+        let mut __h = [0.0f64; 13];
+        {
+            let PacejkaLagrangeParams {
+                h: _h,
+                g: _g,
+                V: _V,
+                ..
+            } = *p;
+            let __t0 = 1.0 / _V;
+            __h[0] = __t0;
+            __h[1] = _h + _g;
+        }
+        {
+            let PacejkaLagrangeParams {
+                a: _a,
+                b: _b,
+                C1: _C1,
+                C2: _C2,
+                h: _h,
+                g: _g,
+                C3: _C3,
+                V: _V,
+                ..
+            } = *p;
+            let __t0 = 1.0 / _V;
+            let __t1 = _h + _g;
+            let __t2 = _g * _C3 * __t0;
+            let __t3 = _a * _C1 * __t0 - _b * _C2 * __t0 - _C3 * __t0 * __t1;
+            let __t4 = -_g * _C3 * __t0 * __t1;
+            __h[2] = __t2;
+            __h[3] = _C1 * __t0 + _C2 * __t0 + _C3 * __t0;
+            __h[4] = -_C1 - _C2 - _C3;
+            __h[5] = __t3;
+            __h[6] = -_C3 * __t1;
+            __h[7] = __t4;
+            __h[8] = -_a * _C1 + _b * _C2 + _C3 * __t1;
+            __h[9] = _C1 * __t0 * _a.powi(2) + _C2 * __t0 * _b.powi(2) + _C3 * __t0 * __t1.powi(2);
+            __h[10] = _g * _C3;
+            __h[11] = -_g * _C3;
+            __h[12] = _C3 * __t0 * _g.powi(2);
+        }
+        let __a = PacejkaLagrange::mass_matrix(p);
+        let __lu = ::ctc_runtime::factor_mass::<5, 3>(
+            &__a,
+            &PacejkaLagrange::OTHER_ROWS,
+            &PacejkaLagrange::OTHER_COLS,
+        );
+        PacejkaLagrangePrepared {
+            p: *p,
+            __h,
+            __a,
+            __lu,
+        }
+    }
+}
+#[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+impl PacejkaLagrangePrepared {
+    /// The parameters it was prepared at.
+    pub fn params(&self) -> &PacejkaLagrangeParams {
+        &self.p
+    }
+    /// The residual `R(x, u; p) = B x − V` (bitwise the unprepared `residual`).
+    pub fn residual(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 5>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 5> {
+        let (p, __h) = (&self.p, &self.__h);
+        let (
+            PacejkaLagrangeParams {
+                a: _a,
+                b: _b,
+                C1: _C1,
+                C2: _C2,
+                h: _h,
+                g: _g,
+                C3: _C3,
+                V: _V,
+                ..
+            },
+            [_Y_dot, _psi, _psi_dot, _theta, _theta_dot],
+        ) = (*p, <[f64; 5]>::from(*x));
+        let __t0 = -_V * _psi;
+        let __t1 = _Y_dot + __t0 + _a * _psi_dot;
+        let __t2 = _Y_dot + __t0 - _b * _psi_dot;
+        let __t3 = _theta + __h[0] * (_Y_dot + __t0 - _h * _psi_dot - _g * (_psi_dot - _theta_dot));
+        ::ctc_runtime::nalgebra::SVector::<f64, 5>::from([
+            _C1 * __h[0] * __t1 + _C2 * __h[0] * __t2 + _C3 * __t3,
+            -_psi_dot,
+            _a * _C1 * __h[0] * __t1 - _b * _C2 * __h[0] * __t2 - _C3 * __t3 * __h[1],
+            -_theta_dot,
+            _g * _C3 * __t3,
+        ])
+    }
+    /// The right-hand side `ẋ = f(x, u; p) = −A⁻¹ R(x, u; p)`; NaN if `A` is singular.
+    pub fn rhs(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 5>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 5> {
+        let __r = -self.residual(x, u);
+        ::ctc_runtime::solve_mass_factored::<5, 3, 1>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__r,
+            &PacejkaLagrange::UNIT_ROWS,
+            &PacejkaLagrange::OTHER_ROWS,
+            &PacejkaLagrange::OTHER_COLS,
+        )
+    }
+    /// `∂F/∂x` for `F = A ẋ + R` (bitwise the unprepared `residual_jacobian`).
+    pub fn residual_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 5>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 5, 5> {
+        let (p, __h) = (&self.p, &self.__h);
+        let PacejkaLagrangeParams { C3: _C3, .. } = *p;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 5, 5>::zeros();
+        __m[(0, 0)] = __h[3];
+        __m[(0, 1)] = __h[4];
+        __m[(0, 2)] = __h[5];
+        __m[(0, 3)] = _C3;
+        __m[(0, 4)] = __h[2];
+        __m[(1, 2)] = -1.0;
+        __m[(2, 0)] = __h[5];
+        __m[(2, 1)] = __h[8];
+        __m[(2, 2)] = __h[9];
+        __m[(2, 3)] = __h[6];
+        __m[(2, 4)] = __h[7];
+        __m[(3, 4)] = -1.0;
+        __m[(4, 0)] = __h[2];
+        __m[(4, 1)] = __h[11];
+        __m[(4, 2)] = __h[7];
+        __m[(4, 3)] = __h[10];
+        __m[(4, 4)] = __h[12];
+        __m
+    }
+    /// `∂F/∂u` (bitwise the unprepared `residual_input_jacobian`).
+    pub fn residual_input_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 5>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 5, 0> {
+        let (p, __h) = (&self.p, &self.__h);
+        let __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 5, 0>::zeros();
+        __m
+    }
+    /// The Jacobian `∂f/∂x = −A⁻¹ ∂F/∂x`; NaN if `A` is singular.
+    pub fn jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 5>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 5, 5> {
+        let __dr = -self.residual_jacobian(x, u);
+        ::ctc_runtime::solve_mass_factored::<5, 3, 5>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__dr,
+            &PacejkaLagrange::UNIT_ROWS,
+            &PacejkaLagrange::OTHER_ROWS,
+            &PacejkaLagrange::OTHER_COLS,
+        )
+    }
+    /// The input Jacobian `∂f/∂u = −A⁻¹ ∂F/∂u`; NaN if `A` is singular.
+    pub fn input_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 5>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 5, 0> {
+        let __dr = -self.residual_input_jacobian(x, u);
+        ::ctc_runtime::solve_mass_factored::<5, 3, 0>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__dr,
+            &PacejkaLagrange::UNIT_ROWS,
+            &PacejkaLagrange::OTHER_ROWS,
+            &PacejkaLagrange::OTHER_COLS,
+        )
+    }
+    /// The outputs (eliminated unknowns, then named outputs) at `x`, `u`.
+    pub fn outputs(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 5>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 0> {
+        let (p, __h) = (&self.p, &self.__h);
+        ::ctc_runtime::nalgebra::SVector::<f64, 0>::from([])
+    }
+}
+impl ::ctc_runtime::Prepared for PacejkaLagrangePrepared {
+    fn rhs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 5>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(PacejkaLagrangePrepared::rhs(self, &x, &u).as_slice());
+    }
+    fn jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 5>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(PacejkaLagrangePrepared::jacobian(self, &x, &u).as_slice());
+    }
+    fn input_jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 5>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(PacejkaLagrangePrepared::input_jacobian(self, &x, &u).as_slice());
+    }
+    fn outputs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 5>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(PacejkaLagrangePrepared::outputs(self, &x, &u).as_slice());
+    }
+}
 impl ::ctc_runtime::Model for PacejkaLagrange {
     fn info(&self) -> &'static ::ctc_runtime::ModelInfo {
         &Self::INFO
@@ -879,6 +1121,11 @@ impl ::ctc_runtime::Model for PacejkaLagrange {
                 .as_slice(),
         );
         true
+    }
+    fn prepare(&self, p: &[f64]) -> ::std::boxed::Box<dyn ::ctc_runtime::Prepared + '_> {
+        ::std::boxed::Box::new(PacejkaLagrange::prepare(
+            &PacejkaLagrangeParams::from_slice(p),
+        ))
     }
     fn param_derivatives(&self, p: &[f64], da: &mut [f64], db: &mut [f64]) -> bool {
         PacejkaLagrange::param_derivatives(&PacejkaLagrangeParams::from_slice(p), da, db);

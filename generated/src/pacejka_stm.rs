@@ -837,6 +837,262 @@ impl PacejkaStm {
         db[207] = -_C3 * __t13 * __t12;
     }
 }
+/// [`PacejkaStm`] prepared at one parameter set ([`PacejkaStm::prepare`]): the parameter-only subexpressions of its functions and the factorised non-kinematic block of its constant mass matrix, computed once; `rhs`, `jacobian`, `input_jacobian` and `outputs` through it equal [`PacejkaStm`]'s at the same parameters bitwise.
+#[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug)]
+pub struct PacejkaStmPrepared {
+    /// The parameters.
+    p: PacejkaStmParams,
+    /// The parameter-only subexpressions of the functions' bodies.
+    __h: [f64; 13],
+    /// The mass matrix `A(p)`.
+    __a: ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4>,
+    /// The LU factorisation of its non-kinematic block (`None`: there is none).
+    __lu: ::core::option::Option<
+        ::ctc_runtime::nalgebra::linalg::LU<
+            f64,
+            ::ctc_runtime::nalgebra::Const<3>,
+            ::ctc_runtime::nalgebra::Const<3>,
+        >,
+    >,
+}
+#[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+impl PacejkaStm {
+    /// Prepares the model at the parameters `p`: computes what depends on `p` only once ([`PacejkaStmPrepared`]).
+    pub fn prepare(p: &PacejkaStmParams) -> PacejkaStmPrepared {
+        let mut __h = [0.0f64; 13];
+        {
+            let PacejkaStmParams {
+                m: _m,
+                mc: _mc,
+                V: _V,
+                ..
+            } = *p;
+            let __t0 = 1.0 / _V;
+            __h[0] = _m + _mc;
+            __h[1] = __t0;
+        }
+        {
+            let PacejkaStmParams {
+                m: _m,
+                a: _a,
+                b: _b,
+                C1: _C1,
+                C2: _C2,
+                mc: _mc,
+                h: _h,
+                f: _f,
+                g: _g,
+                C3: _C3,
+                V: _V,
+                ..
+            } = *p;
+            let __t0 = 1.0 / _V;
+            let __t1 = _a * _C1 * __t0;
+            let __t2 = -_b * _C2 * __t0;
+            let __t3 = _h + _g;
+            let __t4 = _g * _C3 * __t0;
+            __h[2] = __t4;
+            __h[3] = _C1 * __t0 + _C2 * __t0 + _C3 * __t0;
+            __h[4] = __t1 + __t2 - _C3 * __t0 * __t3 + _V * (_m + _mc);
+            __h[5] = -_h * _C3;
+            __h[6] = -_h * _g * _C3 * __t0;
+            __h[7] = __t1 + __t2 - _h * _C3 * __t0;
+            __h[8] = _C2 * __t0 * _b.powi(2) + _C1 * __t0 * _a.powi(2) + _h * _C3 * __t0 * __t3
+                - _mc * _h * _V;
+            __h[9] = _g * _C3;
+            __h[10] = _C3 * __t0 * _g.powi(2);
+            __h[11] = -_g * _C3 * __t0 * __t3 + _mc * _f * _V;
+        }
+        {
+            let PacejkaStmParams { h: _h, f: _f, .. } = *p;
+            __h[12] = _h + _f;
+        }
+        let __a = PacejkaStm::mass_matrix(p);
+        let __lu = ::ctc_runtime::factor_mass::<4, 3>(
+            &__a,
+            &PacejkaStm::OTHER_ROWS,
+            &PacejkaStm::OTHER_COLS,
+        );
+        PacejkaStmPrepared {
+            p: *p,
+            __h,
+            __a,
+            __lu,
+        }
+    }
+}
+#[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+impl PacejkaStmPrepared {
+    /// The parameters it was prepared at.
+    pub fn params(&self) -> &PacejkaStmParams {
+        &self.p
+    }
+    /// The residual `R(x, u; p) = B x − V` (bitwise the unprepared `residual`).
+    pub fn residual(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
+        let (p, __h) = (&self.p, &self.__h);
+        let (
+            PacejkaStmParams {
+                a: _a,
+                b: _b,
+                C1: _C1,
+                C2: _C2,
+                mc: _mc,
+                h: _h,
+                f: _f,
+                g: _g,
+                C3: _C3,
+                V: _V,
+                ..
+            },
+            [_v, _r, _n, _n_dot],
+        ) = (*p, <[f64; 4]>::from(*x));
+        let __t0 = _v + _a * _r;
+        let __t1 = _v - _b * _r;
+        let __t2 = _n + __h[1] * (_v - _h * _r + _g * (_n_dot - _r));
+        ::ctc_runtime::nalgebra::SVector::<f64, 4>::from([
+            -_n_dot,
+            _C1 * __h[1] * __t0 + _C2 * __h[1] * __t1 + _C3 * __t2 + _V * _r * __h[0],
+            -_b * _C2 * __h[1] * __t1 + _a * _C1 * __h[1] * __t0
+                - _h * _C3 * __t2
+                - _mc * _h * _V * _r,
+            _g * _C3 * __t2 + _mc * _f * _V * _r,
+        ])
+    }
+    /// The right-hand side `ẋ = f(x, u; p) = −A⁻¹ R(x, u; p)`; NaN if `A` is singular.
+    pub fn rhs(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
+        let __r = -self.residual(x, u);
+        ::ctc_runtime::solve_mass_factored::<4, 3, 1>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__r,
+            &PacejkaStm::UNIT_ROWS,
+            &PacejkaStm::OTHER_ROWS,
+            &PacejkaStm::OTHER_COLS,
+        )
+    }
+    /// `∂F/∂x` for `F = A ẋ + R` (bitwise the unprepared `residual_jacobian`).
+    pub fn residual_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
+        let (p, __h) = (&self.p, &self.__h);
+        let PacejkaStmParams { C3: _C3, .. } = *p;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
+        __m[(0, 3)] = -1.0;
+        __m[(1, 0)] = __h[3];
+        __m[(1, 1)] = __h[4];
+        __m[(1, 2)] = _C3;
+        __m[(1, 3)] = __h[2];
+        __m[(2, 0)] = __h[7];
+        __m[(2, 1)] = __h[8];
+        __m[(2, 2)] = __h[5];
+        __m[(2, 3)] = __h[6];
+        __m[(3, 0)] = __h[2];
+        __m[(3, 1)] = __h[11];
+        __m[(3, 2)] = __h[9];
+        __m[(3, 3)] = __h[10];
+        __m
+    }
+    /// `∂F/∂u` (bitwise the unprepared `residual_input_jacobian`).
+    pub fn residual_input_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 0> {
+        let (p, __h) = (&self.p, &self.__h);
+        let __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 0>::zeros();
+        __m
+    }
+    /// The Jacobian `∂f/∂x = −A⁻¹ ∂F/∂x`; NaN if `A` is singular.
+    pub fn jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
+        let __dr = -self.residual_jacobian(x, u);
+        ::ctc_runtime::solve_mass_factored::<4, 3, 4>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__dr,
+            &PacejkaStm::UNIT_ROWS,
+            &PacejkaStm::OTHER_ROWS,
+            &PacejkaStm::OTHER_COLS,
+        )
+    }
+    /// The input Jacobian `∂f/∂u = −A⁻¹ ∂F/∂u`; NaN if `A` is singular.
+    pub fn input_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 0> {
+        let __dr = -self.residual_input_jacobian(x, u);
+        ::ctc_runtime::solve_mass_factored::<4, 3, 0>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__dr,
+            &PacejkaStm::UNIT_ROWS,
+            &PacejkaStm::OTHER_ROWS,
+            &PacejkaStm::OTHER_COLS,
+        )
+    }
+    /// The outputs (eliminated unknowns, then named outputs) at `x`, `u`.
+    pub fn outputs(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 3> {
+        let (p, __h) = (&self.p, &self.__h);
+        let __xd = self.rhs(x, u);
+        let (
+            PacejkaStmParams { f: _f, V: _V, .. },
+            [_, _r, _, _n_dot],
+            [__d_v, __d_r, _, __d_n_dot],
+        ) = (*p, <[f64; 4]>::from(*x), <[f64; 4]>::from(__xd));
+        let _ay1 = __d_v + _V * _r;
+        let _ay2 = __d_v + _V * _r + _f * __d_n_dot - __d_r * __h[12];
+        let _r2 = -_n_dot + _r;
+        ::ctc_runtime::nalgebra::SVector::<f64, 3>::from([_ay1, _ay2, _r2])
+    }
+}
+impl ::ctc_runtime::Prepared for PacejkaStmPrepared {
+    fn rhs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 4>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(PacejkaStmPrepared::rhs(self, &x, &u).as_slice());
+    }
+    fn jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 4>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(PacejkaStmPrepared::jacobian(self, &x, &u).as_slice());
+    }
+    fn input_jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 4>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(PacejkaStmPrepared::input_jacobian(self, &x, &u).as_slice());
+    }
+    fn outputs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 4>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(PacejkaStmPrepared::outputs(self, &x, &u).as_slice());
+    }
+}
 impl ::ctc_runtime::Model for PacejkaStm {
     fn info(&self) -> &'static ::ctc_runtime::ModelInfo {
         &Self::INFO
@@ -912,6 +1168,9 @@ impl ::ctc_runtime::Model for PacejkaStm {
             PacejkaStm::output_input_jacobian(&x, &u, &PacejkaStmParams::from_slice(p)).as_slice(),
         );
         true
+    }
+    fn prepare(&self, p: &[f64]) -> ::std::boxed::Box<dyn ::ctc_runtime::Prepared + '_> {
+        ::std::boxed::Box::new(PacejkaStm::prepare(&PacejkaStmParams::from_slice(p)))
     }
     fn param_derivatives(&self, p: &[f64], da: &mut [f64], db: &mut [f64]) -> bool {
         PacejkaStm::param_derivatives(&PacejkaStmParams::from_slice(p), da, db);

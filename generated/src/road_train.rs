@@ -1181,6 +1181,342 @@ impl RoadTrain {
         db[671] = -_lr3 * _Cr3 * __t22 * __t20;
     }
 }
+/// [`RoadTrain`] prepared at one parameter set ([`RoadTrain::prepare`]): the parameter-only subexpressions of its functions and the factorised non-kinematic block of its constant mass matrix, computed once; `rhs`, `jacobian`, `input_jacobian` and `outputs` through it equal [`RoadTrain`]'s at the same parameters bitwise.
+#[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug)]
+pub struct RoadTrainPrepared {
+    /// The parameters.
+    p: RoadTrainParams,
+    /// The parameter-only subexpressions of the functions' bodies.
+    __h: [f64; 21],
+    /// The mass matrix `A(p)`.
+    __a: ::ctc_runtime::nalgebra::SMatrix<f64, 6, 6>,
+    /// The LU factorisation of its non-kinematic block (`None`: there is none).
+    __lu: ::core::option::Option<
+        ::ctc_runtime::nalgebra::linalg::LU<
+            f64,
+            ::ctc_runtime::nalgebra::Const<4>,
+            ::ctc_runtime::nalgebra::Const<4>,
+        >,
+    >,
+}
+#[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+impl RoadTrain {
+    /// Prepares the model at the parameters `p`: computes what depends on `p` only once ([`RoadTrainPrepared`]).
+    pub fn prepare(p: &RoadTrainParams) -> RoadTrainPrepared {
+        let mut __h = [0.0f64; 21];
+        {
+            let RoadTrainParams { V: _V, .. } = *p;
+            let __t0 = 1.0 / _V;
+            __h[0] = __t0;
+        }
+        {
+            let RoadTrainParams {
+                m1: _m1,
+                m2: _m2,
+                m3: _m3,
+                lf1: _lf1,
+                lr1: _lr1,
+                lr2: _lr2,
+                lr3: _lr3,
+                Cf1: _Cf1,
+                Cr1: _Cr1,
+                Cr2: _Cr2,
+                Cr3: _Cr3,
+                lrh1: _lrh1,
+                lrh2: _lrh2,
+                lfh2: _lfh2,
+                lfh3: _lfh3,
+                V: _V,
+                ..
+            } = *p;
+            let __t0 = 1.0 / _V;
+            let __t1 = _lfh2 + _lrh2;
+            let __t2 = _m2 * _V;
+            let __t3 = -_lr1 * _Cr1 * __t0;
+            let __t4 = _lf1 * _Cf1 * __t0;
+            let __t5 = _Cf1 * __t0;
+            let __t6 = _Cr1 * __t0;
+            let __t7 = _m1 * _V;
+            let __t8 = __t5 + __t6;
+            let __t9 = __t3 + __t4 + __t7;
+            let __t10 = _lfh2 + _lr2;
+            let __t11 = _Cr2 * __t0;
+            let __t12 = -_Cr2 * _lrh1 * __t0;
+            let __t13 = -_Cr2 * __t0 * __t10;
+            let __t14 = __t5 + __t6 + __t11;
+            let __t15 = __t3 + __t4 + __t7 + __t12;
+            let __t16 = __t2 + __t13;
+            let __t17 = _lfh3 + _lr3;
+            let __t18 = -_lr3 * _Cr3;
+            __h[1] = __t3 + __t4 + _lrh1 * __t8;
+            __h[2] = _Cr1 * __t0 * _lr1.powi(2) + _Cf1 * __t0 * _lf1.powi(2) + _lrh1 * __t9;
+            __h[3] = -_lr2 * _Cr2 * __t0 + _lfh2 * __t8 + _lrh2 * __t14;
+            __h[4] = _lr2 * _Cr2 * _lrh1 * __t0 + _lfh2 * __t9 + _lrh2 * __t15;
+            __h[5] = _lr2 * _Cr2 * __t0 * __t10 + _lrh2 * __t16;
+            __h[6] = -_lr2 * _Cr2 + _Cr2 * _lrh2;
+            __h[7] = __t5 + __t6 + __t11 + _Cr3 * __t0;
+            __h[8] = __t3 + __t4 + __t7 + __t12 - _Cr3 * _lrh1 * __t0;
+            __h[9] = __t2 + __t13 - _Cr3 * __t0 * __t1;
+            __h[10] = _m3 * _V - _Cr3 * __t0 * __t17;
+            __h[11] = _Cr2 + _Cr3;
+            __h[12] = _lr3 * _Cr3 * __t0 * __t17;
+            __h[13] = __t18;
+            __h[14] = -_lr3 * _Cr3 * __t0 + _lfh3 * __t14;
+            __h[15] = _lr3 * _Cr3 * _lrh1 * __t0 + _lfh3 * __t15;
+            __h[16] = _lr3 * _Cr3 * __t0 * __t1 + _lfh3 * __t16;
+            __h[17] = __t18 + _Cr2 * _lfh3;
+        }
+        {
+            let RoadTrainParams {
+                m1: _m1,
+                m2: _m2,
+                V: _V,
+                ..
+            } = *p;
+            let __t0 = 1.0 / _V;
+            __h[18] = __t0;
+            __h[19] = _m1 + _m2;
+        }
+        {
+            let RoadTrainParams { V: _V, .. } = *p;
+            let __t0 = 1.0 / _V;
+            __h[20] = __t0;
+        }
+        let __a = RoadTrain::mass_matrix(p);
+        let __lu = ::ctc_runtime::factor_mass::<6, 4>(
+            &__a,
+            &RoadTrain::OTHER_ROWS,
+            &RoadTrain::OTHER_COLS,
+        );
+        RoadTrainPrepared {
+            p: *p,
+            __h,
+            __a,
+            __lu,
+        }
+    }
+}
+#[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+impl RoadTrainPrepared {
+    /// The parameters it was prepared at.
+    pub fn params(&self) -> &RoadTrainParams {
+        &self.p
+    }
+    /// The residual `R(x, u; p) = B x − V` (bitwise the unprepared `residual`).
+    pub fn residual(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 6>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 6> {
+        let (p, __h) = (&self.p, &self.__h);
+        let (
+            RoadTrainParams {
+                m1: _m1,
+                m2: _m2,
+                m3: _m3,
+                lf1: _lf1,
+                lr1: _lr1,
+                lr2: _lr2,
+                lr3: _lr3,
+                Cf1: _Cf1,
+                Cr1: _Cr1,
+                Cr2: _Cr2,
+                Cr3: _Cr3,
+                lrh1: _lrh1,
+                lrh2: _lrh2,
+                lfh2: _lfh2,
+                lfh3: _lfh3,
+                V: _V,
+                ..
+            },
+            [_v1, _r1, _r2, _r3, _n2, _n3],
+        ) = (*p, <[f64; 6]>::from(*x));
+        let __t0 = _v1 + _lf1 * _r1;
+        let __t1 = _v1 - _lr1 * _r1;
+        let __t2 = _Cf1 * __h[0] * __t0;
+        let __t3 = _Cr1 * __h[0] * __t1;
+        let __t4 = -_lrh1 * _r1;
+        let __t5 = _V * _n2;
+        let __t6 = -_lfh2 * _r2;
+        let __t7 = _v1 + __t4 + __t5 + __t6 - _lr2 * _r2;
+        let __t8 = _Cr2 * __h[0] * __t7;
+        let __t9 = _v1 + __t4 + __t5 + __t6 - _lrh2 * _r2 + _V * _n3 - _lfh3 * _r3 - _lr3 * _r3;
+        let __t10 = _m1 * _V * _r1;
+        let __t11 = __t2 + __t3 + __t10;
+        let __t12 = _m2 * _V * _r2;
+        let __t13 = __t2 + __t3 + __t8 + __t10 + __t12;
+        ::ctc_runtime::nalgebra::SVector::<f64, 6>::from([
+            _r2 - _r1,
+            -_r2 + _r3,
+            -_lr1 * _Cr1 * __h[0] * __t1 + _lf1 * _Cf1 * __h[0] * __t0 + _lrh1 * __t11,
+            -_lr2 * _Cr2 * __h[0] * __t7 + _lfh2 * __t11 + _lrh2 * __t13,
+            __t2 + __t3 + __t8 + _Cr3 * __h[0] * __t9 + __t10 + __t12 + _m3 * _V * _r3,
+            -_lr3 * _Cr3 * __h[0] * __t9 + _lfh3 * __t13,
+        ])
+    }
+    /// The right-hand side `ẋ = f(x, u; p) = −A⁻¹ R(x, u; p)`; NaN if `A` is singular.
+    pub fn rhs(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 6>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 6> {
+        let __r = -self.residual(x, u);
+        ::ctc_runtime::solve_mass_factored::<6, 4, 1>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__r,
+            &RoadTrain::UNIT_ROWS,
+            &RoadTrain::OTHER_ROWS,
+            &RoadTrain::OTHER_COLS,
+        )
+    }
+    /// `∂F/∂x` for `F = A ẋ + R` (bitwise the unprepared `residual_jacobian`).
+    pub fn residual_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 6>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 6, 6> {
+        let (p, __h) = (&self.p, &self.__h);
+        let RoadTrainParams { Cr3: _Cr3, .. } = *p;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 6, 6>::zeros();
+        __m[(0, 1)] = -1.0;
+        __m[(0, 2)] = 1.0;
+        __m[(1, 2)] = -1.0;
+        __m[(1, 3)] = 1.0;
+        __m[(2, 0)] = __h[1];
+        __m[(2, 1)] = __h[2];
+        __m[(3, 0)] = __h[3];
+        __m[(3, 1)] = __h[4];
+        __m[(3, 2)] = __h[5];
+        __m[(3, 4)] = __h[6];
+        __m[(4, 0)] = __h[7];
+        __m[(4, 1)] = __h[8];
+        __m[(4, 2)] = __h[9];
+        __m[(4, 3)] = __h[10];
+        __m[(4, 4)] = __h[11];
+        __m[(4, 5)] = _Cr3;
+        __m[(5, 0)] = __h[14];
+        __m[(5, 1)] = __h[15];
+        __m[(5, 2)] = __h[16];
+        __m[(5, 3)] = __h[12];
+        __m[(5, 4)] = __h[17];
+        __m[(5, 5)] = __h[13];
+        __m
+    }
+    /// `∂F/∂u` (bitwise the unprepared `residual_input_jacobian`).
+    pub fn residual_input_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 6>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 6, 0> {
+        let (p, __h) = (&self.p, &self.__h);
+        let __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 6, 0>::zeros();
+        __m
+    }
+    /// The Jacobian `∂f/∂x = −A⁻¹ ∂F/∂x`; NaN if `A` is singular.
+    pub fn jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 6>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 6, 6> {
+        let __dr = -self.residual_jacobian(x, u);
+        ::ctc_runtime::solve_mass_factored::<6, 4, 6>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__dr,
+            &RoadTrain::UNIT_ROWS,
+            &RoadTrain::OTHER_ROWS,
+            &RoadTrain::OTHER_COLS,
+        )
+    }
+    /// The input Jacobian `∂f/∂u = −A⁻¹ ∂F/∂u`; NaN if `A` is singular.
+    pub fn input_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 6>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 6, 0> {
+        let __dr = -self.residual_input_jacobian(x, u);
+        ::ctc_runtime::solve_mass_factored::<6, 4, 0>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__dr,
+            &RoadTrain::UNIT_ROWS,
+            &RoadTrain::OTHER_ROWS,
+            &RoadTrain::OTHER_COLS,
+        )
+    }
+    /// The outputs (eliminated unknowns, then named outputs) at `x`, `u`.
+    pub fn outputs(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 6>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 2> {
+        let (p, __h) = (&self.p, &self.__h);
+        let __xd = self.rhs(x, u);
+        let (
+            RoadTrainParams {
+                m1: _m1,
+                m2: _m2,
+                lf1: _lf1,
+                lr1: _lr1,
+                lr2: _lr2,
+                Cf1: _Cf1,
+                Cr1: _Cr1,
+                Cr2: _Cr2,
+                lrh1: _lrh1,
+                lfh2: _lfh2,
+                V: _V,
+                ..
+            },
+            [_v1, _r1, _r2, _, _n2, _],
+            [__d_v1, __d_r1, __d_r2, _, __d_n2, _],
+        ) = (*p, <[f64; 6]>::from(*x), <[f64; 6]>::from(__xd));
+        let _Fh3 = -_Cf1 * __h[18] * (_v1 + _lf1 * _r1)
+            - _Cr1 * __h[18] * (_v1 - _lr1 * _r1)
+            - _Cr2 * __h[18] * (_v1 - _lrh1 * _r1 + _V * _n2 - _lfh2 * _r2 - _lr2 * _r2)
+            - _m1 * _V * _r1
+            + _m2 * _lrh1 * __d_r1
+            + _m2 * _lfh2 * __d_r2
+            - _m2 * _V * _r2
+            - __d_v1 * __h[19]
+            - _m2 * _V * __d_n2;
+        let _Fh2 = -_Cf1 * __h[20] * (_v1 + _lf1 * _r1)
+            - _Cr1 * __h[20] * (_v1 - _lr1 * _r1)
+            - _m1 * _V * _r1
+            - _m1 * __d_v1;
+        ::ctc_runtime::nalgebra::SVector::<f64, 2>::from([_Fh2, _Fh3])
+    }
+}
+impl ::ctc_runtime::Prepared for RoadTrainPrepared {
+    fn rhs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 6>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(RoadTrainPrepared::rhs(self, &x, &u).as_slice());
+    }
+    fn jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 6>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(RoadTrainPrepared::jacobian(self, &x, &u).as_slice());
+    }
+    fn input_jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 6>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(RoadTrainPrepared::input_jacobian(self, &x, &u).as_slice());
+    }
+    fn outputs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 6>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(RoadTrainPrepared::outputs(self, &x, &u).as_slice());
+    }
+}
 impl ::ctc_runtime::Model for RoadTrain {
     fn info(&self) -> &'static ::ctc_runtime::ModelInfo {
         &Self::INFO
@@ -1254,6 +1590,9 @@ impl ::ctc_runtime::Model for RoadTrain {
             RoadTrain::output_input_jacobian(&x, &u, &RoadTrainParams::from_slice(p)).as_slice(),
         );
         true
+    }
+    fn prepare(&self, p: &[f64]) -> ::std::boxed::Box<dyn ::ctc_runtime::Prepared + '_> {
+        ::std::boxed::Box::new(RoadTrain::prepare(&RoadTrainParams::from_slice(p)))
     }
     fn param_derivatives(&self, p: &[f64], da: &mut [f64], db: &mut [f64]) -> bool {
         RoadTrain::param_derivatives(&RoadTrainParams::from_slice(p), da, db);

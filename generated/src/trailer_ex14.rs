@@ -605,6 +605,215 @@ impl TrailerEx14 {
         db[143] = -_C * __t2 * __t1;
     }
 }
+/// [`TrailerEx14`] prepared at one parameter set ([`TrailerEx14::prepare`]): the parameter-only subexpressions of its functions and the factorised non-kinematic block of its constant mass matrix, computed once; `rhs`, `jacobian`, `input_jacobian` and `outputs` through it equal [`TrailerEx14`]'s at the same parameters bitwise.
+#[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug)]
+pub struct TrailerEx14Prepared {
+    /// The parameters.
+    p: TrailerEx14Params,
+    /// The parameter-only subexpressions of the functions' bodies.
+    __h: [f64; 4],
+    /// The mass matrix `A(p)`.
+    __a: ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4>,
+    /// The LU factorisation of its non-kinematic block (`None`: there is none).
+    __lu: ::core::option::Option<
+        ::ctc_runtime::nalgebra::linalg::LU<
+            f64,
+            ::ctc_runtime::nalgebra::Const<2>,
+            ::ctc_runtime::nalgebra::Const<2>,
+        >,
+    >,
+}
+#[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+impl TrailerEx14 {
+    /// Prepares the model at the parameters `p`: computes what depends on `p` only once ([`TrailerEx14Prepared`]).
+    pub fn prepare(p: &TrailerEx14Params) -> TrailerEx14Prepared {
+        let mut __h = [0.0f64; 4];
+        {
+            let TrailerEx14Params {
+                g: _g,
+                C: _C,
+                cpsi: _cpsi,
+                kpsi: _kpsi,
+                V: _V,
+                ..
+            } = *p;
+            let __t0 = 1.0 / _V;
+            let __t1 = -_g * _C * __t0;
+            __h[0] = _C * __t0;
+            __h[1] = __t1;
+            __h[2] = _cpsi + _g * _C;
+            __h[3] = _kpsi + _C * __t0 * _g.powi(2);
+        }
+        let __a = TrailerEx14::mass_matrix(p);
+        let __lu = ::ctc_runtime::factor_mass::<4, 2>(
+            &__a,
+            &TrailerEx14::OTHER_ROWS,
+            &TrailerEx14::OTHER_COLS,
+        );
+        TrailerEx14Prepared {
+            p: *p,
+            __h,
+            __a,
+            __lu,
+        }
+    }
+}
+#[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+impl TrailerEx14Prepared {
+    /// The parameters it was prepared at.
+    pub fn params(&self) -> &TrailerEx14Params {
+        &self.p
+    }
+    /// The residual `R(x, u; p) = B x − V` (bitwise the unprepared `residual`).
+    pub fn residual(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
+        let (p, __h) = (&self.p, &self.__h);
+        let (
+            TrailerEx14Params {
+                g: _g,
+                C: _C,
+                cy: _cy,
+                cpsi: _cpsi,
+                kpsi: _kpsi,
+                V: _V,
+                ..
+            },
+            [_y, _yd, _psi, _psid],
+        ) = (*p, <[f64; 4]>::from(*x));
+        let __t0 = _psi - (_yd - _g * _psid) / _V;
+        ::ctc_runtime::nalgebra::SVector::<f64, 4>::from([
+            -_yd,
+            -_psid,
+            _cy * _y - _C * __t0,
+            _kpsi * _psid + _cpsi * _psi + _g * _C * __t0,
+        ])
+    }
+    /// The right-hand side `ẋ = f(x, u; p) = −A⁻¹ R(x, u; p)`; NaN if `A` is singular.
+    pub fn rhs(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
+        let __r = -self.residual(x, u);
+        ::ctc_runtime::solve_mass_factored::<4, 2, 1>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__r,
+            &TrailerEx14::UNIT_ROWS,
+            &TrailerEx14::OTHER_ROWS,
+            &TrailerEx14::OTHER_COLS,
+        )
+    }
+    /// `∂F/∂x` for `F = A ẋ + R` (bitwise the unprepared `residual_jacobian`).
+    pub fn residual_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
+        let (p, __h) = (&self.p, &self.__h);
+        let TrailerEx14Params { C: _C, cy: _cy, .. } = *p;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
+        __m[(0, 1)] = -1.0;
+        __m[(1, 3)] = -1.0;
+        __m[(2, 0)] = _cy;
+        __m[(2, 1)] = __h[0];
+        __m[(2, 2)] = -_C;
+        __m[(2, 3)] = __h[1];
+        __m[(3, 1)] = __h[1];
+        __m[(3, 2)] = __h[2];
+        __m[(3, 3)] = __h[3];
+        __m
+    }
+    /// `∂F/∂u` (bitwise the unprepared `residual_input_jacobian`).
+    pub fn residual_input_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 0> {
+        let (p, __h) = (&self.p, &self.__h);
+        let __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 0>::zeros();
+        __m
+    }
+    /// The Jacobian `∂f/∂x = −A⁻¹ ∂F/∂x`; NaN if `A` is singular.
+    pub fn jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
+        let __dr = -self.residual_jacobian(x, u);
+        ::ctc_runtime::solve_mass_factored::<4, 2, 4>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__dr,
+            &TrailerEx14::UNIT_ROWS,
+            &TrailerEx14::OTHER_ROWS,
+            &TrailerEx14::OTHER_COLS,
+        )
+    }
+    /// The input Jacobian `∂f/∂u = −A⁻¹ ∂F/∂u`; NaN if `A` is singular.
+    pub fn input_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 0> {
+        let __dr = -self.residual_input_jacobian(x, u);
+        ::ctc_runtime::solve_mass_factored::<4, 2, 0>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__dr,
+            &TrailerEx14::UNIT_ROWS,
+            &TrailerEx14::OTHER_ROWS,
+            &TrailerEx14::OTHER_COLS,
+        )
+    }
+    /// The outputs (eliminated unknowns, then named outputs) at `x`, `u`.
+    pub fn outputs(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 2> {
+        let (p, __h) = (&self.p, &self.__h);
+        let __xd = self.rhs(x, u);
+        let (TrailerEx14Params { f: _f, .. }, [_, _, _, _psid], [_, __d_yd, _, __d_psid]) =
+            (*p, <[f64; 4]>::from(*x), <[f64; 4]>::from(__xd));
+        let _ay2 = __d_yd - _f * __d_psid;
+        let _r2 = _psid;
+        ::ctc_runtime::nalgebra::SVector::<f64, 2>::from([_ay2, _r2])
+    }
+}
+impl ::ctc_runtime::Prepared for TrailerEx14Prepared {
+    fn rhs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 4>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(TrailerEx14Prepared::rhs(self, &x, &u).as_slice());
+    }
+    fn jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 4>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(TrailerEx14Prepared::jacobian(self, &x, &u).as_slice());
+    }
+    fn input_jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 4>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(TrailerEx14Prepared::input_jacobian(self, &x, &u).as_slice());
+    }
+    fn outputs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 4>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(TrailerEx14Prepared::outputs(self, &x, &u).as_slice());
+    }
+}
 impl ::ctc_runtime::Model for TrailerEx14 {
     fn info(&self) -> &'static ::ctc_runtime::ModelInfo {
         &Self::INFO
@@ -683,6 +892,9 @@ impl ::ctc_runtime::Model for TrailerEx14 {
                 .as_slice(),
         );
         true
+    }
+    fn prepare(&self, p: &[f64]) -> ::std::boxed::Box<dyn ::ctc_runtime::Prepared + '_> {
+        ::std::boxed::Box::new(TrailerEx14::prepare(&TrailerEx14Params::from_slice(p)))
     }
     fn param_derivatives(&self, p: &[f64], da: &mut [f64], db: &mut [f64]) -> bool {
         TrailerEx14::param_derivatives(&TrailerEx14Params::from_slice(p), da, db);

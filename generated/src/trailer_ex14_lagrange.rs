@@ -574,6 +574,210 @@ impl TrailerEx14Lagrange {
         db[143] = -_C * __t2 * __t1;
     }
 }
+/// [`TrailerEx14Lagrange`] prepared at one parameter set ([`TrailerEx14Lagrange::prepare`]): the parameter-only subexpressions of its functions and the factorised non-kinematic block of its constant mass matrix, computed once; `rhs`, `jacobian`, `input_jacobian` and `outputs` through it equal [`TrailerEx14Lagrange`]'s at the same parameters bitwise.
+#[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug)]
+pub struct TrailerEx14LagrangePrepared {
+    /// The parameters.
+    p: TrailerEx14LagrangeParams,
+    /// The parameter-only subexpressions of the functions' bodies.
+    __h: [f64; 4],
+    /// The mass matrix `A(p)`.
+    __a: ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4>,
+    /// The LU factorisation of its non-kinematic block (`None`: there is none).
+    __lu: ::core::option::Option<
+        ::ctc_runtime::nalgebra::linalg::LU<
+            f64,
+            ::ctc_runtime::nalgebra::Const<2>,
+            ::ctc_runtime::nalgebra::Const<2>,
+        >,
+    >,
+}
+#[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+impl TrailerEx14Lagrange {
+    /// Prepares the model at the parameters `p`: computes what depends on `p` only once ([`TrailerEx14LagrangePrepared`]).
+    pub fn prepare(p: &TrailerEx14LagrangeParams) -> TrailerEx14LagrangePrepared {
+        let mut __h = [0.0f64; 4];
+        {
+            let TrailerEx14LagrangeParams {
+                g: _g,
+                C: _C,
+                cpsi: _cpsi,
+                kpsi: _kpsi,
+                V: _V,
+                ..
+            } = *p;
+            let __t0 = 1.0 / _V;
+            let __t1 = -_g * _C * __t0;
+            __h[0] = _C * __t0;
+            __h[1] = __t1;
+            __h[2] = _cpsi + _g * _C;
+            __h[3] = _kpsi + _C * __t0 * _g.powi(2);
+        }
+        let __a = TrailerEx14Lagrange::mass_matrix(p);
+        let __lu = ::ctc_runtime::factor_mass::<4, 2>(
+            &__a,
+            &TrailerEx14Lagrange::OTHER_ROWS,
+            &TrailerEx14Lagrange::OTHER_COLS,
+        );
+        TrailerEx14LagrangePrepared {
+            p: *p,
+            __h,
+            __a,
+            __lu,
+        }
+    }
+}
+#[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+impl TrailerEx14LagrangePrepared {
+    /// The parameters it was prepared at.
+    pub fn params(&self) -> &TrailerEx14LagrangeParams {
+        &self.p
+    }
+    /// The residual `R(x, u; p) = B x − V` (bitwise the unprepared `residual`).
+    pub fn residual(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
+        let (p, __h) = (&self.p, &self.__h);
+        let (
+            TrailerEx14LagrangeParams {
+                g: _g,
+                C: _C,
+                cy: _cy,
+                cpsi: _cpsi,
+                kpsi: _kpsi,
+                V: _V,
+                ..
+            },
+            [_y, _y_dot, _psi, _psi_dot],
+        ) = (*p, <[f64; 4]>::from(*x));
+        let __t0 = _psi - (_y_dot - _g * _psi_dot) / _V;
+        ::ctc_runtime::nalgebra::SVector::<f64, 4>::from([
+            -_y_dot,
+            _cy * _y - _C * __t0,
+            -_psi_dot,
+            _g * _C * __t0 + _cpsi * _psi + _kpsi * _psi_dot,
+        ])
+    }
+    /// The right-hand side `ẋ = f(x, u; p) = −A⁻¹ R(x, u; p)`; NaN if `A` is singular.
+    pub fn rhs(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
+        let __r = -self.residual(x, u);
+        ::ctc_runtime::solve_mass_factored::<4, 2, 1>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__r,
+            &TrailerEx14Lagrange::UNIT_ROWS,
+            &TrailerEx14Lagrange::OTHER_ROWS,
+            &TrailerEx14Lagrange::OTHER_COLS,
+        )
+    }
+    /// `∂F/∂x` for `F = A ẋ + R` (bitwise the unprepared `residual_jacobian`).
+    pub fn residual_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
+        let (p, __h) = (&self.p, &self.__h);
+        let TrailerEx14LagrangeParams { C: _C, cy: _cy, .. } = *p;
+        let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
+        __m[(0, 1)] = -1.0;
+        __m[(1, 0)] = _cy;
+        __m[(1, 1)] = __h[0];
+        __m[(1, 2)] = -_C;
+        __m[(1, 3)] = __h[1];
+        __m[(2, 3)] = -1.0;
+        __m[(3, 1)] = __h[1];
+        __m[(3, 2)] = __h[2];
+        __m[(3, 3)] = __h[3];
+        __m
+    }
+    /// `∂F/∂u` (bitwise the unprepared `residual_input_jacobian`).
+    pub fn residual_input_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 0> {
+        let (p, __h) = (&self.p, &self.__h);
+        let __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 4, 0>::zeros();
+        __m
+    }
+    /// The Jacobian `∂f/∂x = −A⁻¹ ∂F/∂x`; NaN if `A` is singular.
+    pub fn jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
+        let __dr = -self.residual_jacobian(x, u);
+        ::ctc_runtime::solve_mass_factored::<4, 2, 4>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__dr,
+            &TrailerEx14Lagrange::UNIT_ROWS,
+            &TrailerEx14Lagrange::OTHER_ROWS,
+            &TrailerEx14Lagrange::OTHER_COLS,
+        )
+    }
+    /// The input Jacobian `∂f/∂u = −A⁻¹ ∂F/∂u`; NaN if `A` is singular.
+    pub fn input_jacobian(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 0> {
+        let __dr = -self.residual_input_jacobian(x, u);
+        ::ctc_runtime::solve_mass_factored::<4, 2, 0>(
+            &self.__a,
+            self.__lu.as_ref(),
+            &__dr,
+            &TrailerEx14Lagrange::UNIT_ROWS,
+            &TrailerEx14Lagrange::OTHER_ROWS,
+            &TrailerEx14Lagrange::OTHER_COLS,
+        )
+    }
+    /// The outputs (eliminated unknowns, then named outputs) at `x`, `u`.
+    pub fn outputs(
+        &self,
+        x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
+        u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
+    ) -> ::ctc_runtime::nalgebra::SVector<f64, 0> {
+        let (p, __h) = (&self.p, &self.__h);
+        ::ctc_runtime::nalgebra::SVector::<f64, 0>::from([])
+    }
+}
+impl ::ctc_runtime::Prepared for TrailerEx14LagrangePrepared {
+    fn rhs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 4>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(TrailerEx14LagrangePrepared::rhs(self, &x, &u).as_slice());
+    }
+    fn jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 4>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(TrailerEx14LagrangePrepared::jacobian(self, &x, &u).as_slice());
+    }
+    fn input_jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 4>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(TrailerEx14LagrangePrepared::input_jacobian(self, &x, &u).as_slice());
+    }
+    fn outputs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let (x, u) = (
+            ::ctc_runtime::nalgebra::SVector::<f64, 4>::from_column_slice(x),
+            ::ctc_runtime::nalgebra::SVector::<f64, 0>::from_column_slice(u),
+        );
+        out.copy_from_slice(TrailerEx14LagrangePrepared::outputs(self, &x, &u).as_slice());
+    }
+}
 impl ::ctc_runtime::Model for TrailerEx14Lagrange {
     fn info(&self) -> &'static ::ctc_runtime::ModelInfo {
         &Self::INFO
@@ -666,6 +870,11 @@ impl ::ctc_runtime::Model for TrailerEx14Lagrange {
             .as_slice(),
         );
         true
+    }
+    fn prepare(&self, p: &[f64]) -> ::std::boxed::Box<dyn ::ctc_runtime::Prepared + '_> {
+        ::std::boxed::Box::new(TrailerEx14Lagrange::prepare(
+            &TrailerEx14LagrangeParams::from_slice(p),
+        ))
     }
     fn param_derivatives(&self, p: &[f64], da: &mut [f64], db: &mut [f64]) -> bool {
         TrailerEx14Lagrange::param_derivatives(&TrailerEx14LagrangeParams::from_slice(p), da, db);

@@ -51,6 +51,9 @@ fn evaluation_functions_do_not_allocate() {
     let mut out64 = vec![0.0; 64];
     let mut out1 = vec![0.0; Estm::NY];
     let model: &dyn Model = &Estm;
+    // Preparing through the trait boxes the prepared model (once, before counting); the
+    // inherent `Estm::prepare` and every evaluation through either do not allocate.
+    let boxed = model.prepare(&ps);
 
     let before = allocations();
     let mut acc = 0.0;
@@ -66,6 +69,16 @@ fn evaluation_functions_do_not_allocate() {
         model.jacobian(&xs, &us, &ps, &mut out64);
         model.outputs(&xs, &us, &ps, &mut out1);
         model.mass_matrix(&ps, &mut out64);
+        acc += out8[0] + out64[0] + out1[0];
+        let prepared = Estm::prepare(&p);
+        acc += prepared.rhs(&x, &u)[0];
+        acc += prepared.jacobian(&x, &u)[(1, 2)];
+        acc += prepared.input_jacobian(&x, &u)[(0, 0)];
+        acc += prepared.outputs(&x, &u)[0];
+        boxed.rhs(&xs, &us, &mut out8);
+        boxed.jacobian(&xs, &us, &mut out64);
+        boxed.input_jacobian(&xs, &us, &mut out8);
+        boxed.outputs(&xs, &us, &mut out1);
         acc += out8[0] + out64[0] + out1[0];
     }
     let after = allocations();

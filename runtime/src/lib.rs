@@ -166,6 +166,20 @@ pub trait Model: Send + Sync {
         let _ = (p, da, db);
         false
     }
+    /// The model prepared at the parameter set `p` ([`Prepared`]): what depends on `p` only
+    /// (for a generated model, the parameter-only subexpressions and the factorised block of a
+    /// constant mass matrix) is computed here, once, and every evaluation through the result
+    /// reuses it. Its results equal this model's `rhs`, `jacobian`, `input_jacobian` and
+    /// `outputs` at `p` bitwise.
+    ///
+    /// The default, for hand-written and run-time models, keeps a copy of `p` and forwards to
+    /// the unprepared methods ([`Unprepared`]); every generated model overrides it.
+    fn prepare(&self, p: &[f64]) -> Box<dyn Prepared + '_> {
+        Box::new(Unprepared {
+            model: self,
+            p: p.to_vec(),
+        })
+    }
     /// The output Jacobian `dy/dx = ∂g/∂x + ∂g/∂ẋ · ∂f/∂x`, `ny × n`, column-major: the total
     /// derivative of the outputs `y = g(x, ẋ, u)` through `ẋ = f(x, u)` (the `C` of the
     /// linearisation `δy = C δx + D δu`).
@@ -182,6 +196,71 @@ pub trait Model: Send + Sync {
         let _ = (x, u, p, out);
         false
     }
+}
+
+/// A [`Model`] prepared at one parameter set `p` ([`Model::prepare`]): the evaluations that
+/// many states at one parameter set need (a simulation, a shooting iteration, a continuation
+/// step), with the slices of [`Model`] minus `p`. Object safe; no evaluation allocates.
+///
+/// # Panics
+/// Every method panics if a slice has the wrong length.
+pub trait Prepared: Send + Sync {
+    /// The right-hand side `ẋ = f(x, u; p)`, `n` entries.
+    fn rhs(&self, x: &[f64], u: &[f64], out: &mut [f64]);
+    /// The Jacobian `∂f/∂x`, `n × n`, column-major.
+    fn jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]);
+    /// The input Jacobian `∂f/∂u`, `n × nu`, column-major.
+    fn input_jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]);
+    /// The outputs `y(x, u; p)`, `ny` entries.
+    fn outputs(&self, x: &[f64], u: &[f64], out: &mut [f64]);
+}
+
+/// The default [`Model::prepare`]: a model and a copy of its parameters, forwarding every
+/// evaluation to the unprepared methods (so results are the model's own).
+#[derive(Debug)]
+pub struct Unprepared<'a, M: Model + ?Sized> {
+    /// The model.
+    pub model: &'a M,
+    /// The parameter set, in [`ModelInfo::params`] order.
+    pub p: Vec<f64>,
+}
+
+impl<M: Model + ?Sized> Prepared for Unprepared<'_, M> {
+    fn rhs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        self.model.rhs(x, u, &self.p, out);
+    }
+    fn jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        self.model.jacobian(x, u, &self.p, out);
+    }
+    fn input_jacobian(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        self.model.input_jacobian(x, u, &self.p, out);
+    }
+    fn outputs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        self.model.outputs(x, u, &self.p, out);
+    }
+}
+
+/// The LU factorisation (partial pivoting, nalgebra) of the `ND × ND` block `A_DE` of a mass
+/// matrix (rows `other_rows`, columns `other_cols`), the one factorisation [`solve_mass`]
+/// needs; `None` when there is no block (`ND = 0`). A model prepared at a parameter set with a
+/// constant `A(p)` computes it once and solves with [`solve_mass_factored`], which performs
+/// exactly the operations of [`solve_mass`] after the factorisation, so the results agree
+/// bitwise.
+pub fn factor_mass<const N: usize, const ND: usize>(
+    a: &nalgebra::SMatrix<f64, N, N>,
+    other_rows: &[usize; ND],
+    other_cols: &[usize; ND],
+) -> Option<nalgebra::linalg::LU<f64, nalgebra::Const<ND>, nalgebra::Const<ND>>>
+where
+    nalgebra::Const<ND>: nalgebra::DimMin<nalgebra::Const<ND>, Output = nalgebra::Const<ND>>,
+{
+    // Every row a unit row (`ND = 0`, e.g. `der(x) == -k * x`): nothing is left to factorise,
+    // and nalgebra's LU of a 0 × 0 matrix would panic.
+    if ND == 0 {
+        return None;
+    }
+    let ade = nalgebra::SMatrix::<f64, ND, ND>::from_fn(|i, j| a[(other_rows[i], other_cols[j])]);
+    Some(ade.lu())
 }
 
 /// Solves `A X = R` for the `n × m` matrix `X`, exploiting the kinematic rows of a mass matrix.
@@ -205,20 +284,39 @@ pub fn solve_mass<const N: usize, const ND: usize, const M: usize>(
 where
     nalgebra::Const<ND>: nalgebra::DimMin<nalgebra::Const<ND>, Output = nalgebra::Const<ND>>,
 {
+    let lu = factor_mass(a, other_rows, other_cols);
+    solve_mass_factored(a, lu.as_ref(), r, unit, other_rows, other_cols)
+}
+
+/// [`solve_mass`] with the factorisation of `A_DE` given (`lu`, from [`factor_mass`] of the same
+/// `a`; `None` only when `ND = 0`): the reduction `R_D − Σ A_Dc R_i`, the solve with `lu` and
+/// the placement of `X`, the same operations in the same order, so the result equals
+/// [`solve_mass`]'s bitwise. All NaN if `A_DE` is singular.
+///
+/// # Panics
+/// If `lu` is `None` while `ND > 0`.
+pub fn solve_mass_factored<const N: usize, const ND: usize, const M: usize>(
+    a: &nalgebra::SMatrix<f64, N, N>,
+    lu: Option<&nalgebra::linalg::LU<f64, nalgebra::Const<ND>, nalgebra::Const<ND>>>,
+    r: &nalgebra::SMatrix<f64, N, M>,
+    unit: &[(usize, usize)],
+    other_rows: &[usize; ND],
+    other_cols: &[usize; ND],
+) -> nalgebra::SMatrix<f64, N, M>
+where
+    nalgebra::Const<ND>: nalgebra::DimMin<nalgebra::Const<ND>, Output = nalgebra::Const<ND>>,
+{
     debug_assert_eq!(unit.len() + ND, N);
-    let ade = nalgebra::SMatrix::<f64, ND, ND>::from_fn(|i, j| a[(other_rows[i], other_cols[j])]);
     let rd = nalgebra::SMatrix::<f64, ND, M>::from_fn(|i, k| {
         let row = other_rows[i];
         unit.iter()
             .fold(r[(row, k)], |acc, &(t, c)| acc - a[(row, c)] * r[(t, k)])
     });
     let mut x = nalgebra::SMatrix::<f64, N, M>::zeros();
-    // Every row a unit row (`ND = 0`, e.g. `der(x) == -k * x`): nothing is left to factorise,
-    // and nalgebra's LU of a 0 × 0 matrix would panic.
     let xe = if ND == 0 {
         Some(nalgebra::SMatrix::<f64, ND, M>::zeros())
     } else {
-        ade.lu().solve(&rd)
+        lu.expect("the factorisation of A_DE (ND > 0)").solve(&rd)
     };
     match xe {
         Some(xe) => {

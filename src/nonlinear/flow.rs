@@ -28,7 +28,7 @@
 
 use std::cell::{Cell, RefCell};
 
-use ctc_runtime::Model;
+use ctc_runtime::{Model, Prepared};
 use nalgebra::{DVector, DefaultAllocator, Dim, OVector, U1, allocator::Allocator};
 use ode_solvers::continuous_output_model::ContinuousOutputModel;
 use ode_solvers::dop_shared::{IntegrationError, OutputType};
@@ -64,8 +64,9 @@ impl Tolerances {
 /// stops the integration at the first accepted step whose state is non-finite or beyond the
 /// per-state bounds.
 pub(crate) struct Plain<'a> {
-    pub model: &'a dyn Model,
-    pub p: &'a [f64],
+    /// The model prepared at the run's parameters ([`Model::prepare`]): every stage of every
+    /// step evaluates `f` at the same parameter set.
+    pub prepared: &'a dyn Prepared,
     pub input: Input,
     /// Input buffer (`nu` entries; only the first is driven).
     pub u: RefCell<Vec<f64>>,
@@ -81,7 +82,7 @@ impl Plain<'_> {
         if let Some(u0) = u.first_mut() {
             *u0 = self.input.value(t);
         }
-        self.model.rhs(x, &u, self.p, dx);
+        self.prepared.rhs(x, &u, dx);
     }
 }
 
@@ -238,6 +239,9 @@ pub(crate) fn error_time(e: &IntegrationError) -> f64 {
 /// truncation error `O(h²)` is far below the shooting tolerance. `Φ` is stored column-major.
 pub(crate) struct Variational<'a> {
     pub model: &'a dyn Model,
+    /// The model prepared at `p` (`f` and `J` of every stage; the perturbed `f(p ± h eₖ)` go
+    /// through `model`).
+    pub prepared: Box<dyn Prepared + 'a>,
     pub p: RefCell<Vec<f64>>,
     /// Index `k` of the parameter for `s`, or `None` to integrate `[x; vec Φ]` only.
     pub param: Option<usize>,
@@ -252,6 +256,7 @@ impl<'a> Variational<'a> {
         let n = model.info().n();
         Variational {
             model,
+            prepared: model.prepare(p),
             p: RefCell::new(p.to_vec()),
             param,
             n,
@@ -287,9 +292,9 @@ impl System<f64, DVector<f64>> for Variational<'_> {
         let (x, rest) = z.split_at(n);
         let (dx, drest) = dz.split_at_mut(n);
         let mut p = self.p.borrow_mut();
-        self.model.rhs(x, &self.u, &p, dx);
+        self.prepared.rhs(x, &self.u, dx);
         let mut jac = self.jac.borrow_mut();
-        self.model.jacobian(x, &self.u, &p, &mut jac);
+        self.prepared.jacobian(x, &self.u, &mut jac);
         // Columns of Φ (and s) are multiplied by J one at a time: d(col) = J col.
         let cols = rest.len() / n;
         for c in 0..cols {
@@ -367,9 +372,9 @@ pub(crate) fn sample_orbit(
 ) -> Result<Vec<f64>, (f64, String)> {
     let n = model.info().n();
     let tripped = Cell::new(None);
+    let prepared = model.prepare(p);
     let sys = Plain {
-        model,
-        p,
+        prepared: &*prepared,
         input: Input::None,
         u: RefCell::new(vec![0.0; model.info().nu()]),
         bounds: None,

@@ -361,12 +361,13 @@ pub fn car_lateral_acceleration(
     let speed = super::model::speed_of(model, p)?;
     let (n, nu) = (info.n(), info.nu());
     let mut f = vec![0.0; n];
+    let prepared = model.prepare(p);
     Some(
         (0..sim.len())
             .map(|k| {
                 let x = sim.state_row(k);
                 let u = &sim.u[k * nu..(k + 1) * nu];
-                model.rhs(x, u, p, &mut f);
+                prepared.rhs(x, u, &mut f);
                 f[iv] + speed * x[ir]
             })
             .collect(),

@@ -471,11 +471,12 @@ where
     let mut next = 1; // next grid index to sample
     let mut t0 = 0.0;
     let mut xs = to_ovector(d, x0);
+    // Prepared once for the whole run (every segment, step and stage is at `p`).
+    let prepared = model.prepare(p);
     for &t1 in &cuts {
         let tripped = Cell::new(None);
         let sys = Plain {
-            model,
-            p,
+            prepared: &*prepared,
             input,
             u: RefCell::new(vec![0.0; model.info().nu()]),
             bounds: Some(bounds),

@@ -10,8 +10,11 @@
 //!   (64, column-major: `∂f_i/∂x_j` at index `i + 8 j`);
 //! - `time FILE CALLS REPEATS [rhs|jacobian]`: `REPEATS` timed batches of `CALLS` calls each
 //!   (after as many untimed warm-up batches as timed ones, at most 5), `rhs_ns M` and
-//!   `jacobian_ns M` = the median over batches of the batch time / `CALLS`, in ns per call; with
-//!   a last argument only that function (for instruction counts: `benches/casadi/callgrind.sh`).
+//!   `jacobian_ns M` = the median over batches of the batch time / `CALLS`, in ns per call, then
+//!   `rhs_prepared_ns M` and `jacobian_prepared_ns M` for the same calls through the model
+//!   prepared at the point's parameters (`Estm::prepare`, issue 16; prepared once, outside the
+//!   timing); with a last argument (`rhs`, `jacobian`, `rhs_prepared`, `jacobian_prepared`)
+//!   only that one (for instruction counts: `benches/casadi/callgrind.sh`).
 //!
 //! Build: `cargo build --release -p verify --example casadi_timing`.
 //! Its test (the point is the bench's point): `cargo test -p verify --example casadi_timing`.
@@ -151,7 +154,8 @@ fn time_ns<T>(calls: u64, repeats: usize, mut f: impl FnMut() -> T) -> f64 {
 }
 
 fn run(args: &[String]) -> Result<String, String> {
-    let usage = "usage: casadi_timing point | eval FILE | time FILE CALLS REPEATS [rhs|jacobian]";
+    let usage = "usage: casadi_timing point | eval FILE | time FILE CALLS REPEATS \
+                 [rhs|jacobian|rhs_prepared|jacobian_prepared]";
     match args {
         [cmd] if cmd == "point" => Ok(write_point(&bench_point()?)),
         [cmd, file] if cmd == "eval" => {
@@ -166,8 +170,17 @@ fn run(args: &[String]) -> Result<String, String> {
         }
         [cmd, file, calls, repeats, which @ ..] if cmd == "time" && which.len() <= 1 => {
             let which = which.first().map_or("both", String::as_str);
-            if !["both", "rhs", "jacobian"].contains(&which) {
-                return Err(format!("unknown function `{which}` (rhs or jacobian)"));
+            let fns = [
+                "both",
+                "rhs",
+                "jacobian",
+                "rhs_prepared",
+                "jacobian_prepared",
+            ];
+            if !fns.contains(&which) {
+                return Err(format!(
+                    "unknown function `{which}` (rhs, jacobian, rhs_prepared or jacobian_prepared)"
+                ));
             }
             let pt = read_point(Path::new(file))?;
             let calls: u64 = calls.parse().map_err(|e| format!("CALLS: {e}"))?;
@@ -176,18 +189,32 @@ fn run(args: &[String]) -> Result<String, String> {
                 return Err("CALLS and REPEATS must be positive".into());
             }
             let (x, u, p) = (pt.x, pt.u, pt.p);
+            let prepared = Estm::prepare(&p);
             let mut out = String::new();
-            if which != "jacobian" {
+            let on = |f: &str| which == "both" || which == f;
+            if on("rhs") {
                 let rhs = time_ns(calls, repeats, || {
                     Estm::rhs(black_box(&x), black_box(&u), black_box(&p))
                 });
                 out.push_str(&format!("rhs_ns {rhs:.2}\n"));
             }
-            if which != "rhs" {
+            if on("jacobian") {
                 let jac = time_ns(calls, repeats, || {
                     Estm::jacobian(black_box(&x), black_box(&u), black_box(&p))
                 });
                 out.push_str(&format!("jacobian_ns {jac:.2}\n"));
+            }
+            if on("rhs_prepared") {
+                let rhs = time_ns(calls, repeats, || {
+                    black_box(&prepared).rhs(black_box(&x), black_box(&u))
+                });
+                out.push_str(&format!("rhs_prepared_ns {rhs:.2}\n"));
+            }
+            if on("jacobian_prepared") {
+                let jac = time_ns(calls, repeats, || {
+                    black_box(&prepared).jacobian(black_box(&x), black_box(&u))
+                });
+                out.push_str(&format!("jacobian_prepared_ns {jac:.2}\n"));
             }
             Ok(out)
         }

@@ -140,6 +140,9 @@ pub(super) fn model_impl(cx: &Ctx<'_>) -> TokenStream {
                 out.copy_from_slice(#name::output_input_jacobian(&x, &u, &#params_ty::from_slice(p)).as_slice());
                 true
             }
+            fn prepare(&self, p: &[f64]) -> ::std::boxed::Box<dyn ::ctc_runtime::Prepared + '_> {
+                ::std::boxed::Box::new(#name::prepare(&#params_ty::from_slice(p)))
+            }
             fn param_derivatives(&self, p: &[f64], da: &mut [f64], db: &mut [f64]) -> bool {
                 #name::param_derivatives(&#params_ty::from_slice(p), da, db);
                 true

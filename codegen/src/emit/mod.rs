@@ -14,6 +14,7 @@ mod matrices;
 mod output_jacobian;
 mod outputs;
 mod params;
+mod prepared;
 mod rhs;
 mod sensitivity;
 pub(crate) mod walk;
@@ -221,7 +222,24 @@ impl Syntax for RustSyntax<'_> {
     fn finish(&mut self) -> Vec<TokenStream> {
         std::mem::take(&mut self.pending)
     }
+
+    fn scoped(&self) -> bool {
+        SCOPED_BRANCHES
+    }
+
+    fn block(&mut self, stmts: Vec<TokenStream>, value: TokenStream) -> TokenStream {
+        quote!(#(#stmts)* #value)
+    }
+
+    fn resume(&mut self, mut pending: Vec<TokenStream>) {
+        pending.append(&mut self.pending);
+        self.pending = pending;
+    }
 }
+
+/// Whether the Rust emitter writes the bindings used in one branch of a piecewise term inside
+/// that branch ([`walk::Syntax::scoped`]), so that they are evaluated only when it is taken.
+const SCOPED_BRANCHES: bool = false;
 
 /// One function body: bindings, then the given assembly of the root expressions.
 struct Body {
@@ -231,17 +249,78 @@ struct Body {
 }
 
 fn body(g: &Graph, names: &HashMap<SymId, Ident>, roots: &[ExprId]) -> Body {
+    body_staged(g, names, roots, None)
+}
+
+fn body_staged(
+    g: &Graph,
+    names: &HashMap<SymId, Ident>,
+    roots: &[ExprId],
+    stage: Option<walk::Stage<'_, TokenStream>>,
+) -> Body {
     let syntax = RustSyntax {
         names,
         pending: Vec::new(),
         partials: 0,
         temps: 0,
     };
-    let b = walk::body(g, roots, syntax);
+    let b = walk::body_staged(g, roots, syntax, stage);
     Body {
         lets: b.lets,
         roots: b.roots.into_iter().map(|c| c.text).collect(),
         used: b.used,
+    }
+}
+
+/// The parameter-only values of the bodies of a prepared model ([`prepared`]), collected while
+/// its functions are emitted: they live in the prepared model's array `__h`.
+#[derive(Default)]
+struct Staging {
+    /// Values so far (the next one's index in `__h`).
+    count: usize,
+    /// Blocks of `prepare` computing them from the parameters `p`.
+    prep: Vec<TokenStream>,
+}
+
+impl Staging {
+    /// The body of `roots` for a prepared model: its parameter-only subexpressions
+    /// ([`walk::parameter_only`]) become entries of `__h`, computed in `prepare` by a body keyed
+    /// to the plan of the unprepared one (so bitwise the values it computes), and the rest is
+    /// the unprepared body's operations on them.
+    fn body(&mut self, cx: &Ctx<'_>, roots: &[ExprId]) -> Body {
+        let g = cx.g;
+        let key = crate::cse::plan(g, roots);
+        let params: BTreeSet<SymId> = cx.l.params.iter().copied().collect();
+        let hoisted = walk::parameter_only(g, roots, &key, &|s| params.contains(&s));
+        let slot = |i: usize| {
+            let k = Literal::usize_unsuffixed(self.count + i);
+            quote!(__h[#k])
+        };
+        if !hoisted.is_empty() {
+            let vals = body_staged(
+                g,
+                &cx.names,
+                &hoisted,
+                Some(walk::Stage {
+                    key: &key,
+                    given: Vec::new(),
+                }),
+            );
+            let bind = cx.bind(&vals.used, false, false, false);
+            let lets = &vals.lets;
+            let sets = vals.roots.iter().enumerate().map(|(i, v)| {
+                let s = slot(i);
+                quote!(#s = #v;)
+            });
+            self.prep.push(quote!({ #bind #(#lets)* #(#sets)* }));
+        }
+        let given = hoisted
+            .iter()
+            .enumerate()
+            .map(|(i, &id)| (id, slot(i)))
+            .collect();
+        self.count += hoisted.len();
+        body_staged(g, &cx.names, roots, Some(walk::Stage { key: &key, given }))
     }
 }
 
@@ -392,15 +471,32 @@ impl<'a> Ctx<'a> {
         cols: &Literal,
         xu: bool,
     ) -> (TokenStream, TokenStream) {
+        self.matrix_fn_staged(entries, rows, cols, xu, None)
+    }
+
+    /// [`Ctx::matrix_fn`], for a prepared model when `staging` is given (a method of the
+    /// prepared type, with `p` and `__h` bound).
+    fn matrix_fn_staged(
+        &self,
+        entries: &[Vec<ExprId>],
+        rows: &Literal,
+        cols: &Literal,
+        xu: bool,
+        staging: Option<&mut Staging>,
+    ) -> (TokenStream, TokenStream) {
         let (g, l) = (self.g, self.l);
         let (roots, pos) = crate::emit::walk::nonzero_entries(g, entries);
-        let b = body(g, &self.names, &roots);
+        let staged = staging.is_some();
+        let b = match staging {
+            Some(st) => st.body(self, &roots),
+            None => body(g, &self.names, &roots),
+        };
         // Entries with derivative symbols (∂F/∂x of a state-dependent A) need ẋ = f(x, u).
         let needs_d = l.ders.iter().any(|s| b.used.contains(s));
-        let mut binds = if needs_d {
-            quote!(let __xd = Self::rhs(x, u, p);)
-        } else {
-            quote!()
+        let mut binds = match (needs_d, staged) {
+            (false, _) => quote!(),
+            (true, false) => quote!(let __xd = Self::rhs(x, u, p);),
+            (true, true) => quote!(let __xd = self.rhs(x, u);),
         };
         binds.extend(self.bind(&b.used, xu, xu, needs_d));
         let lets = &b.lets;
@@ -430,7 +526,19 @@ impl<'a> Ctx<'a> {
 
     /// The input bindings and the body of a function returning the vector `entries`.
     fn vector_fn(&self, entries: &[ExprId]) -> (TokenStream, TokenStream) {
-        let b = body(self.g, &self.names, entries);
+        self.vector_fn_staged(entries, None)
+    }
+
+    /// [`Ctx::vector_fn`], for a prepared model when `staging` is given.
+    fn vector_fn_staged(
+        &self,
+        entries: &[ExprId],
+        staging: Option<&mut Staging>,
+    ) -> (TokenStream, TokenStream) {
+        let b = match staging {
+            Some(st) => st.body(self, entries),
+            None => body(self.g, &self.names, entries),
+        };
         let binds = self.bind(&b.used, true, true, false);
         let lets = &b.lets;
         let vals = &b.roots;
@@ -489,6 +597,7 @@ pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
     let outputs = outputs::items(&cx);
     let output_jacobian = output_jacobian::items(&cx);
     let sensitivity = sensitivity::items(&cx);
+    let prepared = prepared::items(&cx);
     let model_impl = info::model_impl(&cx);
     quote! {
         #(#[doc = #model_doc_lines])*
@@ -508,6 +617,8 @@ pub fn emit(sys: &System, opts: &EmitOptions) -> TokenStream {
             #output_jacobian
             #sensitivity
         }
+
+        #prepared
 
         #model_impl
     }

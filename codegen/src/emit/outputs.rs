@@ -1,7 +1,7 @@
 //! The outputs: the eliminated unknowns, back-substituted in reverse elimination order, then
 //! the named `output`s (which may use the unknowns and `der(state)`), in source order.
 
-use super::{Ctx, body};
+use super::{Ctx, Staging, body};
 use proc_macro2::{Ident, TokenStream};
 use quote::quote;
 use std::collections::BTreeSet;
@@ -10,6 +10,23 @@ use std::collections::BTreeSet;
 pub(super) fn items(cx: &Ctx<'_>) -> TokenStream {
     let Ctx { ny, .. } = cx;
     let xup = cx.xup();
+    let outputs = outputs_body(cx, None);
+    let doc_y = " The outputs at the state `x` and input `u`: the eliminated unknowns in declaration \
+         order, then the named `output`s in source order.";
+    quote! {
+            #[doc = #doc_y]
+            pub fn outputs(
+                #xup
+            ) -> ::ctc_runtime::nalgebra::SVector<f64, #ny> {
+                #outputs
+            }
+    }
+}
+
+/// The body of `outputs` (of the prepared model, with `p` and `__h` bound, when `staging` is
+/// given).
+pub(super) fn outputs_body(cx: &Ctx<'_>, mut staging: Option<&mut Staging>) -> TokenStream {
+    let Ctx { ny, .. } = cx;
     let (sys, l, names) = (cx.sys, cx.l, &cx.names);
     let mut out_stmts = Vec::new();
     let mut out_used = BTreeSet::new();
@@ -20,7 +37,10 @@ pub(super) fn items(cx: &Ctx<'_>) -> TokenStream {
         .map(|e| (e.value, l.unknowns[e.unknown]));
     let named = l.outputs.iter().map(|o| (o.value, o.sym));
     for (value, sym) in unknowns.chain(named) {
-        let b = body(cx.g, names, &[value]);
+        let b = match staging.as_deref_mut() {
+            Some(st) => st.body(cx, &[value]),
+            None => body(cx.g, names, &[value]),
+        };
         out_used.extend(b.used.iter().copied());
         let id = &names[&sym];
         let lets = &b.lets;
@@ -42,22 +62,15 @@ pub(super) fn items(cx: &Ctx<'_>) -> TokenStream {
         .map(|s| &names[s])
         .collect();
     let needs_xd = l.ders.iter().any(|s| out_used.contains(s));
-    let xd_stmt = if needs_xd {
-        quote!(let __xd = Self::rhs(x, u, p);)
-    } else {
-        quote!()
+    let xd_stmt = match (needs_xd, staging.is_some()) {
+        (false, _) => quote!(),
+        (true, false) => quote!(let __xd = Self::rhs(x, u, p);),
+        (true, true) => quote!(let __xd = self.rhs(x, u);),
     };
-    let doc_y = " The outputs at the state `x` and input `u`: the eliminated unknowns in declaration \
-         order, then the named `output`s in source order.";
     quote! {
-            #[doc = #doc_y]
-            pub fn outputs(
-                #xup
-            ) -> ::ctc_runtime::nalgebra::SVector<f64, #ny> {
-                #xd_stmt
-                #y_bind
-                #(#out_stmts)*
-                ::ctc_runtime::nalgebra::SVector::<f64, #ny>::from([#(#y_idents),*])
-            }
+        #xd_stmt
+        #y_bind
+        #(#out_stmts)*
+        ::ctc_runtime::nalgebra::SVector::<f64, #ny>::from([#(#y_idents),*])
     }
 }

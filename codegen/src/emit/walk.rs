@@ -9,6 +9,59 @@ use crate::cse::{self, Plan};
 use crate::expr::{ExprId, Func, Graph, Node, SymId};
 use std::collections::{BTreeSet, HashMap};
 
+/// The nodes of `roots` that depend on the parameters only (`is_param` of every symbol they
+/// read) and are worth computing once per parameter set: the largest such subexpressions, not
+/// numbers, symbols or negated symbols, in increasing id. A negative power that `key` (the
+/// plan of the unstaged body) does not bind is written as a denominator of its product, not as
+/// a value, so it is not one of them (its base may be).
+pub(crate) fn parameter_only(
+    g: &Graph,
+    roots: &[ExprId],
+    key: &Plan,
+    is_param: &dyn Fn(SymId) -> bool,
+) -> Vec<ExprId> {
+    let Some(max) = roots.iter().max() else {
+        return Vec::new();
+    };
+    let len = max.index() + 1;
+    // Children have smaller ids than their parents (hash-consing interns bottom-up).
+    let mut pure = vec![false; len];
+    for i in 0..len {
+        let id = ExprId::from_index(i);
+        pure[i] = match g.node(id) {
+            Node::Num(_) => true,
+            Node::Sym(s) => is_param(*s),
+            _ => g.children(id).iter().all(|c| pure[c.index()]),
+        };
+    }
+    let leaf = |id: ExprId| match g.node(id) {
+        Node::Num(_) | Node::Sym(_) => true,
+        Node::Mul(fs) => {
+            fs.len() == 2 && g.is_num(fs[0], -1.0) && matches!(g.node(fs[1]), Node::Sym(_))
+        }
+        _ => false,
+    };
+    let denominator = |id: ExprId| {
+        matches!(g.node(id), Node::Pow(_, e) if g.as_num(*e).is_some_and(|k| k < 0.0))
+            && !key.is_bound(id)
+    };
+    let mut seen = vec![false; len];
+    let mut stack: Vec<ExprId> = roots.to_vec();
+    let mut out = Vec::new();
+    while let Some(id) = stack.pop() {
+        if std::mem::replace(&mut seen[id.index()], true) {
+            continue;
+        }
+        if pure[id.index()] && !leaf(id) && !denominator(id) {
+            out.push(id);
+            continue;
+        }
+        stack.extend(g.children(id).iter().copied());
+    }
+    out.sort();
+    out
+}
+
 /// Precedence of an emitted expression, for minimal parentheses (the same ladder in Rust and
 /// in C).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -83,6 +136,97 @@ pub(crate) trait Syntax {
     fn bind(&mut self, value: Self::Text) -> (Self::Text, Vec<Self::Stmt>);
     /// Statements still to write after the roots (partial results the roots need).
     fn finish(&mut self) -> Vec<Self::Stmt>;
+    /// Whether a branch of a conditional may hold statements ([`Syntax::block`]): then every
+    /// binding whose uses all lie in one branch is written in that branch, and evaluated only
+    /// when it is taken. `false` (the default): every binding comes first.
+    fn scoped(&self) -> bool {
+        false
+    }
+    /// A branch of a conditional that first runs `stmts` (only called when
+    /// [`Syntax::scoped`]).
+    fn block(&mut self, stmts: Vec<Self::Stmt>, value: Self::Text) -> Self::Text {
+        debug_assert!(stmts.is_empty(), "a syntax without blocks");
+        value
+    }
+    /// Puts back statements taken with [`Syntax::finish`] (partial results of the expression
+    /// a branch interrupted).
+    fn resume(&mut self, pending: Vec<Self::Stmt>) {
+        debug_assert!(pending.is_empty(), "a syntax without blocks");
+    }
+}
+
+/// A branch of a conditional: the switch node and which branch (0 positive, 1 negative,
+/// 2 its own zero value).
+type Branch = (ExprId, u8);
+
+/// The innermost branch scope of every bound node of `plan` that lies inside a branch: the
+/// longest common prefix of the scopes of its uses, where a use in a branch slot of a switch
+/// (the zero slot counted as the branch it equals) is in the switch's scope plus that branch.
+/// Nodes with `given` values have no uses of their own children.
+fn scopes(
+    g: &Graph,
+    roots: &[ExprId],
+    plan: &Plan,
+    given: &dyn Fn(ExprId) -> bool,
+) -> HashMap<ExprId, Vec<Branch>> {
+    let Some(max) = roots.iter().max() else {
+        return HashMap::new();
+    };
+    let len = max.index() + 1;
+    let mut scope: Vec<Option<Vec<Branch>>> = vec![None; len];
+    fn merge(slot: &mut Option<Vec<Branch>>, t: Vec<Branch>) {
+        *slot = Some(match slot.take() {
+            None => t,
+            Some(old) => old
+                .iter()
+                .zip(&t)
+                .take_while(|(a, b)| a == b)
+                .map(|(a, _)| *a)
+                .collect(),
+        });
+    }
+    for &r in roots {
+        merge(&mut scope[r.index()], Vec::new());
+    }
+    for i in (0..len).rev() {
+        let id = ExprId::from_index(i);
+        let Some(s) = scope[i].clone() else { continue };
+        if given(id) {
+            continue;
+        }
+        let inner = |b: u8| {
+            let mut t = s.clone();
+            t.push((id, b));
+            t
+        };
+        match g.node(id) {
+            Node::Switch { c, pos, zero, neg } => {
+                merge(&mut scope[c.index()], s.clone());
+                merge(&mut scope[pos.index()], inner(0));
+                merge(&mut scope[neg.index()], inner(1));
+                let z = if zero == pos {
+                    0
+                } else if zero == neg {
+                    1
+                } else {
+                    2
+                };
+                merge(&mut scope[zero.index()], inner(z));
+            }
+            _ => {
+                for c in g.children(id) {
+                    merge(&mut scope[c.index()], s.clone());
+                }
+            }
+        }
+    }
+    plan.bound
+        .iter()
+        .filter_map(|&id| match &scope[id.index()] {
+            Some(s) if !s.is_empty() => Some((id, s.clone())),
+            _ => None,
+        })
+        .collect()
 }
 
 /// The entries of a matrix that are not the number 0 (the ones an emitter writes), with their
@@ -130,7 +274,51 @@ pub(crate) struct Body<S: Syntax> {
 
 /// Emits the code of `roots` in the syntax `syntax`.
 pub(crate) fn body<S: Syntax>(g: &Graph, roots: &[ExprId], syntax: S) -> Body<S> {
-    let mut w = Walk::new(g, roots, syntax);
+    body_staged(g, roots, syntax, None)
+}
+
+/// How a staged body (a function of a prepared model) relates to the unstaged one.
+pub(crate) struct Stage<'p, T> {
+    /// The plan of the unstaged body of the same roots ([`cse::plan`]): it decides the order of
+    /// the factors of every product and which negative powers are written as denominators,
+    /// which are the only choices of the walk that change rounding, so the staged body
+    /// performs the unstaged body's operations on the same operands.
+    pub key: &'p Plan,
+    /// Nodes whose values were computed beforehand (by a body of them keyed to the same plan),
+    /// with the text that reads each.
+    pub given: Vec<(ExprId, T)>,
+}
+
+/// [`body`] with a [`Stage`]: the given nodes are read by their texts, every other node is
+/// evaluated as the unstaged body of `stage.key` evaluates it. With `given` empty and `roots`
+/// some nodes of that body, it computes their values (bitwise the unstaged ones); with `given`
+/// those values, it computes the rest.
+pub(crate) fn body_staged<S: Syntax>(
+    g: &Graph,
+    roots: &[ExprId],
+    syntax: S,
+    stage: Option<Stage<'_, S::Text>>,
+) -> Body<S> {
+    let mut w = match stage {
+        None => Walk::new(g, roots, syntax),
+        Some(st) => {
+            let given: HashMap<ExprId, S::Text> = st.given.into_iter().collect();
+            let plan = cse::plan_with(g, roots, &|id| given.contains_key(&id), Some(st.key));
+            let mut w = Walk {
+                g,
+                plan,
+                temps: given,
+                used: BTreeSet::new(),
+                syntax,
+                key: Some(st.key.clone()),
+                by_scope: HashMap::new(),
+                cur: Vec::new(),
+                branched: Default::default(),
+            };
+            w.place(roots);
+            w
+        }
+    };
     let mut lets = w.bindings();
     let roots = roots.iter().map(|&r| w.expr(r)).collect();
     lets.append(&mut w.syntax.finish());
@@ -149,17 +337,85 @@ struct Walk<'a, S: Syntax> {
     temps: HashMap<ExprId, S::Text>,
     used: BTreeSet<SymId>,
     syntax: S,
+    /// The plan deciding factor order and denominators (a staged body's [`Stage::key`]);
+    /// `None`: the walk's own plan.
+    key: Option<Plan>,
+    /// The bindings that belong in a branch ([`scopes`]), by branch scope, in id order (empty
+    /// unless the syntax is [`Syntax::scoped`]).
+    by_scope: HashMap<Vec<Branch>, Vec<ExprId>>,
+    /// The branch scope being written.
+    cur: Vec<Branch>,
+    /// The bindings of `by_scope`.
+    branched: std::collections::HashSet<ExprId>,
 }
 
 impl<'a, S: Syntax> Walk<'a, S> {
     fn new(g: &'a Graph, roots: &[ExprId], syntax: S) -> Self {
-        Self {
+        let mut w = Self {
             g,
             plan: cse::plan(g, roots),
             temps: HashMap::new(),
             used: BTreeSet::new(),
             syntax,
+            key: None,
+            by_scope: HashMap::new(),
+            cur: Vec::new(),
+            branched: Default::default(),
+        };
+        w.place(roots);
+        w
+    }
+
+    /// Groups the bindings that belong in a branch by their scope (when the syntax has blocks).
+    fn place(&mut self, roots: &[ExprId]) {
+        if !self.syntax.scoped() {
+            return;
         }
+        let temps = &self.temps;
+        let sc = scopes(self.g, roots, &self.plan, &|id| temps.contains_key(&id));
+        for &id in &self.plan.bound {
+            if let Some(s) = sc.get(&id) {
+                self.by_scope.entry(s.clone()).or_default().push(id);
+                self.branched.insert(id);
+            }
+        }
+    }
+
+    /// The expression of branch `b` of switch `sw`, `e`, with the bindings that belong in it
+    /// written first (as a block) when the syntax has blocks.
+    fn branch(&mut self, sw: ExprId, b: u8, e: ExprId) -> Code<S::Text> {
+        if !self.syntax.scoped() {
+            return self.expr(e);
+        }
+        let mut key = self.cur.clone();
+        key.push((sw, b));
+        let ids = self.by_scope.remove(&key).unwrap_or_default();
+        let saved = self.syntax.finish();
+        let outer = std::mem::replace(&mut self.cur, key);
+        let mut stmts = Vec::new();
+        for id in ids {
+            let code = self.node(id).text;
+            let (name, mut st) = self.syntax.bind(code);
+            stmts.append(&mut st);
+            self.temps.insert(id, name);
+        }
+        let v = self.expr(e);
+        stmts.append(&mut self.syntax.finish());
+        self.cur = outer;
+        self.syntax.resume(saved);
+        if stmts.is_empty() {
+            v
+        } else {
+            Code {
+                text: self.syntax.block(stmts, v.text),
+                prec: Prec::Cond,
+            }
+        }
+    }
+
+    /// Whether the keying plan binds `id` (the unstaged walk's "`id` is a temporary").
+    fn key_bound(&self, id: ExprId) -> bool {
+        self.key.as_ref().unwrap_or(&self.plan).is_bound(id)
     }
 
     /// The bindings of shared subexpressions, in order.
@@ -167,6 +423,9 @@ impl<'a, S: Syntax> Walk<'a, S> {
         let bound = self.plan.bound.clone();
         let mut out = Vec::with_capacity(bound.len());
         for id in bound {
+            if self.branched.contains(&id) {
+                continue;
+            }
             let code = self.node(id).text;
             let (name, mut stmts) = self.syntax.bind(code);
             out.append(&mut stmts);
@@ -238,14 +497,14 @@ impl<'a, S: Syntax> Walk<'a, S> {
             }
             Node::Switch { c, pos, zero, neg } => {
                 let cc = self.expr(*c);
-                let p = self.expr(*pos);
-                let n = self.expr(*neg);
+                let p = self.branch(id, 0, *pos);
+                let n = self.branch(id, 1, *neg);
                 let z = if zero == pos {
                     AtZero::Pos
                 } else if zero == neg {
                     AtZero::Neg
                 } else {
-                    AtZero::Own(self.expr(*zero))
+                    AtZero::Own(self.branch(id, 2, *zero))
                 };
                 Code {
                     text: self.syntax.switch(cc, p, n, z),
@@ -298,19 +557,22 @@ impl<'a, S: Syntax> Walk<'a, S> {
         // Display order: symbols in declaration order (parameters, states, derivatives,
         // inputs, unknowns — the order they were interned), then temporaries, then the rest.
         let mut fs = fs.to_vec();
+        // (Bound: by the keying plan, the same as "a temporary" in an unstaged walk.)
         fs.sort_by_key(|&f| {
             let base = match g.node(f) {
                 Node::Pow(b, e) if g.as_num(*e).is_some_and(|k| k < 0.0) => *b,
                 _ => f,
             };
-            match (g.node(base), self.temps.get(&base)) {
-                (Node::Sym(s), _) => (0, s.0 as usize),
-                (_, Some(_)) => (1, base.index()),
+            match g.node(base) {
+                Node::Sym(s) => (0, s.0 as usize),
+                _ if self.key_bound(base) => (1, base.index()),
                 _ => (2, base.index()),
             }
         });
         for &f in &fs {
-            if !self.temps.contains_key(&f)
+            // A negative power is a denominator unless it is a temporary (of the keying plan;
+            // while its own binding is written it is not one yet).
+            if !(self.key_bound(f) && self.temps.contains_key(&f))
                 && let Node::Pow(b, e) = g.node(f)
                 && let Some(k) = g.as_num(*e)
                 && k < 0.0
