@@ -1507,87 +1507,89 @@ impl EstmLagrange {
         let __t0 = 1.0 / _is;
         let __t1 = _w1 * _phi1_dot;
         let __t2 = _w1 * _d1r_B * _phi1_dot;
-        let __t3 = __t2.atan();
-        let __t4 = __t2 - __t3;
-        let __t5 = _d1r_D * (_d1r_C * (__t2 - _d1r_R * __t4 + _d1r_K * __t3).atan()).sin()
-            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t4) * __t4.abs().powf(_d1r_H);
-        let __t6 = _w1 * _d1c_B * _phi1_dot;
-        let __t7 = __t6.atan();
-        let __t8 = __t6 - __t7;
-        let __t9 = -_w1 * _phi1_dot;
-        let __t10 = -_w1 * _d1r_B * _phi1_dot;
-        let __t11 = __t10.atan();
-        let __t12 = __t10 - __t11;
-        let __t13 = _d1r_D
-            * (_d1r_C * (__t10 + _d1r_R * (__t2 + __t11) + _d1r_K * __t11).atan()).sin()
-            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t12) * __t12.abs().powf(_d1r_H);
-        let __t14 = -_w1 * _d1c_B * _phi1_dot;
-        let __t15 = __t14.atan();
-        let __t16 = __t14 - __t15;
-        let __t17 = _w2 * _phi2_dot;
-        let __t18 = _w2 * _d2r_B * _phi2_dot;
-        let __t19 = __t18.atan();
-        let __t20 = __t18 - __t19;
-        let __t21 = _d2r_D * (_d2r_C * (__t18 - _d2r_R * __t20 + _d2r_K * __t19).atan()).sin()
-            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t20) * __t20.abs().powf(_d2r_H);
-        let __t22 = _w2 * _d2c_B * _phi2_dot;
-        let __t23 = __t22.atan();
-        let __t24 = __t22 - __t23;
-        let __t25 = -_w2 * _phi2_dot;
-        let __t26 = -_w2 * _d2r_B * _phi2_dot;
-        let __t27 = __t26.atan();
-        let __t28 = __t26 - __t27;
-        let __t29 = _d2r_D
-            * (_d2r_C * (__t26 + _d2r_R * (__t18 + __t27) + _d2r_K * __t27).atan()).sin()
-            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t28) * __t28.abs().powf(_d2r_H);
-        let __t30 = -_w2 * _d2c_B * _phi2_dot;
-        let __t31 = __t30.atan();
-        let __t32 = __t30 - __t31;
-        let __t33 = _phi1.sin();
-        let __t34 = _phi1.cos();
-        let __t35 = _Y_dot - _h1 * _phi1_dot * __t34;
-        let __t36 = _phi1_dot.powi(2);
-        let __t37 = _h1.powi(2);
-        let __t38 = _lh1 + _lh2;
-        let __t39 = _phi2.sin();
-        let __t40 = _phi2.cos();
-        let __t41 = _Y_dot - _psi_dot * __t38 + _lh2 * _theta_h_dot - _h2 * _phi2_dot * __t40;
-        let __t42 = _phi2_dot.powi(2);
-        let __t43 = _h2.powi(2);
+        let __t3 = _w1 * _d1c_B * _phi1_dot;
+        let __t4 = -_w1 * _phi1_dot;
+        let __t5 = _w2 * _phi2_dot;
+        let __t6 = _w2 * _d2r_B * _phi2_dot;
+        let __t7 = _w2 * _d2c_B * _phi2_dot;
+        let __t8 = -_w2 * _phi2_dot;
+        let __t9 = _phi1.sin();
+        let __t10 = _phi1.cos();
+        let __t11 = _Y_dot - _h1 * _phi1_dot * __t10;
+        let __t12 = _phi1_dot.powi(2);
+        let __t13 = _h1.powi(2);
+        let __t14 = _lh1 + _lh2;
+        let __t15 = _phi2.sin();
+        let __t16 = _phi2.cos();
+        let __t17 = _Y_dot - _psi_dot * __t14 + _lh2 * _theta_h_dot - _h2 * _phi2_dot * __t16;
+        let __t18 = _phi2_dot.powi(2);
+        let __t19 = _h2.powi(2);
         ::ctc_runtime::nalgebra::SVector::<f64, 9>::from([
-            _Cf1 * __t0 * _delta_H - _ms1 * _h1 * __t33 * __t36 - _ms2 * _h2 * __t39 * __t42,
+            _Cf1 * __t0 * _delta_H - _ms1 * _h1 * __t9 * __t12 - _ms2 * _h2 * __t15 * __t18,
             0.0,
-            _ms2 * _h2 * __t38 * __t39 * __t42 + _lf1 * _Cf1 * __t0 * _delta_H,
+            _ms2 * _h2 * __t14 * __t15 * __t18 + _lf1 * _Cf1 * __t0 * _delta_H,
             0.0,
-            -_ms2 * _lh2 * _h2 * __t39 * __t42,
+            -_ms2 * _lh2 * _h2 * __t15 * __t18,
             0.0,
             -_w1 * ((if __t1 >= 0.0 {
-                __t5
+                let __t20 = __t2.atan();
+                let __t21 = __t2 - __t20;
+                let __t22 = _d1r_D
+                    * (_d1r_C * (__t2 - _d1r_R * __t21 + _d1r_K * __t20).atan()).sin()
+                    + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t21) * __t21.abs().powf(_d1r_H);
+                __t22
             } else {
-                _d1c_D * (_d1c_C * (__t6 - _d1c_R * __t8 + _d1c_K * __t7).atan()).sin()
-                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t8) * __t8.abs().powf(_d1c_H)
-            }) - (if __t9 >= 0.0 {
-                __t13
+                let __t23 = __t3.atan();
+                let __t24 = __t3 - __t23;
+                _d1c_D * (_d1c_C * (__t3 - _d1c_R * __t24 + _d1c_K * __t23).atan()).sin()
+                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t24) * __t24.abs().powf(_d1c_H)
+            }) - (if __t4 >= 0.0 {
+                let __t25 = -_w1 * _d1r_B * _phi1_dot;
+                let __t26 = __t25.atan();
+                let __t27 = __t25 - __t26;
+                let __t28 = _d1r_D
+                    * (_d1r_C * (__t25 + _d1r_R * (__t2 + __t26) + _d1r_K * __t26).atan()).sin()
+                    + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t27) * __t27.abs().powf(_d1r_H);
+                __t28
             } else {
-                _d1c_D * (_d1c_C * (__t14 + _d1c_R * (__t6 + __t15) + _d1c_K * __t15).atan()).sin()
-                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t16) * __t16.abs().powf(_d1c_H)
-            })) + _ms1 * (__t33 * __t34 * __t36 * __t37 + _h1 * _phi1_dot * __t33 * __t35)
-                - _ms1 * _phi1_dot * (_phi1_dot * __t33 * __t34 * __t37 + _h1 * __t33 * __t35)
-                + 9.81 * _ms1 * _h1 * __t33,
+                let __t29 = -_w1 * _d1c_B * _phi1_dot;
+                let __t30 = __t29.atan();
+                let __t31 = __t29 - __t30;
+                _d1c_D * (_d1c_C * (__t29 + _d1c_R * (__t3 + __t30) + _d1c_K * __t30).atan()).sin()
+                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t31) * __t31.abs().powf(_d1c_H)
+            })) + _ms1 * (__t9 * __t10 * __t12 * __t13 + _h1 * _phi1_dot * __t9 * __t11)
+                - _ms1 * _phi1_dot * (_phi1_dot * __t9 * __t10 * __t13 + _h1 * __t9 * __t11)
+                + 9.81 * _ms1 * _h1 * __t9,
             0.0,
-            -_w2 * ((if __t17 >= 0.0 {
-                __t21
+            -_w2 * ((if __t5 >= 0.0 {
+                let __t32 = __t6.atan();
+                let __t33 = __t6 - __t32;
+                let __t34 = _d2r_D
+                    * (_d2r_C * (__t6 - _d2r_R * __t33 + _d2r_K * __t32).atan()).sin()
+                    + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t33) * __t33.abs().powf(_d2r_H);
+                __t34
             } else {
-                _d2c_D * (_d2c_C * (__t22 - _d2c_R * __t24 + _d2c_K * __t23).atan()).sin()
-                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t24) * __t24.abs().powf(_d2c_H)
-            }) - (if __t25 >= 0.0 {
-                __t29
+                let __t35 = __t7.atan();
+                let __t36 = __t7 - __t35;
+                _d2c_D * (_d2c_C * (__t7 - _d2c_R * __t36 + _d2c_K * __t35).atan()).sin()
+                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t36) * __t36.abs().powf(_d2c_H)
+            }) - (if __t8 >= 0.0 {
+                let __t37 = -_w2 * _d2r_B * _phi2_dot;
+                let __t38 = __t37.atan();
+                let __t39 = __t37 - __t38;
+                let __t40 = _d2r_D
+                    * (_d2r_C * (__t37 + _d2r_R * (__t6 + __t38) + _d2r_K * __t38).atan()).sin()
+                    + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t39) * __t39.abs().powf(_d2r_H);
+                __t40
             } else {
-                _d2c_D * (_d2c_C * (__t30 + _d2c_R * (__t22 + __t31) + _d2c_K * __t31).atan()).sin()
-                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t32) * __t32.abs().powf(_d2c_H)
-            })) + _ms2 * (__t39 * __t40 * __t42 * __t43 + _h2 * _phi2_dot * __t39 * __t41)
-                - _ms2 * _phi2_dot * (_phi2_dot * __t39 * __t40 * __t43 + _h2 * __t39 * __t41)
-                + 9.81 * _ms2 * _h2 * __t39,
+                let __t41 = -_w2 * _d2c_B * _phi2_dot;
+                let __t42 = __t41.atan();
+                let __t43 = __t41 - __t42;
+                _d2c_D * (_d2c_C * (__t41 + _d2c_R * (__t7 + __t42) + _d2c_K * __t42).atan()).sin()
+                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t43) * __t43.abs().powf(_d2c_H)
+            })) + _ms2 * (__t15 * __t16 * __t18 * __t19 + _h2 * _phi2_dot * __t15 * __t17)
+                - _ms2 * _phi2_dot * (_phi2_dot * __t15 * __t16 * __t19 + _h2 * __t15 * __t17)
+                + 9.81 * _ms2 * _h2 * __t15,
         ])
     }
     /// The residual `R(x, u; p) = B x − V`, so that `A ẋ + R = 0`.
@@ -1676,62 +1678,32 @@ impl EstmLagrange {
         let __t8 = _theta_h + __t6 - _lr2 * __t3 * __t2 - _er2 * _phi2;
         let __t9 = _w1 * _phi1_dot;
         let __t10 = _w1 * _d1r_B * _phi1_dot;
-        let __t11 = __t10.atan();
-        let __t12 = __t10 - __t11;
-        let __t13 = _d1r_D * (_d1r_C * (__t10 - _d1r_R * __t12 + _d1r_K * __t11).atan()).sin()
-            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t12) * __t12.abs().powf(_d1r_H);
-        let __t14 = _w1 * _d1c_B * _phi1_dot;
-        let __t15 = __t14.atan();
-        let __t16 = __t14 - __t15;
-        let __t17 = -_w1 * _phi1_dot;
-        let __t18 = -_w1 * _d1r_B * _phi1_dot;
-        let __t19 = __t18.atan();
-        let __t20 = __t18 - __t19;
-        let __t21 = _d1r_D
-            * (_d1r_C * (__t18 + _d1r_R * (__t10 + __t19) + _d1r_K * __t19).atan()).sin()
-            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t20) * __t20.abs().powf(_d1r_H);
-        let __t22 = -_w1 * _d1c_B * _phi1_dot;
-        let __t23 = __t22.atan();
-        let __t24 = __t22 - __t23;
-        let __t25 = _w2 * _phi2_dot;
-        let __t26 = _w2 * _d2r_B * _phi2_dot;
-        let __t27 = __t26.atan();
-        let __t28 = __t26 - __t27;
-        let __t29 = _d2r_D * (_d2r_C * (__t26 - _d2r_R * __t28 + _d2r_K * __t27).atan()).sin()
-            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t28) * __t28.abs().powf(_d2r_H);
-        let __t30 = _w2 * _d2c_B * _phi2_dot;
-        let __t31 = __t30.atan();
-        let __t32 = __t30 - __t31;
-        let __t33 = -_w2 * _phi2_dot;
-        let __t34 = -_w2 * _d2r_B * _phi2_dot;
-        let __t35 = __t34.atan();
-        let __t36 = __t34 - __t35;
-        let __t37 = _d2r_D
-            * (_d2r_C * (__t34 + _d2r_R * (__t26 + __t35) + _d2r_K * __t35).atan()).sin()
-            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t36) * __t36.abs().powf(_d2r_H);
-        let __t38 = -_w2 * _d2c_B * _phi2_dot;
-        let __t39 = __t38.atan();
-        let __t40 = __t38 - __t39;
-        let __t41 = _phi1.sin();
-        let __t42 = _phi1.cos();
-        let __t43 = _Y_dot - _h1 * _phi1_dot * __t42;
-        let __t44 = _phi1_dot.powi(2);
-        let __t45 = _h1.powi(2);
-        let __t46 = _lh1 + _lh2;
-        let __t47 = _phi2.sin();
-        let __t48 = _phi2.cos();
-        let __t49 = _Y_dot - _psi_dot * __t46 + _lh2 * _theta_h_dot - _h2 * _phi2_dot * __t48;
-        let __t50 = _phi2_dot.powi(2);
-        let __t51 = _h2.powi(2);
+        let __t11 = _w1 * _d1c_B * _phi1_dot;
+        let __t12 = -_w1 * _phi1_dot;
+        let __t13 = _w2 * _phi2_dot;
+        let __t14 = _w2 * _d2r_B * _phi2_dot;
+        let __t15 = _w2 * _d2c_B * _phi2_dot;
+        let __t16 = -_w2 * _phi2_dot;
+        let __t17 = _phi1.sin();
+        let __t18 = _phi1.cos();
+        let __t19 = _Y_dot - _h1 * _phi1_dot * __t18;
+        let __t20 = _phi1_dot.powi(2);
+        let __t21 = _h1.powi(2);
+        let __t22 = _lh1 + _lh2;
+        let __t23 = _phi2.sin();
+        let __t24 = _phi2.cos();
+        let __t25 = _Y_dot - _psi_dot * __t22 + _lh2 * _theta_h_dot - _h2 * _phi2_dot * __t24;
+        let __t26 = _phi2_dot.powi(2);
+        let __t27 = _h2.powi(2);
         ::ctc_runtime::nalgebra::SVector::<f64, 9>::from([
             _Cr1 * __t5
                 + _Cf2 * __t7
                 + _Cr2 * __t8
-                + _ms1 * _h1 * __t41 * __t44
-                + _ms2 * _h2 * __t47 * __t50
+                + _ms1 * _h1 * __t17 * __t20
+                + _ms2 * _h2 * __t23 * __t26
                 - _Cf1 * __t4,
             -_psi_dot,
-            -_ms2 * _h2 * __t46 * __t47 * __t50
+            -_ms2 * _h2 * __t22 * __t23 * __t26
                 - _lf1 * _Cf1 * __t4
                 - _lr1 * _Cr1 * __t5
                 - _Cf2 * __t7 * (_lh1 + _lh2 - _lf2)
@@ -1739,37 +1711,69 @@ impl EstmLagrange {
             -_theta_h_dot,
             _Cf2 * __t7 * (_lh2 - _lf2)
                 + _Cr2 * __t8 * (_lh2 + _lr2)
-                + _ms2 * _lh2 * _h2 * __t47 * __t50,
+                + _ms2 * _lh2 * _h2 * __t23 * __t26,
             -_phi1_dot,
             _w1 * ((if __t9 >= 0.0 {
-                __t13
+                let __t28 = __t10.atan();
+                let __t29 = __t10 - __t28;
+                let __t30 = _d1r_D
+                    * (_d1r_C * (__t10 - _d1r_R * __t29 + _d1r_K * __t28).atan()).sin()
+                    + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t29) * __t29.abs().powf(_d1r_H);
+                __t30
             } else {
-                _d1c_D * (_d1c_C * (__t14 - _d1c_R * __t16 + _d1c_K * __t15).atan()).sin()
-                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t16) * __t16.abs().powf(_d1c_H)
-            }) - (if __t17 >= 0.0 {
-                __t21
+                let __t31 = __t11.atan();
+                let __t32 = __t11 - __t31;
+                _d1c_D * (_d1c_C * (__t11 - _d1c_R * __t32 + _d1c_K * __t31).atan()).sin()
+                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t32) * __t32.abs().powf(_d1c_H)
+            }) - (if __t12 >= 0.0 {
+                let __t33 = -_w1 * _d1r_B * _phi1_dot;
+                let __t34 = __t33.atan();
+                let __t35 = __t33 - __t34;
+                let __t36 = _d1r_D
+                    * (_d1r_C * (__t33 + _d1r_R * (__t10 + __t34) + _d1r_K * __t34).atan()).sin()
+                    + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t35) * __t35.abs().powf(_d1r_H);
+                __t36
             } else {
-                _d1c_D * (_d1c_C * (__t22 + _d1c_R * (__t14 + __t23) + _d1c_K * __t23).atan()).sin()
-                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t24) * __t24.abs().powf(_d1c_H)
-            })) + _ms1 * _phi1_dot * (_phi1_dot * __t41 * __t42 * __t45 + _h1 * __t41 * __t43)
-                - 9.81 * _ms1 * _h1 * __t41
+                let __t37 = -_w1 * _d1c_B * _phi1_dot;
+                let __t38 = __t37.atan();
+                let __t39 = __t37 - __t38;
+                _d1c_D * (_d1c_C * (__t37 + _d1c_R * (__t11 + __t38) + _d1c_K * __t38).atan()).sin()
+                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t39) * __t39.abs().powf(_d1c_H)
+            })) + _ms1 * _phi1_dot * (_phi1_dot * __t17 * __t18 * __t21 + _h1 * __t17 * __t19)
+                - 9.81 * _ms1 * _h1 * __t17
                 + _c1 * _phi1 * _w1.powi(2)
-                - _ms1 * (__t41 * __t42 * __t44 * __t45 + _h1 * _phi1_dot * __t41 * __t43),
+                - _ms1 * (__t17 * __t18 * __t20 * __t21 + _h1 * _phi1_dot * __t17 * __t19),
             -_phi2_dot,
-            _w2 * ((if __t25 >= 0.0 {
-                __t29
+            _w2 * ((if __t13 >= 0.0 {
+                let __t40 = __t14.atan();
+                let __t41 = __t14 - __t40;
+                let __t42 = _d2r_D
+                    * (_d2r_C * (__t14 - _d2r_R * __t41 + _d2r_K * __t40).atan()).sin()
+                    + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t41) * __t41.abs().powf(_d2r_H);
+                __t42
             } else {
-                _d2c_D * (_d2c_C * (__t30 - _d2c_R * __t32 + _d2c_K * __t31).atan()).sin()
-                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t32) * __t32.abs().powf(_d2c_H)
-            }) - (if __t33 >= 0.0 {
-                __t37
+                let __t43 = __t15.atan();
+                let __t44 = __t15 - __t43;
+                _d2c_D * (_d2c_C * (__t15 - _d2c_R * __t44 + _d2c_K * __t43).atan()).sin()
+                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t44) * __t44.abs().powf(_d2c_H)
+            }) - (if __t16 >= 0.0 {
+                let __t45 = -_w2 * _d2r_B * _phi2_dot;
+                let __t46 = __t45.atan();
+                let __t47 = __t45 - __t46;
+                let __t48 = _d2r_D
+                    * (_d2r_C * (__t45 + _d2r_R * (__t14 + __t46) + _d2r_K * __t46).atan()).sin()
+                    + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t47) * __t47.abs().powf(_d2r_H);
+                __t48
             } else {
-                _d2c_D * (_d2c_C * (__t38 + _d2c_R * (__t30 + __t39) + _d2c_K * __t39).atan()).sin()
-                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t40) * __t40.abs().powf(_d2c_H)
-            })) + _ms2 * _phi2_dot * (_phi2_dot * __t47 * __t48 * __t51 + _h2 * __t47 * __t49)
-                - 9.81 * _ms2 * _h2 * __t47
+                let __t49 = -_w2 * _d2c_B * _phi2_dot;
+                let __t50 = __t49.atan();
+                let __t51 = __t49 - __t50;
+                _d2c_D * (_d2c_C * (__t49 + _d2c_R * (__t15 + __t50) + _d2c_K * __t50).atan()).sin()
+                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t51) * __t51.abs().powf(_d2c_H)
+            })) + _ms2 * _phi2_dot * (_phi2_dot * __t23 * __t24 * __t27 + _h2 * __t23 * __t25)
+                - 9.81 * _ms2 * _h2 * __t23
                 + _c2 * _phi2 * _w2.powi(2)
-                - _ms2 * (__t47 * __t48 * __t50 * __t51 + _h2 * _phi2_dot * __t47 * __t49),
+                - _ms2 * (__t23 * __t24 * __t26 * __t27 + _h2 * _phi2_dot * __t23 * __t25),
         ])
     }
     /// The right-hand side `ẋ = f(x, u; p) = −A⁻¹ R(x, u; p)`; NaN if `A` is singular.
@@ -2855,95 +2859,97 @@ impl EstmLagrangePrepared {
         let __t7 = _theta_h + __t5 - _lr2 * __h[0] * __t2 - _er2 * _phi2;
         let __t8 = _w1 * _phi1_dot;
         let __t9 = _w1 * _d1r_B * _phi1_dot;
-        let __t10 = __t9.atan();
-        let __t11 = __t9 - __t10;
-        let __t12 = _d1r_D * (_d1r_C * (__t9 - _d1r_R * __t11 + _d1r_K * __t10).atan()).sin()
-            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t11) * __t11.abs().powf(_d1r_H);
-        let __t13 = _w1 * _d1c_B * _phi1_dot;
-        let __t14 = __t13.atan();
-        let __t15 = __t13 - __t14;
-        let __t16 = -_w1 * _phi1_dot;
-        let __t17 = -_w1 * _d1r_B * _phi1_dot;
-        let __t18 = __t17.atan();
-        let __t19 = __t17 - __t18;
-        let __t20 = _d1r_D
-            * (_d1r_C * (__t17 + _d1r_R * (__t9 + __t18) + _d1r_K * __t18).atan()).sin()
-            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t19) * __t19.abs().powf(_d1r_H);
-        let __t21 = -_w1 * _d1c_B * _phi1_dot;
-        let __t22 = __t21.atan();
-        let __t23 = __t21 - __t22;
-        let __t24 = _w2 * _phi2_dot;
-        let __t25 = _w2 * _d2r_B * _phi2_dot;
-        let __t26 = __t25.atan();
-        let __t27 = __t25 - __t26;
-        let __t28 = _d2r_D * (_d2r_C * (__t25 - _d2r_R * __t27 + _d2r_K * __t26).atan()).sin()
-            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t27) * __t27.abs().powf(_d2r_H);
-        let __t29 = _w2 * _d2c_B * _phi2_dot;
-        let __t30 = __t29.atan();
-        let __t31 = __t29 - __t30;
-        let __t32 = -_w2 * _phi2_dot;
-        let __t33 = -_w2 * _d2r_B * _phi2_dot;
-        let __t34 = __t33.atan();
-        let __t35 = __t33 - __t34;
-        let __t36 = _d2r_D
-            * (_d2r_C * (__t33 + _d2r_R * (__t25 + __t34) + _d2r_K * __t34).atan()).sin()
-            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t35) * __t35.abs().powf(_d2r_H);
-        let __t37 = -_w2 * _d2c_B * _phi2_dot;
-        let __t38 = __t37.atan();
-        let __t39 = __t37 - __t38;
-        let __t40 = _phi1.sin();
-        let __t41 = _phi1.cos();
-        let __t42 = _Y_dot - _h1 * _phi1_dot * __t41;
-        let __t43 = _phi1_dot.powi(2);
-        let __t44 = _phi2.sin();
-        let __t45 = _phi2.cos();
-        let __t46 = _Y_dot - _psi_dot * __h[2] + _lh2 * _theta_h_dot - _h2 * _phi2_dot * __t45;
-        let __t47 = _phi2_dot.powi(2);
+        let __t10 = _w1 * _d1c_B * _phi1_dot;
+        let __t11 = -_w1 * _phi1_dot;
+        let __t12 = _w2 * _phi2_dot;
+        let __t13 = _w2 * _d2r_B * _phi2_dot;
+        let __t14 = _w2 * _d2c_B * _phi2_dot;
+        let __t15 = -_w2 * _phi2_dot;
+        let __t16 = _phi1.sin();
+        let __t17 = _phi1.cos();
+        let __t18 = _Y_dot - _h1 * _phi1_dot * __t17;
+        let __t19 = _phi1_dot.powi(2);
+        let __t20 = _phi2.sin();
+        let __t21 = _phi2.cos();
+        let __t22 = _Y_dot - _psi_dot * __h[2] + _lh2 * _theta_h_dot - _h2 * _phi2_dot * __t21;
+        let __t23 = _phi2_dot.powi(2);
         ::ctc_runtime::nalgebra::SVector::<f64, 9>::from([
             _Cr1 * __t4
                 + _Cf2 * __t6
                 + _Cr2 * __t7
-                + _ms1 * _h1 * __t40 * __t43
-                + _ms2 * _h2 * __t44 * __t47
+                + _ms1 * _h1 * __t16 * __t19
+                + _ms2 * _h2 * __t20 * __t23
                 - _Cf1 * __t3,
             -_psi_dot,
-            -_ms2 * _h2 * __h[2] * __t44 * __t47
+            -_ms2 * _h2 * __h[2] * __t20 * __t23
                 - _lf1 * _Cf1 * __t3
                 - _lr1 * _Cr1 * __t4
                 - _Cf2 * __t6 * __h[6]
                 - _Cr2 * __t7 * __h[8],
             -_theta_h_dot,
-            _Cf2 * __t6 * __h[7] + _Cr2 * __t7 * __h[9] + _ms2 * _lh2 * _h2 * __t44 * __t47,
+            _Cf2 * __t6 * __h[7] + _Cr2 * __t7 * __h[9] + _ms2 * _lh2 * _h2 * __t20 * __t23,
             -_phi1_dot,
             _w1 * ((if __t8 >= 0.0 {
-                __t12
+                let __t24 = __t9.atan();
+                let __t25 = __t9 - __t24;
+                let __t26 = _d1r_D
+                    * (_d1r_C * (__t9 - _d1r_R * __t25 + _d1r_K * __t24).atan()).sin()
+                    + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t25) * __t25.abs().powf(_d1r_H);
+                __t26
             } else {
-                _d1c_D * (_d1c_C * (__t13 - _d1c_R * __t15 + _d1c_K * __t14).atan()).sin()
-                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t15) * __t15.abs().powf(_d1c_H)
-            }) - (if __t16 >= 0.0 {
-                __t20
+                let __t27 = __t10.atan();
+                let __t28 = __t10 - __t27;
+                _d1c_D * (_d1c_C * (__t10 - _d1c_R * __t28 + _d1c_K * __t27).atan()).sin()
+                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t28) * __t28.abs().powf(_d1c_H)
+            }) - (if __t11 >= 0.0 {
+                let __t29 = -_w1 * _d1r_B * _phi1_dot;
+                let __t30 = __t29.atan();
+                let __t31 = __t29 - __t30;
+                let __t32 = _d1r_D
+                    * (_d1r_C * (__t29 + _d1r_R * (__t9 + __t30) + _d1r_K * __t30).atan()).sin()
+                    + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t31) * __t31.abs().powf(_d1r_H);
+                __t32
             } else {
-                _d1c_D * (_d1c_C * (__t21 + _d1c_R * (__t13 + __t22) + _d1c_K * __t22).atan()).sin()
-                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t23) * __t23.abs().powf(_d1c_H)
-            })) + _ms1 * _phi1_dot * (_phi1_dot * __t40 * __t41 * __h[1] + _h1 * __t40 * __t42)
-                - 9.81 * _ms1 * _h1 * __t40
+                let __t33 = -_w1 * _d1c_B * _phi1_dot;
+                let __t34 = __t33.atan();
+                let __t35 = __t33 - __t34;
+                _d1c_D * (_d1c_C * (__t33 + _d1c_R * (__t10 + __t34) + _d1c_K * __t34).atan()).sin()
+                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t35) * __t35.abs().powf(_d1c_H)
+            })) + _ms1 * _phi1_dot * (_phi1_dot * __t16 * __t17 * __h[1] + _h1 * __t16 * __t18)
+                - 9.81 * _ms1 * _h1 * __t16
                 + _c1 * _phi1 * __h[4]
-                - _ms1 * (__t40 * __t41 * __t43 * __h[1] + _h1 * _phi1_dot * __t40 * __t42),
+                - _ms1 * (__t16 * __t17 * __t19 * __h[1] + _h1 * _phi1_dot * __t16 * __t18),
             -_phi2_dot,
-            _w2 * ((if __t24 >= 0.0 {
-                __t28
+            _w2 * ((if __t12 >= 0.0 {
+                let __t36 = __t13.atan();
+                let __t37 = __t13 - __t36;
+                let __t38 = _d2r_D
+                    * (_d2r_C * (__t13 - _d2r_R * __t37 + _d2r_K * __t36).atan()).sin()
+                    + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t37) * __t37.abs().powf(_d2r_H);
+                __t38
             } else {
-                _d2c_D * (_d2c_C * (__t29 - _d2c_R * __t31 + _d2c_K * __t30).atan()).sin()
-                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t31) * __t31.abs().powf(_d2c_H)
-            }) - (if __t32 >= 0.0 {
-                __t36
+                let __t39 = __t14.atan();
+                let __t40 = __t14 - __t39;
+                _d2c_D * (_d2c_C * (__t14 - _d2c_R * __t40 + _d2c_K * __t39).atan()).sin()
+                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t40) * __t40.abs().powf(_d2c_H)
+            }) - (if __t15 >= 0.0 {
+                let __t41 = -_w2 * _d2r_B * _phi2_dot;
+                let __t42 = __t41.atan();
+                let __t43 = __t41 - __t42;
+                let __t44 = _d2r_D
+                    * (_d2r_C * (__t41 + _d2r_R * (__t13 + __t42) + _d2r_K * __t42).atan()).sin()
+                    + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t43) * __t43.abs().powf(_d2r_H);
+                __t44
             } else {
-                _d2c_D * (_d2c_C * (__t37 + _d2c_R * (__t29 + __t38) + _d2c_K * __t38).atan()).sin()
-                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t39) * __t39.abs().powf(_d2c_H)
-            })) + _ms2 * _phi2_dot * (_phi2_dot * __t44 * __t45 * __h[3] + _h2 * __t44 * __t46)
-                - 9.81 * _ms2 * _h2 * __t44
+                let __t45 = -_w2 * _d2c_B * _phi2_dot;
+                let __t46 = __t45.atan();
+                let __t47 = __t45 - __t46;
+                _d2c_D * (_d2c_C * (__t45 + _d2c_R * (__t14 + __t46) + _d2c_K * __t46).atan()).sin()
+                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t47) * __t47.abs().powf(_d2c_H)
+            })) + _ms2 * _phi2_dot * (_phi2_dot * __t20 * __t21 * __h[3] + _h2 * __t20 * __t22)
+                - 9.81 * _ms2 * _h2 * __t20
                 + _c2 * _phi2 * __h[5]
-                - _ms2 * (__t44 * __t45 * __t47 * __h[3] + _h2 * _phi2_dot * __t44 * __t46),
+                - _ms2 * (__t20 * __t21 * __t23 * __h[3] + _h2 * _phi2_dot * __t20 * __t22),
         ])
     }
     /// The right-hand side `ẋ = f(x, u; p) = −A⁻¹ R(x, u; p)`; NaN if `A` is singular.

@@ -1641,114 +1641,116 @@ impl EstmMft {
         .sin();
         let __t17 = _w1 * _dphi1;
         let __t18 = _w1 * _d1r_B * _dphi1;
-        let __t19 = __t18.atan();
-        let __t20 = __t18 - __t19;
-        let __t21 = _d1r_D * (_d1r_C * (__t18 - _d1r_R * __t20 + _d1r_K * __t19).atan()).sin()
-            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t20) * __t20.abs().powf(_d1r_H);
-        let __t22 = _w1 * _d1c_B * _dphi1;
-        let __t23 = __t22.atan();
-        let __t24 = __t22 - __t23;
-        let __t25 = -_w1 * _dphi1;
-        let __t26 = -_w1 * _d1r_B * _dphi1;
-        let __t27 = __t26.atan();
-        let __t28 = __t26 - __t27;
-        let __t29 = _d1r_D
-            * (_d1r_C * (__t26 + _d1r_R * (__t18 + __t27) + _d1r_K * __t27).atan()).sin()
-            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t28) * __t28.abs().powf(_d1r_H);
-        let __t30 = -_w1 * _d1c_B * _dphi1;
-        let __t31 = __t30.atan();
-        let __t32 = __t30 - __t31;
-        let __t33 = _dtheta_h - _r1;
-        let __t34 = __t0 * (_vy1 - _lh1 * _r1 + _lh2 * __t33);
-        let __t35 = 1.0 / _m2;
-        let __t36 = 1.0 / _lh2;
-        let __t37 = _lh2 - 0.5 * _lf2 + 0.5 * _lr2;
-        let __t38 = _theta_h + __t34 - _lf2 * __t0 * __t33 - _ef2 * _phi2;
-        let __t39 = -0.2038735983690112 * __t35 * __t36 * _Cf2 * __t8 * __t10 * __t37 * __t38;
-        let __t40 = (_tyre_C
-            * (__t39
+        let __t19 = _w1 * _d1c_B * _dphi1;
+        let __t20 = -_w1 * _dphi1;
+        let __t21 = _dtheta_h - _r1;
+        let __t22 = __t0 * (_vy1 - _lh1 * _r1 + _lh2 * __t21);
+        let __t23 = 1.0 / _m2;
+        let __t24 = 1.0 / _lh2;
+        let __t25 = _lh2 - 0.5 * _lf2 + 0.5 * _lr2;
+        let __t26 = _theta_h + __t22 - _lf2 * __t0 * __t21 - _ef2 * _phi2;
+        let __t27 = -0.2038735983690112 * __t23 * __t24 * _Cf2 * __t8 * __t10 * __t25 * __t26;
+        let __t28 = (_tyre_C
+            * (__t27
                 + _tyre_E
-                    * (__t39.atan()
+                    * (__t27.atan()
                         + 0.2038735983690112
-                            * __t35
-                            * __t36
+                            * __t23
+                            * __t24
                             * _Cf2
                             * __t8
                             * __t10
-                            * __t37
-                            * __t38))
+                            * __t25
+                            * __t26))
                 .atan())
         .sin();
-        let __t41 = _theta_h + __t34 + _lr2 * __t0 * __t33 - _er2 * _phi2;
-        let __t42 = -0.2038735983690112 * __t35 * __t36 * _Cr2 * __t8 * __t10 * __t37 * __t41;
-        let __t43 = (_tyre_C
-            * (__t42
+        let __t29 = _theta_h + __t22 + _lr2 * __t0 * __t21 - _er2 * _phi2;
+        let __t30 = -0.2038735983690112 * __t23 * __t24 * _Cr2 * __t8 * __t10 * __t25 * __t29;
+        let __t31 = (_tyre_C
+            * (__t30
                 + _tyre_E
-                    * (__t42.atan()
+                    * (__t30.atan()
                         + 0.2038735983690112
-                            * __t35
-                            * __t36
+                            * __t23
+                            * __t24
                             * _Cr2
                             * __t8
                             * __t10
-                            * __t37
-                            * __t41))
+                            * __t25
+                            * __t29))
                 .atan())
         .sin();
-        let __t44 = _w2 * _dphi2;
-        let __t45 = _w2 * _d2r_B * _dphi2;
-        let __t46 = __t45.atan();
-        let __t47 = __t45 - __t46;
-        let __t48 = _d2r_D * (_d2r_C * (__t45 - _d2r_R * __t47 + _d2r_K * __t46).atan()).sin()
-            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t47) * __t47.abs().powf(_d2r_H);
-        let __t49 = _w2 * _d2c_B * _dphi2;
-        let __t50 = __t49.atan();
-        let __t51 = __t49 - __t50;
-        let __t52 = -_w2 * _dphi2;
-        let __t53 = -_w2 * _d2r_B * _dphi2;
-        let __t54 = __t53.atan();
-        let __t55 = __t53 - __t54;
-        let __t56 = _d2r_D
-            * (_d2r_C * (__t53 + _d2r_R * (__t45 + __t54) + _d2r_K * __t54).atan()).sin()
-            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t55) * __t55.abs().powf(_d2r_H);
-        let __t57 = -_w2 * _d2c_B * _dphi2;
-        let __t58 = __t57.atan();
-        let __t59 = __t57 - __t58;
-        let __t60 = _mu * __t7 * __t12 + _mu * __t5 * __t6 * __t16;
+        let __t32 = _w2 * _dphi2;
+        let __t33 = _w2 * _d2r_B * _dphi2;
+        let __t34 = _w2 * _d2c_B * _dphi2;
+        let __t35 = -_w2 * _dphi2;
+        let __t36 = _mu * __t7 * __t12 + _mu * __t5 * __t6 * __t16;
         ::ctc_runtime::nalgebra::SVector::<f64, 8>::from([
             0.0,
             0.0,
             0.0,
             9.81 * _lf1 * _mu * __t7 * __t12 - 9.81 * _lr1 * _mu * __t5 * __t6 * __t16
-                + 9.81 * _lh1 * __t60,
+                + 9.81 * _lh1 * __t36,
             -_w1 * ((if __t17 >= 0.0 {
-                __t21
+                let __t37 = __t18.atan();
+                let __t38 = __t18 - __t37;
+                let __t39 = _d1r_D
+                    * (_d1r_C * (__t18 - _d1r_R * __t38 + _d1r_K * __t37).atan()).sin()
+                    + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t38) * __t38.abs().powf(_d1r_H);
+                __t39
             } else {
-                _d1c_D * (_d1c_C * (__t22 - _d1c_R * __t24 + _d1c_K * __t23).atan()).sin()
-                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t24) * __t24.abs().powf(_d1c_H)
-            }) - (if __t25 >= 0.0 {
-                __t29
+                let __t40 = __t19.atan();
+                let __t41 = __t19 - __t40;
+                _d1c_D * (_d1c_C * (__t19 - _d1c_R * __t41 + _d1c_K * __t40).atan()).sin()
+                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t41) * __t41.abs().powf(_d1c_H)
+            }) - (if __t20 >= 0.0 {
+                let __t42 = -_w1 * _d1r_B * _dphi1;
+                let __t43 = __t42.atan();
+                let __t44 = __t42 - __t43;
+                let __t45 = _d1r_D
+                    * (_d1r_C * (__t42 + _d1r_R * (__t18 + __t43) + _d1r_K * __t43).atan()).sin()
+                    + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t44) * __t44.abs().powf(_d1r_H);
+                __t45
             } else {
-                _d1c_D * (_d1c_C * (__t30 + _d1c_R * (__t22 + __t31) + _d1c_K * __t31).atan()).sin()
-                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t32) * __t32.abs().powf(_d1c_H)
+                let __t46 = -_w1 * _d1c_B * _dphi1;
+                let __t47 = __t46.atan();
+                let __t48 = __t46 - __t47;
+                _d1c_D * (_d1c_C * (__t46 + _d1c_R * (__t19 + __t47) + _d1c_K * __t47).atan()).sin()
+                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t48) * __t48.abs().powf(_d1c_H)
             })),
             9.81 * _mu * __t7 * __t12
                 + 9.81 * _mu * __t5 * __t6 * __t16
-                + 9.81 * _m2 * _lh2 * _mu * __t40 * __t2
-                + 9.81 * _m2 * _lh2 * _mu * __t43 * __t2,
-            9.81 * _m2 * _lf2 * _lh2 * _mu * __t40 * __t2
-                - 9.81 * _m2 * _lr2 * _lh2 * _mu * __t43 * __t2
-                + 9.81 * _lh2 * __t60,
-            -_w2 * ((if __t44 >= 0.0 {
-                __t48
+                + 9.81 * _m2 * _lh2 * _mu * __t28 * __t2
+                + 9.81 * _m2 * _lh2 * _mu * __t31 * __t2,
+            9.81 * _m2 * _lf2 * _lh2 * _mu * __t28 * __t2
+                - 9.81 * _m2 * _lr2 * _lh2 * _mu * __t31 * __t2
+                + 9.81 * _lh2 * __t36,
+            -_w2 * ((if __t32 >= 0.0 {
+                let __t49 = __t33.atan();
+                let __t50 = __t33 - __t49;
+                let __t51 = _d2r_D
+                    * (_d2r_C * (__t33 - _d2r_R * __t50 + _d2r_K * __t49).atan()).sin()
+                    + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t50) * __t50.abs().powf(_d2r_H);
+                __t51
             } else {
-                _d2c_D * (_d2c_C * (__t49 - _d2c_R * __t51 + _d2c_K * __t50).atan()).sin()
-                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t51) * __t51.abs().powf(_d2c_H)
-            }) - (if __t52 >= 0.0 {
-                __t56
+                let __t52 = __t34.atan();
+                let __t53 = __t34 - __t52;
+                _d2c_D * (_d2c_C * (__t34 - _d2c_R * __t53 + _d2c_K * __t52).atan()).sin()
+                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t53) * __t53.abs().powf(_d2c_H)
+            }) - (if __t35 >= 0.0 {
+                let __t54 = -_w2 * _d2r_B * _dphi2;
+                let __t55 = __t54.atan();
+                let __t56 = __t54 - __t55;
+                let __t57 = _d2r_D
+                    * (_d2r_C * (__t54 + _d2r_R * (__t33 + __t55) + _d2r_K * __t55).atan()).sin()
+                    + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t56) * __t56.abs().powf(_d2r_H);
+                __t57
             } else {
-                _d2c_D * (_d2c_C * (__t57 + _d2c_R * (__t49 + __t58) + _d2c_K * __t58).atan()).sin()
-                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t59) * __t59.abs().powf(_d2c_H)
+                let __t58 = -_w2 * _d2c_B * _dphi2;
+                let __t59 = __t58.atan();
+                let __t60 = __t58 - __t59;
+                _d2c_D * (_d2c_C * (__t58 + _d2c_R * (__t34 + __t59) + _d2c_K * __t59).atan()).sin()
+                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t60) * __t60.abs().powf(_d2c_H)
             })),
         ])
     }
@@ -1852,80 +1854,50 @@ impl EstmMft {
         .sin();
         let __t17 = _w1 * _dphi1;
         let __t18 = _w1 * _d1r_B * _dphi1;
-        let __t19 = __t18.atan();
-        let __t20 = __t18 - __t19;
-        let __t21 = _d1r_D * (_d1r_C * (__t18 - _d1r_R * __t20 + _d1r_K * __t19).atan()).sin()
-            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t20) * __t20.abs().powf(_d1r_H);
-        let __t22 = _w1 * _d1c_B * _dphi1;
-        let __t23 = __t22.atan();
-        let __t24 = __t22 - __t23;
-        let __t25 = -_w1 * _dphi1;
-        let __t26 = -_w1 * _d1r_B * _dphi1;
-        let __t27 = __t26.atan();
-        let __t28 = __t26 - __t27;
-        let __t29 = _d1r_D
-            * (_d1r_C * (__t26 + _d1r_R * (__t18 + __t27) + _d1r_K * __t27).atan()).sin()
-            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t28) * __t28.abs().powf(_d1r_H);
-        let __t30 = -_w1 * _d1c_B * _dphi1;
-        let __t31 = __t30.atan();
-        let __t32 = __t30 - __t31;
-        let __t33 = _dtheta_h - _r1;
-        let __t34 = __t0 * (_vy1 - _lh1 * _r1 + _lh2 * __t33);
-        let __t35 = 1.0 / _m2;
-        let __t36 = 1.0 / _lh2;
-        let __t37 = _lh2 - 0.5 * _lf2 + 0.5 * _lr2;
-        let __t38 = _theta_h + __t34 - _lf2 * __t0 * __t33 - _ef2 * _phi2;
-        let __t39 = -0.2038735983690112 * __t35 * __t36 * _Cf2 * __t8 * __t10 * __t37 * __t38;
-        let __t40 = (_tyre_C
-            * (__t39
+        let __t19 = _w1 * _d1c_B * _dphi1;
+        let __t20 = -_w1 * _dphi1;
+        let __t21 = _dtheta_h - _r1;
+        let __t22 = __t0 * (_vy1 - _lh1 * _r1 + _lh2 * __t21);
+        let __t23 = 1.0 / _m2;
+        let __t24 = 1.0 / _lh2;
+        let __t25 = _lh2 - 0.5 * _lf2 + 0.5 * _lr2;
+        let __t26 = _theta_h + __t22 - _lf2 * __t0 * __t21 - _ef2 * _phi2;
+        let __t27 = -0.2038735983690112 * __t23 * __t24 * _Cf2 * __t8 * __t10 * __t25 * __t26;
+        let __t28 = (_tyre_C
+            * (__t27
                 + _tyre_E
-                    * (__t39.atan()
+                    * (__t27.atan()
                         + 0.2038735983690112
-                            * __t35
-                            * __t36
+                            * __t23
+                            * __t24
                             * _Cf2
                             * __t8
                             * __t10
-                            * __t37
-                            * __t38))
+                            * __t25
+                            * __t26))
                 .atan())
         .sin();
-        let __t41 = _theta_h + __t34 + _lr2 * __t0 * __t33 - _er2 * _phi2;
-        let __t42 = -0.2038735983690112 * __t35 * __t36 * _Cr2 * __t8 * __t10 * __t37 * __t41;
-        let __t43 = (_tyre_C
-            * (__t42
+        let __t29 = _theta_h + __t22 + _lr2 * __t0 * __t21 - _er2 * _phi2;
+        let __t30 = -0.2038735983690112 * __t23 * __t24 * _Cr2 * __t8 * __t10 * __t25 * __t29;
+        let __t31 = (_tyre_C
+            * (__t30
                 + _tyre_E
-                    * (__t42.atan()
+                    * (__t30.atan()
                         + 0.2038735983690112
-                            * __t35
-                            * __t36
+                            * __t23
+                            * __t24
                             * _Cr2
                             * __t8
                             * __t10
-                            * __t37
-                            * __t41))
+                            * __t25
+                            * __t29))
                 .atan())
         .sin();
-        let __t44 = _w2 * _dphi2;
-        let __t45 = _w2 * _d2r_B * _dphi2;
-        let __t46 = __t45.atan();
-        let __t47 = __t45 - __t46;
-        let __t48 = _d2r_D * (_d2r_C * (__t45 - _d2r_R * __t47 + _d2r_K * __t46).atan()).sin()
-            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t47) * __t47.abs().powf(_d2r_H);
-        let __t49 = _w2 * _d2c_B * _dphi2;
-        let __t50 = __t49.atan();
-        let __t51 = __t49 - __t50;
-        let __t52 = -_w2 * _dphi2;
-        let __t53 = -_w2 * _d2r_B * _dphi2;
-        let __t54 = __t53.atan();
-        let __t55 = __t53 - __t54;
-        let __t56 = _d2r_D
-            * (_d2r_C * (__t53 + _d2r_R * (__t45 + __t54) + _d2r_K * __t54).atan()).sin()
-            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t55) * __t55.abs().powf(_d2r_H);
-        let __t57 = -_w2 * _d2c_B * _dphi2;
-        let __t58 = __t57.atan();
-        let __t59 = __t57 - __t58;
-        let __t60 =
+        let __t32 = _w2 * _dphi2;
+        let __t33 = _w2 * _d2r_B * _dphi2;
+        let __t34 = _w2 * _d2c_B * _dphi2;
+        let __t35 = -_w2 * _dphi2;
+        let __t36 =
             _mu * __t7 * __t12 + _mu * __t5 * __t6 * __t16 - 0.1019367991845056 * _m1 * _vx * _r1;
         ::ctc_runtime::nalgebra::SVector::<f64, 8>::from([
             -_dtheta_h,
@@ -1933,59 +1905,105 @@ impl EstmMft {
             -_dphi2,
             9.81 * _lr1 * _mu * __t5 * __t6 * __t16
                 - 9.81 * _lf1 * _mu * __t7 * __t12
-                - 9.81 * _lh1 * __t60,
+                - 9.81 * _lh1 * __t36,
             _c1 * _phi1 * _w1.powi(2)
                 + _w1
                     * ((if __t17 >= 0.0 {
-                        __t21
+                        let __t37 = __t18.atan();
+                        let __t38 = __t18 - __t37;
+                        let __t39 = _d1r_D
+                            * (_d1r_C * (__t18 - _d1r_R * __t38 + _d1r_K * __t37).atan()).sin()
+                            + _d1r_D
+                                * _d1r_G
+                                * ::ctc_runtime::sign(__t38)
+                                * __t38.abs().powf(_d1r_H);
+                        __t39
                     } else {
-                        _d1c_D * (_d1c_C * (__t22 - _d1c_R * __t24 + _d1c_K * __t23).atan()).sin()
+                        let __t40 = __t19.atan();
+                        let __t41 = __t19 - __t40;
+                        _d1c_D * (_d1c_C * (__t19 - _d1c_R * __t41 + _d1c_K * __t40).atan()).sin()
                             + _d1c_D
                                 * _d1c_G
-                                * ::ctc_runtime::sign(__t24)
-                                * __t24.abs().powf(_d1c_H)
-                    }) - (if __t25 >= 0.0 {
-                        __t29
+                                * ::ctc_runtime::sign(__t41)
+                                * __t41.abs().powf(_d1c_H)
+                    }) - (if __t20 >= 0.0 {
+                        let __t42 = -_w1 * _d1r_B * _dphi1;
+                        let __t43 = __t42.atan();
+                        let __t44 = __t42 - __t43;
+                        let __t45 = _d1r_D
+                            * (_d1r_C * (__t42 + _d1r_R * (__t18 + __t43) + _d1r_K * __t43).atan())
+                                .sin()
+                            + _d1r_D
+                                * _d1r_G
+                                * ::ctc_runtime::sign(__t44)
+                                * __t44.abs().powf(_d1r_H);
+                        __t45
                     } else {
+                        let __t46 = -_w1 * _d1c_B * _dphi1;
+                        let __t47 = __t46.atan();
+                        let __t48 = __t46 - __t47;
                         _d1c_D
-                            * (_d1c_C * (__t30 + _d1c_R * (__t22 + __t31) + _d1c_K * __t31).atan())
+                            * (_d1c_C * (__t46 + _d1c_R * (__t19 + __t47) + _d1c_K * __t47).atan())
                                 .sin()
                             + _d1c_D
                                 * _d1c_G
-                                * ::ctc_runtime::sign(__t32)
-                                * __t32.abs().powf(_d1c_H)
+                                * ::ctc_runtime::sign(__t48)
+                                * __t48.abs().powf(_d1c_H)
                     }))
                 - 9.81 * _ms1 * _h1 * _phi1
                 - _ms1 * _h1 * _vx * _r1,
             -9.81 * _mu * __t7 * __t12
                 - 9.81 * _mu * __t5 * __t6 * __t16
-                - 9.81 * _m2 * _lh2 * _mu * __t40 * __t2
-                - 9.81 * _m2 * _lh2 * _mu * __t43 * __t2
+                - 9.81 * _m2 * _lh2 * _mu * __t28 * __t2
+                - 9.81 * _m2 * _lh2 * _mu * __t31 * __t2
                 + _m1 * _vx * _r1
                 + _m2 * _vx * _r1,
-            9.81 * _m2 * _lr2 * _lh2 * _mu * __t43 * __t2
-                - 9.81 * _m2 * _lf2 * _lh2 * _mu * __t40 * __t2
-                - 9.81 * _lh2 * __t60,
+            9.81 * _m2 * _lr2 * _lh2 * _mu * __t31 * __t2
+                - 9.81 * _m2 * _lf2 * _lh2 * _mu * __t28 * __t2
+                - 9.81 * _lh2 * __t36,
             _c2 * _phi2 * _w2.powi(2)
                 + _w2
-                    * ((if __t44 >= 0.0 {
-                        __t48
+                    * ((if __t32 >= 0.0 {
+                        let __t49 = __t33.atan();
+                        let __t50 = __t33 - __t49;
+                        let __t51 = _d2r_D
+                            * (_d2r_C * (__t33 - _d2r_R * __t50 + _d2r_K * __t49).atan()).sin()
+                            + _d2r_D
+                                * _d2r_G
+                                * ::ctc_runtime::sign(__t50)
+                                * __t50.abs().powf(_d2r_H);
+                        __t51
                     } else {
-                        _d2c_D * (_d2c_C * (__t49 - _d2c_R * __t51 + _d2c_K * __t50).atan()).sin()
+                        let __t52 = __t34.atan();
+                        let __t53 = __t34 - __t52;
+                        _d2c_D * (_d2c_C * (__t34 - _d2c_R * __t53 + _d2c_K * __t52).atan()).sin()
                             + _d2c_D
                                 * _d2c_G
-                                * ::ctc_runtime::sign(__t51)
-                                * __t51.abs().powf(_d2c_H)
-                    }) - (if __t52 >= 0.0 {
-                        __t56
+                                * ::ctc_runtime::sign(__t53)
+                                * __t53.abs().powf(_d2c_H)
+                    }) - (if __t35 >= 0.0 {
+                        let __t54 = -_w2 * _d2r_B * _dphi2;
+                        let __t55 = __t54.atan();
+                        let __t56 = __t54 - __t55;
+                        let __t57 = _d2r_D
+                            * (_d2r_C * (__t54 + _d2r_R * (__t33 + __t55) + _d2r_K * __t55).atan())
+                                .sin()
+                            + _d2r_D
+                                * _d2r_G
+                                * ::ctc_runtime::sign(__t56)
+                                * __t56.abs().powf(_d2r_H);
+                        __t57
                     } else {
+                        let __t58 = -_w2 * _d2c_B * _dphi2;
+                        let __t59 = __t58.atan();
+                        let __t60 = __t58 - __t59;
                         _d2c_D
-                            * (_d2c_C * (__t57 + _d2c_R * (__t49 + __t58) + _d2c_K * __t58).atan())
+                            * (_d2c_C * (__t58 + _d2c_R * (__t34 + __t59) + _d2c_K * __t59).atan())
                                 .sin()
                             + _d2c_D
                                 * _d2c_G
-                                * ::ctc_runtime::sign(__t59)
-                                * __t59.abs().powf(_d2c_H)
+                                * ::ctc_runtime::sign(__t60)
+                                * __t60.abs().powf(_d2c_H)
                     }))
                 - 9.81 * _ms2 * _h2 * _phi2
                 - _ms2 * _h2 * _vx * _r1,
@@ -3676,32 +3694,17 @@ impl EstmMftPrepared {
         .sin();
         let __t6 = _w1 * _dphi1;
         let __t7 = _w1 * _d1r_B * _dphi1;
-        let __t8 = __t7.atan();
-        let __t9 = __t7 - __t8;
-        let __t10 = _d1r_D * (_d1r_C * (__t7 - _d1r_R * __t9 + _d1r_K * __t8).atan()).sin()
-            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t9) * __t9.abs().powf(_d1r_H);
-        let __t11 = _w1 * _d1c_B * _dphi1;
-        let __t12 = __t11.atan();
-        let __t13 = __t11 - __t12;
-        let __t14 = -_w1 * _dphi1;
-        let __t15 = -_w1 * _d1r_B * _dphi1;
-        let __t16 = __t15.atan();
-        let __t17 = __t15 - __t16;
-        let __t18 = _d1r_D
-            * (_d1r_C * (__t15 + _d1r_R * (__t7 + __t16) + _d1r_K * __t16).atan()).sin()
-            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t17) * __t17.abs().powf(_d1r_H);
-        let __t19 = -_w1 * _d1c_B * _dphi1;
-        let __t20 = __t19.atan();
-        let __t21 = __t19 - __t20;
-        let __t22 = _dtheta_h - _r1;
-        let __t23 = __h[0] * (_vy1 - _lh1 * _r1 + _lh2 * __t22);
-        let __t24 = _theta_h + __t23 - _lf2 * __h[0] * __t22 - _ef2 * _phi2;
-        let __t25 =
-            -0.2038735983690112 * __h[11] * __h[12] * _Cf2 * __h[6] * __h[8] * __h[13] * __t24;
-        let __t26 = (_tyre_C
-            * (__t25
+        let __t8 = _w1 * _d1c_B * _dphi1;
+        let __t9 = -_w1 * _dphi1;
+        let __t10 = _dtheta_h - _r1;
+        let __t11 = __h[0] * (_vy1 - _lh1 * _r1 + _lh2 * __t10);
+        let __t12 = _theta_h + __t11 - _lf2 * __h[0] * __t10 - _ef2 * _phi2;
+        let __t13 =
+            -0.2038735983690112 * __h[11] * __h[12] * _Cf2 * __h[6] * __h[8] * __h[13] * __t12;
+        let __t14 = (_tyre_C
+            * (__t13
                 + _tyre_E
-                    * (__t25.atan()
+                    * (__t13.atan()
                         + 0.2038735983690112
                             * __h[11]
                             * __h[12]
@@ -3709,16 +3712,16 @@ impl EstmMftPrepared {
                             * __h[6]
                             * __h[8]
                             * __h[13]
-                            * __t24))
+                            * __t12))
                 .atan())
         .sin();
-        let __t27 = _theta_h + __t23 + _lr2 * __h[0] * __t22 - _er2 * _phi2;
-        let __t28 =
-            -0.2038735983690112 * __h[11] * __h[12] * _Cr2 * __h[6] * __h[8] * __h[13] * __t27;
-        let __t29 = (_tyre_C
-            * (__t28
+        let __t15 = _theta_h + __t11 + _lr2 * __h[0] * __t10 - _er2 * _phi2;
+        let __t16 =
+            -0.2038735983690112 * __h[11] * __h[12] * _Cr2 * __h[6] * __h[8] * __h[13] * __t15;
+        let __t17 = (_tyre_C
+            * (__t16
                 + _tyre_E
-                    * (__t28.atan()
+                    * (__t16.atan()
                         + 0.2038735983690112
                             * __h[11]
                             * __h[12]
@@ -3726,29 +3729,14 @@ impl EstmMftPrepared {
                             * __h[6]
                             * __h[8]
                             * __h[13]
-                            * __t27))
+                            * __t15))
                 .atan())
         .sin();
-        let __t30 = _w2 * _dphi2;
-        let __t31 = _w2 * _d2r_B * _dphi2;
-        let __t32 = __t31.atan();
-        let __t33 = __t31 - __t32;
-        let __t34 = _d2r_D * (_d2r_C * (__t31 - _d2r_R * __t33 + _d2r_K * __t32).atan()).sin()
-            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t33) * __t33.abs().powf(_d2r_H);
-        let __t35 = _w2 * _d2c_B * _dphi2;
-        let __t36 = __t35.atan();
-        let __t37 = __t35 - __t36;
-        let __t38 = -_w2 * _dphi2;
-        let __t39 = -_w2 * _d2r_B * _dphi2;
-        let __t40 = __t39.atan();
-        let __t41 = __t39 - __t40;
-        let __t42 = _d2r_D
-            * (_d2r_C * (__t39 + _d2r_R * (__t31 + __t40) + _d2r_K * __t40).atan()).sin()
-            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t41) * __t41.abs().powf(_d2r_H);
-        let __t43 = -_w2 * _d2c_B * _dphi2;
-        let __t44 = __t43.atan();
-        let __t45 = __t43 - __t44;
-        let __t46 = _mu * __h[5] * __t2 + _mu * __h[3] * __h[4] * __t5
+        let __t18 = _w2 * _dphi2;
+        let __t19 = _w2 * _d2r_B * _dphi2;
+        let __t20 = _w2 * _d2c_B * _dphi2;
+        let __t21 = -_w2 * _dphi2;
+        let __t22 = _mu * __h[5] * __t2 + _mu * __h[3] * __h[4] * __t5
             - 0.1019367991845056 * _m1 * _vx * _r1;
         ::ctc_runtime::nalgebra::SVector::<f64, 8>::from([
             -_dtheta_h,
@@ -3756,59 +3744,105 @@ impl EstmMftPrepared {
             -_dphi2,
             9.81 * _lr1 * _mu * __h[3] * __h[4] * __t5
                 - 9.81 * _lf1 * _mu * __h[5] * __t2
-                - 9.81 * _lh1 * __t46,
+                - 9.81 * _lh1 * __t22,
             _c1 * _phi1 * __h[10]
                 + _w1
                     * ((if __t6 >= 0.0 {
-                        __t10
+                        let __t23 = __t7.atan();
+                        let __t24 = __t7 - __t23;
+                        let __t25 = _d1r_D
+                            * (_d1r_C * (__t7 - _d1r_R * __t24 + _d1r_K * __t23).atan()).sin()
+                            + _d1r_D
+                                * _d1r_G
+                                * ::ctc_runtime::sign(__t24)
+                                * __t24.abs().powf(_d1r_H);
+                        __t25
                     } else {
-                        _d1c_D * (_d1c_C * (__t11 - _d1c_R * __t13 + _d1c_K * __t12).atan()).sin()
+                        let __t26 = __t8.atan();
+                        let __t27 = __t8 - __t26;
+                        _d1c_D * (_d1c_C * (__t8 - _d1c_R * __t27 + _d1c_K * __t26).atan()).sin()
                             + _d1c_D
                                 * _d1c_G
-                                * ::ctc_runtime::sign(__t13)
-                                * __t13.abs().powf(_d1c_H)
-                    }) - (if __t14 >= 0.0 {
-                        __t18
+                                * ::ctc_runtime::sign(__t27)
+                                * __t27.abs().powf(_d1c_H)
+                    }) - (if __t9 >= 0.0 {
+                        let __t28 = -_w1 * _d1r_B * _dphi1;
+                        let __t29 = __t28.atan();
+                        let __t30 = __t28 - __t29;
+                        let __t31 = _d1r_D
+                            * (_d1r_C * (__t28 + _d1r_R * (__t7 + __t29) + _d1r_K * __t29).atan())
+                                .sin()
+                            + _d1r_D
+                                * _d1r_G
+                                * ::ctc_runtime::sign(__t30)
+                                * __t30.abs().powf(_d1r_H);
+                        __t31
                     } else {
+                        let __t32 = -_w1 * _d1c_B * _dphi1;
+                        let __t33 = __t32.atan();
+                        let __t34 = __t32 - __t33;
                         _d1c_D
-                            * (_d1c_C * (__t19 + _d1c_R * (__t11 + __t20) + _d1c_K * __t20).atan())
+                            * (_d1c_C * (__t32 + _d1c_R * (__t8 + __t33) + _d1c_K * __t33).atan())
                                 .sin()
                             + _d1c_D
                                 * _d1c_G
-                                * ::ctc_runtime::sign(__t21)
-                                * __t21.abs().powf(_d1c_H)
+                                * ::ctc_runtime::sign(__t34)
+                                * __t34.abs().powf(_d1c_H)
                     }))
                 - 9.81 * _ms1 * _h1 * _phi1
                 - _ms1 * _h1 * _vx * _r1,
             -9.81 * _mu * __h[5] * __t2
                 - 9.81 * _mu * __h[3] * __h[4] * __t5
-                - 9.81 * _m2 * _lh2 * _mu * __t26 * __h[1]
-                - 9.81 * _m2 * _lh2 * _mu * __t29 * __h[1]
+                - 9.81 * _m2 * _lh2 * _mu * __t14 * __h[1]
+                - 9.81 * _m2 * _lh2 * _mu * __t17 * __h[1]
                 + _m1 * _vx * _r1
                 + _m2 * _vx * _r1,
-            9.81 * _m2 * _lr2 * _lh2 * _mu * __t29 * __h[1]
-                - 9.81 * _m2 * _lf2 * _lh2 * _mu * __t26 * __h[1]
-                - 9.81 * _lh2 * __t46,
+            9.81 * _m2 * _lr2 * _lh2 * _mu * __t17 * __h[1]
+                - 9.81 * _m2 * _lf2 * _lh2 * _mu * __t14 * __h[1]
+                - 9.81 * _lh2 * __t22,
             _c2 * _phi2 * __h[14]
                 + _w2
-                    * ((if __t30 >= 0.0 {
-                        __t34
+                    * ((if __t18 >= 0.0 {
+                        let __t35 = __t19.atan();
+                        let __t36 = __t19 - __t35;
+                        let __t37 = _d2r_D
+                            * (_d2r_C * (__t19 - _d2r_R * __t36 + _d2r_K * __t35).atan()).sin()
+                            + _d2r_D
+                                * _d2r_G
+                                * ::ctc_runtime::sign(__t36)
+                                * __t36.abs().powf(_d2r_H);
+                        __t37
                     } else {
-                        _d2c_D * (_d2c_C * (__t35 - _d2c_R * __t37 + _d2c_K * __t36).atan()).sin()
+                        let __t38 = __t20.atan();
+                        let __t39 = __t20 - __t38;
+                        _d2c_D * (_d2c_C * (__t20 - _d2c_R * __t39 + _d2c_K * __t38).atan()).sin()
                             + _d2c_D
                                 * _d2c_G
-                                * ::ctc_runtime::sign(__t37)
-                                * __t37.abs().powf(_d2c_H)
-                    }) - (if __t38 >= 0.0 {
-                        __t42
+                                * ::ctc_runtime::sign(__t39)
+                                * __t39.abs().powf(_d2c_H)
+                    }) - (if __t21 >= 0.0 {
+                        let __t40 = -_w2 * _d2r_B * _dphi2;
+                        let __t41 = __t40.atan();
+                        let __t42 = __t40 - __t41;
+                        let __t43 = _d2r_D
+                            * (_d2r_C * (__t40 + _d2r_R * (__t19 + __t41) + _d2r_K * __t41).atan())
+                                .sin()
+                            + _d2r_D
+                                * _d2r_G
+                                * ::ctc_runtime::sign(__t42)
+                                * __t42.abs().powf(_d2r_H);
+                        __t43
                     } else {
+                        let __t44 = -_w2 * _d2c_B * _dphi2;
+                        let __t45 = __t44.atan();
+                        let __t46 = __t44 - __t45;
                         _d2c_D
-                            * (_d2c_C * (__t43 + _d2c_R * (__t35 + __t44) + _d2c_K * __t44).atan())
+                            * (_d2c_C * (__t44 + _d2c_R * (__t20 + __t45) + _d2c_K * __t45).atan())
                                 .sin()
                             + _d2c_D
                                 * _d2c_G
-                                * ::ctc_runtime::sign(__t45)
-                                * __t45.abs().powf(_d2c_H)
+                                * ::ctc_runtime::sign(__t46)
+                                * __t46.abs().powf(_d2c_H)
                     }))
                 - 9.81 * _ms2 * _h2 * _phi2
                 - _ms2 * _h2 * _vx * _r1,

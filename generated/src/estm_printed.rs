@@ -1451,69 +1451,71 @@ impl EstmPrinted {
         let __t0 = 1.0 / _is;
         let __t1 = _w1 * _dphi1;
         let __t2 = _w1 * _d1r_B * _dphi1;
-        let __t3 = __t2.atan();
-        let __t4 = __t2 - __t3;
-        let __t5 = _d1r_D * (_d1r_C * (__t2 - _d1r_R * __t4 + _d1r_K * __t3).atan()).sin()
-            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t4) * __t4.abs().powf(_d1r_H);
-        let __t6 = _w1 * _d1c_B * _dphi1;
-        let __t7 = __t6.atan();
-        let __t8 = __t6 - __t7;
-        let __t9 = -_w1 * _dphi1;
-        let __t10 = -_w1 * _d1r_B * _dphi1;
-        let __t11 = __t10.atan();
-        let __t12 = __t10 - __t11;
-        let __t13 = _d1r_D
-            * (_d1r_C * (__t10 + _d1r_R * (__t2 + __t11) + _d1r_K * __t11).atan()).sin()
-            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t12) * __t12.abs().powf(_d1r_H);
-        let __t14 = -_w1 * _d1c_B * _dphi1;
-        let __t15 = __t14.atan();
-        let __t16 = __t14 - __t15;
-        let __t17 = _w2 * _dphi2;
-        let __t18 = _w2 * _d2r_B * _dphi2;
-        let __t19 = __t18.atan();
-        let __t20 = __t18 - __t19;
-        let __t21 = _d2r_D * (_d2r_C * (__t18 - _d2r_R * __t20 + _d2r_K * __t19).atan()).sin()
-            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t20) * __t20.abs().powf(_d2r_H);
-        let __t22 = _w2 * _d2c_B * _dphi2;
-        let __t23 = __t22.atan();
-        let __t24 = __t22 - __t23;
-        let __t25 = -_w2 * _dphi2;
-        let __t26 = -_w2 * _d2r_B * _dphi2;
-        let __t27 = __t26.atan();
-        let __t28 = __t26 - __t27;
-        let __t29 = _d2r_D
-            * (_d2r_C * (__t26 + _d2r_R * (__t18 + __t27) + _d2r_K * __t27).atan()).sin()
-            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t28) * __t28.abs().powf(_d2r_H);
-        let __t30 = -_w2 * _d2c_B * _dphi2;
-        let __t31 = __t30.atan();
-        let __t32 = __t30 - __t31;
+        let __t3 = _w1 * _d1c_B * _dphi1;
+        let __t4 = -_w1 * _dphi1;
+        let __t5 = _w2 * _dphi2;
+        let __t6 = _w2 * _d2r_B * _dphi2;
+        let __t7 = _w2 * _d2c_B * _dphi2;
+        let __t8 = -_w2 * _dphi2;
         ::ctc_runtime::nalgebra::SVector::<f64, 8>::from([
             0.0,
             0.0,
             0.0,
             _lf1 * _Cf1 * __t0 * _delta_H + _lh1 * _Cf1 * __t0 * _delta_H,
             -_w1 * ((if __t1 >= 0.0 {
-                __t5
+                let __t9 = __t2.atan();
+                let __t10 = __t2 - __t9;
+                let __t11 = _d1r_D
+                    * (_d1r_C * (__t2 - _d1r_R * __t10 + _d1r_K * __t9).atan()).sin()
+                    + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t10) * __t10.abs().powf(_d1r_H);
+                __t11
             } else {
-                _d1c_D * (_d1c_C * (__t6 - _d1c_R * __t8 + _d1c_K * __t7).atan()).sin()
-                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t8) * __t8.abs().powf(_d1c_H)
-            }) - (if __t9 >= 0.0 {
-                __t13
+                let __t12 = __t3.atan();
+                let __t13 = __t3 - __t12;
+                _d1c_D * (_d1c_C * (__t3 - _d1c_R * __t13 + _d1c_K * __t12).atan()).sin()
+                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t13) * __t13.abs().powf(_d1c_H)
+            }) - (if __t4 >= 0.0 {
+                let __t14 = -_w1 * _d1r_B * _dphi1;
+                let __t15 = __t14.atan();
+                let __t16 = __t14 - __t15;
+                let __t17 = _d1r_D
+                    * (_d1r_C * (__t14 + _d1r_R * (__t2 + __t15) + _d1r_K * __t15).atan()).sin()
+                    + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t16) * __t16.abs().powf(_d1r_H);
+                __t17
             } else {
-                _d1c_D * (_d1c_C * (__t14 + _d1c_R * (__t6 + __t15) + _d1c_K * __t15).atan()).sin()
-                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t16) * __t16.abs().powf(_d1c_H)
+                let __t18 = -_w1 * _d1c_B * _dphi1;
+                let __t19 = __t18.atan();
+                let __t20 = __t18 - __t19;
+                _d1c_D * (_d1c_C * (__t18 + _d1c_R * (__t3 + __t19) + _d1c_K * __t19).atan()).sin()
+                    + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t20) * __t20.abs().powf(_d1c_H)
             })),
             _Cf1 * __t0 * _delta_H,
             _lh2 * _Cf1 * __t0 * _delta_H,
-            -_w2 * ((if __t17 >= 0.0 {
-                __t21
+            -_w2 * ((if __t5 >= 0.0 {
+                let __t21 = __t6.atan();
+                let __t22 = __t6 - __t21;
+                let __t23 = _d2r_D
+                    * (_d2r_C * (__t6 - _d2r_R * __t22 + _d2r_K * __t21).atan()).sin()
+                    + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t22) * __t22.abs().powf(_d2r_H);
+                __t23
             } else {
-                _d2c_D * (_d2c_C * (__t22 - _d2c_R * __t24 + _d2c_K * __t23).atan()).sin()
-                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t24) * __t24.abs().powf(_d2c_H)
-            }) - (if __t25 >= 0.0 {
+                let __t24 = __t7.atan();
+                let __t25 = __t7 - __t24;
+                _d2c_D * (_d2c_C * (__t7 - _d2c_R * __t25 + _d2c_K * __t24).atan()).sin()
+                    + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t25) * __t25.abs().powf(_d2c_H)
+            }) - (if __t8 >= 0.0 {
+                let __t26 = -_w2 * _d2r_B * _dphi2;
+                let __t27 = __t26.atan();
+                let __t28 = __t26 - __t27;
+                let __t29 = _d2r_D
+                    * (_d2r_C * (__t26 + _d2r_R * (__t6 + __t27) + _d2r_K * __t27).atan()).sin()
+                    + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t28) * __t28.abs().powf(_d2r_H);
                 __t29
             } else {
-                _d2c_D * (_d2c_C * (__t30 + _d2c_R * (__t22 + __t31) + _d2c_K * __t31).atan()).sin()
+                let __t30 = -_w2 * _d2c_B * _dphi2;
+                let __t31 = __t30.atan();
+                let __t32 = __t30 - __t31;
+                _d2c_D * (_d2c_C * (__t30 + _d2c_R * (__t7 + __t31) + _d2c_K * __t31).atan()).sin()
                     + _d2c_D * _d2c_G * ::ctc_runtime::sign(__t32) * __t32.abs().powf(_d2c_H)
             })),
         ])
@@ -1590,101 +1592,117 @@ impl EstmPrinted {
         let __t2 = __t0 * _vy1 - _lr1 * __t0 * _r1 - _er1 * _phi1;
         let __t3 = _w1 * _dphi1;
         let __t4 = _w1 * _d1r_B * _dphi1;
-        let __t5 = __t4.atan();
-        let __t6 = __t4 - __t5;
-        let __t7 = _d1r_D * (_d1r_C * (__t4 - _d1r_R * __t6 + _d1r_K * __t5).atan()).sin()
-            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t6) * __t6.abs().powf(_d1r_H);
-        let __t8 = _w1 * _d1c_B * _dphi1;
-        let __t9 = __t8.atan();
-        let __t10 = __t8 - __t9;
-        let __t11 = -_w1 * _dphi1;
-        let __t12 = -_w1 * _d1r_B * _dphi1;
-        let __t13 = __t12.atan();
-        let __t14 = __t12 - __t13;
-        let __t15 = _d1r_D
-            * (_d1r_C * (__t12 + _d1r_R * (__t4 + __t13) + _d1r_K * __t13).atan()).sin()
-            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t14) * __t14.abs().powf(_d1r_H);
-        let __t16 = -_w1 * _d1c_B * _dphi1;
-        let __t17 = __t16.atan();
-        let __t18 = __t16 - __t17;
-        let __t19 = _dtheta_h - _r1;
-        let __t20 = __t0 * (_vy1 - _lh1 * _r1 + _lh2 * __t19);
-        let __t21 = _theta_h + __t20 - _lf2 * __t0 * __t19 - _ef2 * _phi2;
-        let __t22 = _theta_h + __t20 + _lr2 * __t0 * __t19 - _er2 * _phi2;
-        let __t23 = _w2 * _dphi2;
-        let __t24 = _w2 * _d2r_B * _dphi2;
-        let __t25 = __t24.atan();
-        let __t26 = __t24 - __t25;
-        let __t27 = _d2r_D * (_d2r_C * (__t24 - _d2r_R * __t26 + _d2r_K * __t25).atan()).sin()
-            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t26) * __t26.abs().powf(_d2r_H);
-        let __t28 = _w2 * _d2c_B * _dphi2;
-        let __t29 = __t28.atan();
-        let __t30 = __t28 - __t29;
-        let __t31 = -_w2 * _dphi2;
-        let __t32 = -_w2 * _d2r_B * _dphi2;
-        let __t33 = __t32.atan();
-        let __t34 = __t32 - __t33;
-        let __t35 = _d2r_D
-            * (_d2r_C * (__t32 + _d2r_R * (__t24 + __t33) + _d2r_K * __t33).atan()).sin()
-            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t34) * __t34.abs().powf(_d2r_H);
-        let __t36 = -_w2 * _d2c_B * _dphi2;
-        let __t37 = __t36.atan();
-        let __t38 = __t36 - __t37;
-        let __t39 = _Cf1 * __t1 - _Cr1 * __t2 - _m1 * _vx * _r1;
+        let __t5 = _w1 * _d1c_B * _dphi1;
+        let __t6 = -_w1 * _dphi1;
+        let __t7 = _dtheta_h - _r1;
+        let __t8 = __t0 * (_vy1 - _lh1 * _r1 + _lh2 * __t7);
+        let __t9 = _theta_h + __t8 - _lf2 * __t0 * __t7 - _ef2 * _phi2;
+        let __t10 = _theta_h + __t8 + _lr2 * __t0 * __t7 - _er2 * _phi2;
+        let __t11 = _w2 * _dphi2;
+        let __t12 = _w2 * _d2r_B * _dphi2;
+        let __t13 = _w2 * _d2c_B * _dphi2;
+        let __t14 = -_w2 * _dphi2;
+        let __t15 = _Cf1 * __t1 - _Cr1 * __t2 - _m1 * _vx * _r1;
         ::ctc_runtime::nalgebra::SVector::<f64, 8>::from([
             -_dtheta_h,
             -_dphi1,
             -_dphi2,
-            -_lr1 * _Cr1 * __t2 - _lf1 * _Cf1 * __t1 - _lh1 * __t39,
+            -_lr1 * _Cr1 * __t2 - _lf1 * _Cf1 * __t1 - _lh1 * __t15,
             _c1 * _phi1 * _w1.powi(2)
                 + _w1
                     * ((if __t3 >= 0.0 {
-                        __t7
+                        let __t16 = __t4.atan();
+                        let __t17 = __t4 - __t16;
+                        let __t18 = _d1r_D
+                            * (_d1r_C * (__t4 - _d1r_R * __t17 + _d1r_K * __t16).atan()).sin()
+                            + _d1r_D
+                                * _d1r_G
+                                * ::ctc_runtime::sign(__t17)
+                                * __t17.abs().powf(_d1r_H);
+                        __t18
                     } else {
-                        _d1c_D * (_d1c_C * (__t8 - _d1c_R * __t10 + _d1c_K * __t9).atan()).sin()
+                        let __t19 = __t5.atan();
+                        let __t20 = __t5 - __t19;
+                        _d1c_D * (_d1c_C * (__t5 - _d1c_R * __t20 + _d1c_K * __t19).atan()).sin()
                             + _d1c_D
                                 * _d1c_G
-                                * ::ctc_runtime::sign(__t10)
-                                * __t10.abs().powf(_d1c_H)
-                    }) - (if __t11 >= 0.0 {
-                        __t15
+                                * ::ctc_runtime::sign(__t20)
+                                * __t20.abs().powf(_d1c_H)
+                    }) - (if __t6 >= 0.0 {
+                        let __t21 = -_w1 * _d1r_B * _dphi1;
+                        let __t22 = __t21.atan();
+                        let __t23 = __t21 - __t22;
+                        let __t24 = _d1r_D
+                            * (_d1r_C * (__t21 + _d1r_R * (__t4 + __t22) + _d1r_K * __t22).atan())
+                                .sin()
+                            + _d1r_D
+                                * _d1r_G
+                                * ::ctc_runtime::sign(__t23)
+                                * __t23.abs().powf(_d1r_H);
+                        __t24
                     } else {
+                        let __t25 = -_w1 * _d1c_B * _dphi1;
+                        let __t26 = __t25.atan();
+                        let __t27 = __t25 - __t26;
                         _d1c_D
-                            * (_d1c_C * (__t16 + _d1c_R * (__t8 + __t17) + _d1c_K * __t17).atan())
+                            * (_d1c_C * (__t25 + _d1c_R * (__t5 + __t26) + _d1c_K * __t26).atan())
                                 .sin()
                             + _d1c_D
                                 * _d1c_G
-                                * ::ctc_runtime::sign(__t18)
-                                * __t18.abs().powf(_d1c_H)
+                                * ::ctc_runtime::sign(__t27)
+                                * __t27.abs().powf(_d1c_H)
                     }))
                 - 9.81 * _ms1 * _h1 * _phi1
                 - _ms1 * _h1 * _vx * _r1,
             _Cr1 * __t2 - _Cf1 * __t1
-                + _Cf2 * __t21
-                + _Cr2 * __t22
+                + _Cf2 * __t9
+                + _Cr2 * __t10
                 + _m1 * _vx * _r1
                 + _m2 * _vx * _r1,
-            -_lr2 * _Cr2 * __t22 + _lf2 * _Cf2 * __t21 - _lh2 * __t39,
+            -_lr2 * _Cr2 * __t10 + _lf2 * _Cf2 * __t9 - _lh2 * __t15,
             _c2 * _phi2 * _w2.powi(2)
                 + _w2
-                    * ((if __t23 >= 0.0 {
-                        __t27
+                    * ((if __t11 >= 0.0 {
+                        let __t28 = __t12.atan();
+                        let __t29 = __t12 - __t28;
+                        let __t30 = _d2r_D
+                            * (_d2r_C * (__t12 - _d2r_R * __t29 + _d2r_K * __t28).atan()).sin()
+                            + _d2r_D
+                                * _d2r_G
+                                * ::ctc_runtime::sign(__t29)
+                                * __t29.abs().powf(_d2r_H);
+                        __t30
                     } else {
-                        _d2c_D * (_d2c_C * (__t28 - _d2c_R * __t30 + _d2c_K * __t29).atan()).sin()
+                        let __t31 = __t13.atan();
+                        let __t32 = __t13 - __t31;
+                        _d2c_D * (_d2c_C * (__t13 - _d2c_R * __t32 + _d2c_K * __t31).atan()).sin()
                             + _d2c_D
                                 * _d2c_G
-                                * ::ctc_runtime::sign(__t30)
-                                * __t30.abs().powf(_d2c_H)
-                    }) - (if __t31 >= 0.0 {
-                        __t35
+                                * ::ctc_runtime::sign(__t32)
+                                * __t32.abs().powf(_d2c_H)
+                    }) - (if __t14 >= 0.0 {
+                        let __t33 = -_w2 * _d2r_B * _dphi2;
+                        let __t34 = __t33.atan();
+                        let __t35 = __t33 - __t34;
+                        let __t36 = _d2r_D
+                            * (_d2r_C * (__t33 + _d2r_R * (__t12 + __t34) + _d2r_K * __t34).atan())
+                                .sin()
+                            + _d2r_D
+                                * _d2r_G
+                                * ::ctc_runtime::sign(__t35)
+                                * __t35.abs().powf(_d2r_H);
+                        __t36
                     } else {
+                        let __t37 = -_w2 * _d2c_B * _dphi2;
+                        let __t38 = __t37.atan();
+                        let __t39 = __t37 - __t38;
                         _d2c_D
-                            * (_d2c_C * (__t36 + _d2c_R * (__t28 + __t37) + _d2c_K * __t37).atan())
+                            * (_d2c_C * (__t37 + _d2c_R * (__t13 + __t38) + _d2c_K * __t38).atan())
                                 .sin()
                             + _d2c_D
                                 * _d2c_G
-                                * ::ctc_runtime::sign(__t38)
-                                * __t38.abs().powf(_d2c_H)
+                                * ::ctc_runtime::sign(__t39)
+                                * __t39.abs().powf(_d2c_H)
                     }))
                 - 9.81 * _ms2 * _h2 * _phi2
                 - _ms2 * _h2 * _vx * _r1,
@@ -2759,98 +2777,117 @@ impl EstmPrintedPrepared {
         let __t1 = __h[0] * _vy1 - _lr1 * __h[0] * _r1 - _er1 * _phi1;
         let __t2 = _w1 * _dphi1;
         let __t3 = _w1 * _d1r_B * _dphi1;
-        let __t4 = __t3.atan();
-        let __t5 = __t3 - __t4;
-        let __t6 = _d1r_D * (_d1r_C * (__t3 - _d1r_R * __t5 + _d1r_K * __t4).atan()).sin()
-            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t5) * __t5.abs().powf(_d1r_H);
-        let __t7 = _w1 * _d1c_B * _dphi1;
-        let __t8 = __t7.atan();
-        let __t9 = __t7 - __t8;
-        let __t10 = -_w1 * _dphi1;
-        let __t11 = -_w1 * _d1r_B * _dphi1;
-        let __t12 = __t11.atan();
-        let __t13 = __t11 - __t12;
-        let __t14 = _d1r_D
-            * (_d1r_C * (__t11 + _d1r_R * (__t3 + __t12) + _d1r_K * __t12).atan()).sin()
-            + _d1r_D * _d1r_G * ::ctc_runtime::sign(__t13) * __t13.abs().powf(_d1r_H);
-        let __t15 = -_w1 * _d1c_B * _dphi1;
-        let __t16 = __t15.atan();
-        let __t17 = __t15 - __t16;
-        let __t18 = _dtheta_h - _r1;
-        let __t19 = __h[0] * (_vy1 - _lh1 * _r1 + _lh2 * __t18);
-        let __t20 = _theta_h + __t19 - _lf2 * __h[0] * __t18 - _ef2 * _phi2;
-        let __t21 = _theta_h + __t19 + _lr2 * __h[0] * __t18 - _er2 * _phi2;
-        let __t22 = _w2 * _dphi2;
-        let __t23 = _w2 * _d2r_B * _dphi2;
-        let __t24 = __t23.atan();
-        let __t25 = __t23 - __t24;
-        let __t26 = _d2r_D * (_d2r_C * (__t23 - _d2r_R * __t25 + _d2r_K * __t24).atan()).sin()
-            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t25) * __t25.abs().powf(_d2r_H);
-        let __t27 = _w2 * _d2c_B * _dphi2;
-        let __t28 = __t27.atan();
-        let __t29 = __t27 - __t28;
-        let __t30 = -_w2 * _dphi2;
-        let __t31 = -_w2 * _d2r_B * _dphi2;
-        let __t32 = __t31.atan();
-        let __t33 = __t31 - __t32;
-        let __t34 = _d2r_D
-            * (_d2r_C * (__t31 + _d2r_R * (__t23 + __t32) + _d2r_K * __t32).atan()).sin()
-            + _d2r_D * _d2r_G * ::ctc_runtime::sign(__t33) * __t33.abs().powf(_d2r_H);
-        let __t35 = -_w2 * _d2c_B * _dphi2;
-        let __t36 = __t35.atan();
-        let __t37 = __t35 - __t36;
-        let __t38 = _Cf1 * __t0 - _Cr1 * __t1 - _m1 * _vx * _r1;
+        let __t4 = _w1 * _d1c_B * _dphi1;
+        let __t5 = -_w1 * _dphi1;
+        let __t6 = _dtheta_h - _r1;
+        let __t7 = __h[0] * (_vy1 - _lh1 * _r1 + _lh2 * __t6);
+        let __t8 = _theta_h + __t7 - _lf2 * __h[0] * __t6 - _ef2 * _phi2;
+        let __t9 = _theta_h + __t7 + _lr2 * __h[0] * __t6 - _er2 * _phi2;
+        let __t10 = _w2 * _dphi2;
+        let __t11 = _w2 * _d2r_B * _dphi2;
+        let __t12 = _w2 * _d2c_B * _dphi2;
+        let __t13 = -_w2 * _dphi2;
+        let __t14 = _Cf1 * __t0 - _Cr1 * __t1 - _m1 * _vx * _r1;
         ::ctc_runtime::nalgebra::SVector::<f64, 8>::from([
             -_dtheta_h,
             -_dphi1,
             -_dphi2,
-            -_lr1 * _Cr1 * __t1 - _lf1 * _Cf1 * __t0 - _lh1 * __t38,
+            -_lr1 * _Cr1 * __t1 - _lf1 * _Cf1 * __t0 - _lh1 * __t14,
             _c1 * _phi1 * __h[1]
                 + _w1
                     * ((if __t2 >= 0.0 {
-                        __t6
+                        let __t15 = __t3.atan();
+                        let __t16 = __t3 - __t15;
+                        let __t17 = _d1r_D
+                            * (_d1r_C * (__t3 - _d1r_R * __t16 + _d1r_K * __t15).atan()).sin()
+                            + _d1r_D
+                                * _d1r_G
+                                * ::ctc_runtime::sign(__t16)
+                                * __t16.abs().powf(_d1r_H);
+                        __t17
                     } else {
-                        _d1c_D * (_d1c_C * (__t7 - _d1c_R * __t9 + _d1c_K * __t8).atan()).sin()
-                            + _d1c_D * _d1c_G * ::ctc_runtime::sign(__t9) * __t9.abs().powf(_d1c_H)
-                    }) - (if __t10 >= 0.0 {
-                        __t14
+                        let __t18 = __t4.atan();
+                        let __t19 = __t4 - __t18;
+                        _d1c_D * (_d1c_C * (__t4 - _d1c_R * __t19 + _d1c_K * __t18).atan()).sin()
+                            + _d1c_D
+                                * _d1c_G
+                                * ::ctc_runtime::sign(__t19)
+                                * __t19.abs().powf(_d1c_H)
+                    }) - (if __t5 >= 0.0 {
+                        let __t20 = -_w1 * _d1r_B * _dphi1;
+                        let __t21 = __t20.atan();
+                        let __t22 = __t20 - __t21;
+                        let __t23 = _d1r_D
+                            * (_d1r_C * (__t20 + _d1r_R * (__t3 + __t21) + _d1r_K * __t21).atan())
+                                .sin()
+                            + _d1r_D
+                                * _d1r_G
+                                * ::ctc_runtime::sign(__t22)
+                                * __t22.abs().powf(_d1r_H);
+                        __t23
                     } else {
+                        let __t24 = -_w1 * _d1c_B * _dphi1;
+                        let __t25 = __t24.atan();
+                        let __t26 = __t24 - __t25;
                         _d1c_D
-                            * (_d1c_C * (__t15 + _d1c_R * (__t7 + __t16) + _d1c_K * __t16).atan())
+                            * (_d1c_C * (__t24 + _d1c_R * (__t4 + __t25) + _d1c_K * __t25).atan())
                                 .sin()
                             + _d1c_D
                                 * _d1c_G
-                                * ::ctc_runtime::sign(__t17)
-                                * __t17.abs().powf(_d1c_H)
+                                * ::ctc_runtime::sign(__t26)
+                                * __t26.abs().powf(_d1c_H)
                     }))
                 - 9.81 * _ms1 * _h1 * _phi1
                 - _ms1 * _h1 * _vx * _r1,
             _Cr1 * __t1 - _Cf1 * __t0
-                + _Cf2 * __t20
-                + _Cr2 * __t21
+                + _Cf2 * __t8
+                + _Cr2 * __t9
                 + _m1 * _vx * _r1
                 + _m2 * _vx * _r1,
-            -_lr2 * _Cr2 * __t21 + _lf2 * _Cf2 * __t20 - _lh2 * __t38,
+            -_lr2 * _Cr2 * __t9 + _lf2 * _Cf2 * __t8 - _lh2 * __t14,
             _c2 * _phi2 * __h[2]
                 + _w2
-                    * ((if __t22 >= 0.0 {
-                        __t26
+                    * ((if __t10 >= 0.0 {
+                        let __t27 = __t11.atan();
+                        let __t28 = __t11 - __t27;
+                        let __t29 = _d2r_D
+                            * (_d2r_C * (__t11 - _d2r_R * __t28 + _d2r_K * __t27).atan()).sin()
+                            + _d2r_D
+                                * _d2r_G
+                                * ::ctc_runtime::sign(__t28)
+                                * __t28.abs().powf(_d2r_H);
+                        __t29
                     } else {
-                        _d2c_D * (_d2c_C * (__t27 - _d2c_R * __t29 + _d2c_K * __t28).atan()).sin()
+                        let __t30 = __t12.atan();
+                        let __t31 = __t12 - __t30;
+                        _d2c_D * (_d2c_C * (__t12 - _d2c_R * __t31 + _d2c_K * __t30).atan()).sin()
                             + _d2c_D
                                 * _d2c_G
-                                * ::ctc_runtime::sign(__t29)
-                                * __t29.abs().powf(_d2c_H)
-                    }) - (if __t30 >= 0.0 {
-                        __t34
+                                * ::ctc_runtime::sign(__t31)
+                                * __t31.abs().powf(_d2c_H)
+                    }) - (if __t13 >= 0.0 {
+                        let __t32 = -_w2 * _d2r_B * _dphi2;
+                        let __t33 = __t32.atan();
+                        let __t34 = __t32 - __t33;
+                        let __t35 = _d2r_D
+                            * (_d2r_C * (__t32 + _d2r_R * (__t11 + __t33) + _d2r_K * __t33).atan())
+                                .sin()
+                            + _d2r_D
+                                * _d2r_G
+                                * ::ctc_runtime::sign(__t34)
+                                * __t34.abs().powf(_d2r_H);
+                        __t35
                     } else {
+                        let __t36 = -_w2 * _d2c_B * _dphi2;
+                        let __t37 = __t36.atan();
+                        let __t38 = __t36 - __t37;
                         _d2c_D
-                            * (_d2c_C * (__t35 + _d2c_R * (__t27 + __t36) + _d2c_K * __t36).atan())
+                            * (_d2c_C * (__t36 + _d2c_R * (__t12 + __t37) + _d2c_K * __t37).atan())
                                 .sin()
                             + _d2c_D
                                 * _d2c_G
-                                * ::ctc_runtime::sign(__t37)
-                                * __t37.abs().powf(_d2c_H)
+                                * ::ctc_runtime::sign(__t38)
+                                * __t38.abs().powf(_d2c_H)
                     }))
                 - 9.81 * _ms2 * _h2 * _phi2
                 - _ms2 * _h2 * _vx * _r1,

@@ -239,7 +239,7 @@ impl Syntax for RustSyntax<'_> {
 
 /// Whether the Rust emitter writes the bindings used in one branch of a piecewise term inside
 /// that branch ([`walk::Syntax::scoped`]), so that they are evaluated only when it is taken.
-const SCOPED_BRANCHES: bool = false;
+const SCOPED_BRANCHES: bool = true;
 
 /// One function body: bindings, then the given assembly of the root expressions.
 struct Body {
