@@ -3,7 +3,9 @@
 //! ([`crate::cse`]), sums and products taken apart into terms and factors in one fixed order,
 //! negative powers moved to a denominator. Only the spelling differs between the targets: it
 //! is the [`Syntax`] trait, so the two emitters evaluate the same operations in the same
-//! order by construction.
+//! order by construction. (A syntax with blocks, Rust, writes the bindings used in one branch of
+//! a conditional inside that branch, [`Syntax::scoped`]: it runs fewer of them, never others.)
+//! The same walk also emits the staged bodies of a prepared model ([`body_staged`]).
 
 use crate::cse::{self, Plan};
 use crate::expr::{ExprId, Func, Graph, Node, SymId};
