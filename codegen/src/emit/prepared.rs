@@ -104,9 +104,7 @@ pub(super) fn items(cx: &Ctx<'_>) -> TokenStream {
         " Prepares the model at the parameters `p`: computes what depends on `p` only once \
          ([`{prepared_ty}`])."
     );
-    let slices = quote! {
-        let (x, u) = (::ctc_runtime::nalgebra::SVector::<f64, #n>::from_column_slice(x), ::ctc_runtime::nalgebra::SVector::<f64, #nu>::from_column_slice(u));
-    };
+    let trait_impl = prepared_impl(cx, &prepared_ty);
     quote! {
         #[doc = #doc_ty]
         #[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug)]
@@ -182,6 +180,18 @@ pub(super) fn items(cx: &Ctx<'_>) -> TokenStream {
             }
         }
 
+        #trait_impl
+    }
+}
+
+/// `impl ctc_runtime::Prepared` for the prepared type: the slice methods forwarding to its
+/// statically sized ones.
+fn prepared_impl(cx: &Ctx<'_>, prepared_ty: &Ident) -> TokenStream {
+    let Ctx { n, nu, .. } = cx;
+    let slices = quote! {
+        let (x, u) = (::ctc_runtime::nalgebra::SVector::<f64, #n>::from_column_slice(x), ::ctc_runtime::nalgebra::SVector::<f64, #nu>::from_column_slice(u));
+    };
+    quote! {
         impl ::ctc_runtime::Prepared for #prepared_ty {
             fn rhs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
                 #slices
