@@ -46,7 +46,7 @@ pub struct FmuReport {
     pub states: Vec<String>,
     /// The parameters (tunable), in order.
     pub parameters: Vec<String>,
-    /// The outputs: the states, then the eliminated unknowns.
+    /// The outputs: the states, then the eliminated unknowns, then the named outputs.
     pub outputs: Vec<String>,
 }
 
