@@ -1,5 +1,7 @@
 //! Benchmarks of the linear analysis on the shipped models: the eigen-analysis (values,
-//! vectors, labels, tracking) of `estm` at 10,000 speeds on one thread (target ≤ 50 ms), one
+//! vectors, labels, tracking) of `estm` at 10,000 speeds on one thread (target ≤ 50 ms; issue
+//! 16: ≤ 25 ms), the same with the model's Jacobian at every speed (the path before the speed
+//! form, for the before/after ratio in one binary), one
 //! critical-speed solve of `estm` with default settings (target ≤ 1 ms), and a 200 × 200
 //! stability map of `pacejka_stm` over speed and caravan axle stiffness (target ≤ 1 s on
 //! 2 cores).
@@ -7,7 +9,10 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use ctc::linear::{Axis, critical_speed, eigen_sweep, linspace, stability_map};
+use ctc::linear::{
+    Axis, EigenSettings, JacobianSource, critical_speed, eigen_sweep, eigen_sweep_with, linspace,
+    stability_map,
+};
 use ctc_runtime::Model;
 
 /// The parameter file `models/<name>.toml` in the model's parameter order.
@@ -35,6 +40,18 @@ fn bench(c: &mut Criterion) {
     c.bench_function("estm eigen sweep, 10k speeds, 1 thread", |b| {
         b.iter(|| eigen_sweep(estm, black_box(&p), black_box(&speeds)).unwrap())
     });
+    let model_path = EigenSettings {
+        jacobian: JacobianSource::Model,
+        ..EigenSettings::default()
+    };
+    c.bench_function(
+        "estm eigen sweep, 10k speeds, 1 thread, model Jacobians",
+        |b| {
+            b.iter(|| {
+                eigen_sweep_with(estm, black_box(&p), black_box(&speeds), &model_path).unwrap()
+            })
+        },
+    );
     c.bench_function("estm critical speed (default settings)", |b| {
         b.iter(|| critical_speed(estm, black_box(&p)).unwrap())
     });
