@@ -36,7 +36,8 @@ fn modal_analysis_identities() {
             assert!((mode.participation.iter().sum::<f64>() - 1.0).abs() < 1e-12);
             assert!(mode.participation.iter().all(|&x| x >= 0.0));
             assert!((s.frequency_hz - s.im / TAU).abs() < 1e-15);
-            assert!((s.damping_ratio + s.re / l.norm()).abs() < 1e-15);
+            let zeta = s.damping_ratio.expect("no neutral mode");
+            assert!((zeta + s.re / l.norm()).abs() < 1e-15);
             // Without declared groups, the label is the state of largest participation.
             let best = (0..4)
                 .max_by(|&a, &b| mode.participation[a].total_cmp(&mode.participation[b]))

@@ -150,3 +150,74 @@ fn cycles_of_the_dropped_heading_is_a_named_error() {
         r.stderr
     );
 }
+
+#[test]
+fn neutral_eigenvalue_is_reported_neutral_not_plus_minus_one() {
+    // The defect: the heading's eigenvalue, zero up to rounding, was reported with the damping
+    // ratio ±1 of the sign of its noise (either sign from one speed to the next). Now it has no
+    // damping ratio (JSON null, "neutral" in the text) and every other mode is pacejka_stm's.
+    let h = json(&["analyze", HEADING, "--json"]);
+    let p = json(&["analyze", "pacejka_stm", "--json"]);
+    let zetas = |pt: &Value| -> Vec<f64> {
+        let mut z: Vec<f64> = pt["modes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|m| m["damping_ratio"].as_f64())
+            .collect();
+        z.sort_by(f64::total_cmp);
+        z
+    };
+    for (a, b) in h["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(p["points"].as_array().unwrap())
+    {
+        let neutral: Vec<&Value> = a["modes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|m| m["damping_ratio"].is_null())
+            .collect();
+        assert_eq!(
+            neutral.len(),
+            1,
+            "one neutral mode at {} m/s: {a}",
+            a["speed"]
+        );
+        let (re, im) = (
+            neutral[0]["re"].as_f64().unwrap(),
+            neutral[0]["im"].as_f64().unwrap(),
+        );
+        assert!(re.abs() < 1e-12 && im == 0.0, "{}", neutral[0]);
+        assert_eq!(neutral[0]["label"], "psi", "{}", neutral[0]);
+        let (za, zb) = (zetas(a), zetas(b));
+        assert_eq!(za.len(), zb.len(), "at {} m/s", a["speed"]);
+        for (x, y) in za.iter().zip(&zb) {
+            assert!(
+                (x - y).abs() <= 1e-9,
+                "at {} m/s: {za:?} vs {zb:?}",
+                a["speed"]
+            );
+        }
+    }
+    // The text summary says so in the ζ column of the heading's rows, and only there.
+    let text = cli_support::ctc(&["analyze", HEADING]);
+    assert_eq!(text.code, 0, "{}", text.stderr);
+    let rows: Vec<&str> = text
+        .stdout
+        .lines()
+        .filter(|l| l.split_whitespace().nth(2) == Some("psi"))
+        .collect();
+    assert!(!rows.is_empty(), "{}", text.stdout);
+    for row in &rows {
+        assert_eq!(row.split_whitespace().last(), Some("neutral"), "{row}");
+    }
+    assert_eq!(
+        text.stdout.matches("neutral").count(),
+        rows.len(),
+        "{}",
+        text.stdout
+    );
+}

@@ -151,7 +151,7 @@ fn pulse_linear_zeta_is_the_snaking_mode_not_a_less_damped_roll_mode() {
         .modes
         .iter()
         .filter(|md| md.summary.im > 0.0 && md.summary.label == "roll")
-        .map(|md| md.summary.damping_ratio)
+        .filter_map(|md| md.summary.damping_ratio)
         .fold(f64::INFINITY, f64::min);
     eprintln!("snaking zeta {zeta} at {f} Hz, least-damped roll zeta {roll_min}");
     assert!(roll_min < zeta, "the case needs a less damped roll mode");

@@ -77,8 +77,8 @@ pub use map::{Axis, MapSettings, Region, StabilityMap, stability_map, stability_
 pub use modes::{
     DEFAULT_NEUTRAL_TOL, EigenSettings, FORM_CHECK_EVERY, FORM_MIN_SPEEDS, JacobianSource,
     LeftVectors, ModalAnalysis, Mode, ModeSummary, SWEEP_FIT_TOL, SpeedPoint, WELL_CONDITIONED,
-    damping_ratio, eigen_sweep, eigen_sweep_with, frequency_hz, modal_analysis,
-    modal_analysis_with, participation,
+    damping_ratio, eigen_sweep, eigen_sweep_with, frequency_hz, is_neutral, modal_analysis,
+    modal_analysis_with, neutral_threshold, participation,
 };
 pub use progress::Progress;
 pub use robust::{Dist, MonteCarlo, Outcome, Variation, draw, monte_carlo};

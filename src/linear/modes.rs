@@ -29,8 +29,11 @@ pub struct ModeSummary {
     /// The damped natural frequency `|Im λ| / 2π` (Hz) (0 for a real eigenvalue).
     pub frequency_hz: f64,
     /// The damping ratio `ζ = −Re λ / |λ|` (1 for a stable real eigenvalue, −1 for an unstable
-    /// one, 0 for `λ = 0`).
-    pub damping_ratio: f64,
+    /// one), or `None` (JSON `null`) for a neutral eigenvalue, `|λ| ≤ neutral_tol · ‖J‖∞` (see
+    /// [`EigenSettings::neutral_tol`] and [`is_neutral`]: the test the stability verdict uses),
+    /// such as the zero eigenvalue of a rigid-body or cyclic state (a heading): there `−Re λ / |λ|`
+    /// is the sign of rounding noise, ±1 at random, and no damping at all.
+    pub damping_ratio: Option<f64>,
     /// The state group (or, for states in no group, the state) with the largest participation
     /// in the mode; see [`participation`].
     pub label: Cow<'static, str>,
@@ -121,8 +124,8 @@ pub enum JacobianSource {
     /// `require` conditions and the equilibrium (`V(0, 0) = 0` exactly) are still checked at
     /// every speed. Used for lists of at least [`FORM_MIN_SPEEDS`] positive speeds and models
     /// without neutral eigenvalues at the fit speeds (a rigid-body state: its eigenvalue is zero
-    /// up to rounding, and the sign of that rounding, which the form's last bits would change,
-    /// decides its reported damping ratio ±1); whenever the form does not apply (a
+    /// up to rounding, and that rounding, which the form's last bits would change, is its
+    /// reported `Re λ`, `Im λ`); whenever the form does not apply (a
     /// speed-dependent `A`, the speed inside nonlinear terms, an equilibrium remainder that is
     /// not exactly zero, any error), the sweep is the [`JacobianSource::Model`] one, errors
     /// included.
@@ -228,6 +231,7 @@ pub fn modal_analysis_with(
     let mut solver = EigenSolver::new(n, true);
     let j = lin.eval(speed)?;
     let jnorm = inf_norm(j, n);
+    let zero = neutral_threshold(jnorm, settings.neutral_tol);
     solver
         .solve(j)
         .map_err(|_| LinearError::Core(CoreError::NoConvergence { speed: Some(speed) }))?;
@@ -247,7 +251,7 @@ pub fn modal_analysis_with(
         }
         let p = &part[k * n..(k + 1) * n];
         modes.push(Mode {
-            summary: summary(k, values[k], p, &groups),
+            summary: summary(k, values[k], p, &groups, zero),
             vector: vectors[k * n..(k + 1) * n]
                 .iter()
                 .map(|c| [c.re, c.im])
@@ -318,9 +322,10 @@ fn sweep_form(lin: &mut Linearizer<'_>, speeds: &[f64], neutral_tol: f64) -> Opt
     check.extend(speeds.iter().step_by(FORM_CHECK_EVERY).copied());
     check.push(speeds[speeds.len() - 1]);
     let form = SpeedForm::fit_with(lin, fit, &check, SWEEP_FIT_TOL, true).ok()??;
-    // A neutral eigenvalue (a rigid-body state: zero up to rounding) is reported with the
-    // damping ratio ±1 of the sign of its rounding noise: the form's `J`, equal to the model's
-    // to rounding but not bit for bit, would flip it. Such models keep the model path.
+    // A neutral eigenvalue (a rigid-body state: zero up to rounding) is reported by its rounding
+    // noise (`re`, `im`, and the sign that decided its damping ratio ±1 before neutral modes
+    // got none): the form's `J`, equal to the model's to rounding but not bit for bit, would
+    // redraw it. Such models keep the model path.
     let n = lin.n();
     let mut solver = EigenSolver::new(n, false);
     for v in fit {
@@ -329,7 +334,7 @@ fn sweep_form(lin: &mut Linearizer<'_>, speeds: &[f64], neutral_tol: f64) -> Opt
         // matter of the rounding of `J`, not of the stability verdict.
         let zero = neutral_tol.max(DEFAULT_NEUTRAL_TOL) * inf_norm(j, n);
         solver.solve(j).ok()?;
-        if solver.values.iter().any(|&l| modulus(l) <= zero) {
+        if solver.values.iter().any(|&l| is_neutral(l, zero)) {
             return None;
         }
     }
@@ -370,6 +375,7 @@ fn sweep_on(
             }
         };
         let jnorm = inf_norm(j, n);
+        let zero = neutral_threshold(jnorm, settings.neutral_tol);
         if let Some(shifts) = solver.predictions() {
             predictor.predict(speed, shifts);
         }
@@ -394,7 +400,10 @@ fn sweep_on(
             .iter()
             .enumerate()
             .filter(|&(_, &k)| solver.values[k].im >= 0.0)
-            .map(|(slot, &k)| summary(slot, solver.values[k], &part[k * n..(k + 1) * n], &groups))
+            .map(|(slot, &k)| {
+                let p = &part[k * n..(k + 1) * n];
+                summary(slot, solver.values[k], p, &groups, zero)
+            })
             .collect();
         let (max_real, stable) = verdict(&solver.values, jnorm, settings.neutral_tol);
         out.push(SpeedPoint {
@@ -424,7 +433,7 @@ pub(crate) fn verdict(values: &[Complex<f64>], jnorm: f64, neutral_tol: f64) -> 
 
 /// The stability margin `max_k c(λ_k)`; see [`contribution`].
 pub(crate) fn margin(values: &[Complex<f64>], jnorm: f64, neutral_tol: f64) -> f64 {
-    let zero = neutral_tol * jnorm;
+    let zero = neutral_threshold(jnorm, neutral_tol);
     values
         .iter()
         .map(|&c| contribution(c, zero))
@@ -442,6 +451,20 @@ pub(crate) fn margin(values: &[Complex<f64>], jnorm: f64, neutral_tol: f64) -> f
 /// continuously (at `λ = ζ₀/2`; the crossing search then polishes on `det J`).
 pub(crate) fn contribution(l: Complex<f64>, zero: f64) -> f64 {
     l.re - (zero - modulus(l)).max(0.0)
+}
+
+/// The radius `ζ₀ = neutral_tol · ‖J‖∞` of the neutral disc of the stability verdict (see
+/// [`is_neutral`]).
+pub fn neutral_threshold(jnorm: f64, neutral_tol: f64) -> f64 {
+    neutral_tol * jnorm
+}
+
+/// Whether eigenvalue `λ` is neutral, `|λ| ≤ ζ₀` with `ζ₀ =` [`neutral_threshold`]: in the
+/// disc where the stability margin subtracts `ζ₀ − |λ|` from `Re λ`, so that a rigid-body
+/// eigenvalue, zero up to rounding, is not a stability loss. Its damping ratio is not reported
+/// (see [`ModeSummary::damping_ratio`]).
+pub fn is_neutral(l: Complex<f64>, zero: f64) -> bool {
+    modulus(l) <= zero
 }
 
 /// The normalised participation factors of every mode: for right eigenvectors `v_k` (the
@@ -673,15 +696,22 @@ impl Groups {
     }
 }
 
-/// The summary of eigenvalue `l` with participation column `p`.
-pub(crate) fn summary(id: usize, l: Complex<f64>, p: &[f64], groups: &Groups) -> ModeSummary {
+/// The summary of eigenvalue `l` with participation column `p`; `zero` is the neutral threshold
+/// ([`neutral_threshold`]) of its Jacobian.
+pub(crate) fn summary(
+    id: usize,
+    l: Complex<f64>,
+    p: &[f64],
+    groups: &Groups,
+    zero: f64,
+) -> ModeSummary {
     let (label, share) = groups.dominant(p);
     ModeSummary {
         id,
         re: l.re,
         im: l.im,
         frequency_hz: frequency_hz(l),
-        damping_ratio: damping_ratio(l),
+        damping_ratio: (!is_neutral(l, zero)).then(|| damping_ratio(l)),
         label: Cow::Borrowed(label),
         share,
     }
@@ -692,7 +722,8 @@ pub fn frequency_hz(l: Complex<f64>) -> f64 {
     l.im.abs() / std::f64::consts::TAU
 }
 
-/// `ζ = −Re λ / |λ|`, and 0 for `λ = 0`.
+/// `ζ = −Re λ / |λ|`, and 0 for `λ = 0`. The formula only: a mode summary reports no damping
+/// ratio for a neutral eigenvalue ([`is_neutral`]), whose `ζ` here is ±1 by the sign of noise.
 pub fn damping_ratio(l: Complex<f64>) -> f64 {
     // √(re² + im²) unless that could overflow or underflow, then `hypot`.
     let r = match modulus(l) {

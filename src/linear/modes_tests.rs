@@ -207,32 +207,103 @@ fn form_and_model_paths_agree_on_the_estm() {
     }
 }
 
+/// The shipped models with a rigid-body (neutral) mode at every speed, with their default
+/// parameters.
+fn neutral_models() -> Vec<(&'static str, &'static dyn Model, Vec<f64>)> {
+    let registry = Registry::shipped();
+    [
+        "pacejka_lagrange",
+        "estm_lagrange",
+        "car_trailer_large_angle",
+    ]
+    .into_iter()
+    .map(|name| {
+        let entry = registry
+            .entries()
+            .iter()
+            .find(|e| e.name == name)
+            .expect("shipped");
+        let p = entry.params(None, &[]).unwrap().values().to_vec();
+        (name, entry.model, p)
+    })
+    .collect()
+}
+
 /// The defect the golden tests caught: on a model with a rigid-body state, the damping ratio
 /// ±1 of the neutral eigenvalue follows the sign of its rounding noise, which the form's `J`
 /// (equal to the model's only to rounding) flipped. Such models keep the model path, bit for
 /// bit.
 #[test]
 fn neutral_eigenvalue_damping_sign_keeps_the_model_path() {
-    let registry = Registry::shipped();
     let s = speeds();
-    for name in [
-        "pacejka_lagrange",
-        "estm_lagrange",
-        "car_trailer_large_angle",
-    ] {
-        let entry = registry
-            .entries()
-            .iter()
-            .find(|e| e.name == name)
-            .expect("shipped");
-        let set = entry.params(None, &[]).unwrap();
-        let p = set.values();
-        assert!(!on_form(entry.model, p, &s), "{name}");
-        let auto = sweep(entry.model, p, &s, JacobianSource::Auto);
-        assert_eq!(
-            auto,
-            sweep(entry.model, p, &s, JacobianSource::Model),
-            "{name}"
+    for (name, model, p) in neutral_models() {
+        let p = &p[..];
+        assert!(!on_form(model, p, &s), "{name}");
+        let auto = sweep(model, p, &s, JacobianSource::Auto);
+        assert_eq!(auto, sweep(model, p, &s, JacobianSource::Model), "{name}");
+    }
+}
+
+/// The defect: a neutral eigenvalue (the zero eigenvalue of a cyclic heading, zero up to
+/// rounding) was reported with the damping ratio `−Re λ / |λ|` = ±1 of the sign of its rounding
+/// noise. Now it has none, decided by the verdict's own test `|λ| ≤ neutral_tol · ‖J‖∞`: the
+/// same setting that excepts it from `stable` takes its damping ratio away.
+#[test]
+fn neutral_eigenvalue_is_reported_neutral_not_plus_minus_one() {
+    let speeds = linspace(10.0, 40.0, 61, "speeds").unwrap();
+    let exact = EigenSettings {
+        neutral_tol: 0.0,
+        ..EigenSettings::default()
+    };
+    for (name, model, p) in neutral_models() {
+        let p = &p[..];
+        let mut lin = Linearizer::new(model, p, DEFAULT_EQUILIBRIUM_TOL).unwrap();
+        let n = lin.n();
+        let mut signs = Vec::new();
+        for &v in &speeds {
+            let zero = neutral_threshold(inf_norm(lin.eval(v).unwrap(), n), DEFAULT_NEUTRAL_TOL);
+            let ma = modal_analysis(model, p, v).unwrap();
+            let mut neutral = 0;
+            for m in &ma.modes {
+                let s = &m.summary;
+                let l = Complex::new(s.re, s.im);
+                assert_eq!(
+                    s.damping_ratio.is_none(),
+                    is_neutral(l, zero),
+                    "{name} at {v}"
+                );
+                match s.damping_ratio {
+                    None => neutral += 1,
+                    Some(z) => assert_eq!(z, damping_ratio(l), "{name} at {v}"),
+                }
+            }
+            assert_eq!(neutral, 1, "{name} at {v} m/s: one rigid-body mode");
+            // Without a neutral disc the noise is a damping ratio again, ±1.
+            let raw = modal_analysis_with(model, p, v, &exact).unwrap();
+            let zeta: Vec<f64> = raw
+                .modes
+                .iter()
+                .filter(|m| is_neutral(Complex::new(m.summary.re, m.summary.im), zero))
+                .map(|m| {
+                    m.summary
+                        .damping_ratio
+                        .expect("not neutral at neutral_tol 0")
+                })
+                .collect();
+            assert_eq!(zeta.len(), 1, "{name} at {v}");
+            assert_eq!(zeta[0].abs(), 1.0, "{name} at {v}");
+            signs.push(zeta[0]);
+        }
+        // The sweep reports it the same way, at every speed.
+        for pt in eigen_sweep(model, p, &speeds).unwrap() {
+            let none = pt.modes.iter().filter(|m| m.damping_ratio.is_none());
+            assert_eq!(none.count(), 1, "{name} at {} m/s", pt.speed);
+        }
+        eprintln!(
+            "{name}: the neutral mode's raw ζ is +1 at {} and -1 at {} of {} speeds",
+            signs.iter().filter(|&&z| z > 0.0).count(),
+            signs.iter().filter(|&&z| z < 0.0).count(),
+            signs.len()
         );
     }
 }

@@ -299,7 +299,7 @@ pub struct PulseResult {
 }
 
 /// The damping ratio and frequency [Hz] of the snaking mode of the linearisation at `speed`:
-/// among the oscillatory modes (`Im λ > 0`), the one with the largest participation of the
+/// among the oscillatory modes (`Im λ > 0`, not neutral), the one with the largest participation of the
 /// articulation angle (without an articulation state: the largest `Re λ`, the mode that
 /// crosses at the Hopf point). Not simply the smallest `ζ`: on the ESTM at 19 m/s a roll mode
 /// has `ζ = 0.272` below the snaking mode's 0.311, and the pulse response shows the latter.
@@ -313,8 +313,9 @@ pub fn snaking_mode(model: &dyn Model, params: &[f64], speed: f64) -> Result<(f6
     ma.modes
         .iter()
         .filter(|m| m.summary.im > 0.0)
-        .max_by(|a, b| key(a).total_cmp(&key(b)))
-        .map(|m| (m.summary.damping_ratio, m.summary.frequency_hz))
+        .filter_map(|m| Some((m, m.summary.damping_ratio?)))
+        .max_by(|a, b| key(a.0).total_cmp(&key(b.0)))
+        .map(|(m, zeta)| (zeta, m.summary.frequency_hz))
         .ok_or(PulseError::NoOscillatoryMode { speed })
 }
 

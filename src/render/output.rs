@@ -353,6 +353,13 @@ impl From<f64> for Cell {
         Cell::Num(v)
     }
 }
+/// `None` as an empty field (a value that does not exist, e.g. the damping ratio of a neutral
+/// mode).
+impl From<Option<f64>> for Cell {
+    fn from(v: Option<f64>) -> Self {
+        Cell::Num(v.unwrap_or(f64::NAN))
+    }
+}
 impl From<usize> for Cell {
     fn from(v: usize) -> Self {
         Cell::Int(i64::try_from(v).unwrap_or(i64::MAX))

@@ -57,7 +57,8 @@ pub fn analyze_text(r: &AnalyzeReport, grid: &Grid) -> String {
                 fixed(m.re, 4),
                 fixed(m.im, 4),
                 fixed(m.frequency_hz, 4),
-                fixed(m.damping_ratio, 4),
+                m.damping_ratio
+                    .map_or_else(|| "neutral".to_owned(), |z| fixed(z, 4)),
             ]);
         }
     }
@@ -303,13 +304,14 @@ pub fn write_analysis(
             zero_line: zero,
             ..LineChart::vs_speed(title(what), y)
         };
-    // Damping ratio and frequency for the oscillatory modes (a real mode's ζ is ±1).
+    // Damping ratio and frequency for the oscillatory modes (a real mode's ζ is ±1), neutral
+    // ones (no damping ratio) left out.
     let damping = chart(
         "Damping ratio",
         "damping ratio ζ [-]",
         &|m| {
             m.oscillatory()
-                .then(|| mode_curve(m, |s| (s.im > 0.0).then_some(s.damping_ratio)))
+                .then(|| mode_curve(m, |s| s.damping_ratio.filter(|_| s.im > 0.0)))
         },
         true,
     );
