@@ -17,19 +17,8 @@ use ctc_runtime::Model;
 
 /// The parameter file `models/<name>.toml` in the model's parameter order.
 fn params(model: &dyn Model, name: &str) -> Vec<f64> {
-    let path = format!("{}/models/{name}.toml", env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(&path).expect("the parameter file is shipped");
-    let table: toml::Table = text.parse().expect("the parameter file is TOML");
-    model
-        .info()
-        .params
-        .iter()
-        .map(|p| match &table[p.name] {
-            toml::Value::Float(x) => *x,
-            toml::Value::Integer(i) => *i as f64,
-            other => panic!("{} = {other:?} is not a number", p.name),
-        })
-        .collect()
+    let pairs = ctc_test_support::model_params(name);
+    ctc_test_support::in_order(&pairs, model.info().params.iter().map(|p| p.name))
 }
 
 fn bench(c: &mut Criterion) {

@@ -16,12 +16,12 @@
 //! [`Model::validate`]. No function here panics on bad input, and no value is ever NaN or
 //! infinite.
 
-use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
+use ctc_param_file::BadValue;
+pub use ctc_param_file::{LineNo, MAX_PARAMS_FILE, ReadError, TextError};
 use ctc_runtime::{Model, ParamError};
-use toml::Spanned;
 
 /// Where parameter values came from, for error messages.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -48,47 +48,13 @@ impl fmt::Display for Origin {
 /// (or file) and says how to fix it.
 #[derive(Debug, thiserror::Error)]
 pub enum ParamsError {
-    /// The parameter file could not be read.
-    #[error("cannot read parameter file `{}`: {source}", path.display())]
-    Read {
-        /// The file.
-        path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-    /// The path is not a regular file (a directory, a device such as `/dev/zero`, a FIFO, a
-    /// socket): such a "file" may never end, or block.
-    #[error(
-        "parameter file `{}` is not a regular file ({kind}); give the path of a TOML file",
-        path.display()
-    )]
-    NotAFile {
-        /// The path given.
-        path: PathBuf,
-        /// What it is instead: "a directory", "a device", ...
-        kind: &'static str,
-    },
-    /// The file is larger than [`MAX_PARAMS_FILE`].
-    #[error(
-        "parameter file `{}` is larger than 1 MiB, the most a parameter file may have; give a flat TOML file of `name = value` lines",
-        path.display()
-    )]
-    TooLarge {
-        /// The file.
-        path: PathBuf,
-    },
-    /// The file is not valid TOML.
-    #[error(
-        "{origin}, line {line}: TOML syntax error: {message}; write one `name = value` per line"
-    )]
-    Syntax {
-        /// The file.
-        origin: Origin,
-        /// 1-based line of the error.
-        line: usize,
-        /// The parser's message.
-        message: String,
-    },
+    /// The parameter file could not be read (see [`ReadError`]).
+    #[error(transparent)]
+    File(#[from] ReadError),
+    /// The text is not a flat TOML file of finite numbers, or an override's value is not a
+    /// finite number (see [`TextError`]).
+    #[error(transparent)]
+    Text(#[from] TextError),
     /// A name that is not a parameter of the model.
     #[error("unknown parameter `{name}` in {origin}{at} for model `{model}`{hint}")]
     Unknown {
@@ -115,46 +81,6 @@ pub enum ParamsError {
         /// The model's snake name.
         model: String,
     },
-    /// A value that is not a number (a string, a boolean, a table, ...).
-    #[error(
-        "parameter `{name}` in {origin}{at} is not a number (found {found}); give a number in SI units, e.g. `{name} = 1.5`"
-    )]
-    NotNumeric {
-        /// The parameter.
-        name: String,
-        /// Where it was given.
-        origin: Origin,
-        /// `", line N"` or empty.
-        at: LineNo,
-        /// What was found instead.
-        found: String,
-    },
-    /// A value that is NaN or infinite.
-    #[error(
-        "parameter `{name}` in {origin}{at} is {value}, which is not finite; give a finite number"
-    )]
-    NonFinite {
-        /// The parameter.
-        name: String,
-        /// Where it was given.
-        origin: Origin,
-        /// `", line N"` or empty.
-        at: LineNo,
-        /// The value.
-        value: f64,
-    },
-    /// A `[section]` or inline table: parameter files are flat.
-    #[error(
-        "{origin}{at} has a table `{section}`, but parameter files are flat; write `name = value` lines without `[sections]`"
-    )]
-    NotFlat {
-        /// The table's name.
-        section: String,
-        /// The file.
-        origin: Origin,
-        /// `", line N"` or empty.
-        at: LineNo,
-    },
     /// An override that is not of the form `NAME=VALUE`.
     #[error("malformed override `{spec}`; write `--set NAME=VALUE`, e.g. `--set m2=1500`")]
     MalformedOverride {
@@ -167,86 +93,6 @@ pub enum ParamsError {
         /// The model's error.
         error: ParamError,
     },
-}
-
-/// The largest parameter file [`ParamSet::load`] reads: 1 MiB, a thousand times the size of the
-/// largest shipped one.
-pub const MAX_PARAMS_FILE: u64 = 1024 * 1024;
-
-/// The text of the regular file at `path`, at most [`MAX_PARAMS_FILE`] bytes.
-fn read_bounded(path: &Path) -> Result<String, ParamsError> {
-    use std::io::Read as _;
-    let read_error = |source| ParamsError::Read {
-        path: path.to_owned(),
-        source,
-    };
-    let meta = std::fs::metadata(path).map_err(read_error)?;
-    if !meta.is_file() {
-        return Err(ParamsError::NotAFile {
-            path: path.to_owned(),
-            kind: file_kind(&meta),
-        });
-    }
-    if meta.len() > MAX_PARAMS_FILE {
-        return Err(ParamsError::TooLarge {
-            path: path.to_owned(),
-        });
-    }
-    let file = std::fs::File::open(path).map_err(read_error)?;
-    // The file may have grown (or been replaced) since the check: read one byte past the cap.
-    let mut bytes = Vec::new();
-    file.take(MAX_PARAMS_FILE + 1)
-        .read_to_end(&mut bytes)
-        .map_err(read_error)?;
-    if bytes.len() as u64 > MAX_PARAMS_FILE {
-        return Err(ParamsError::TooLarge {
-            path: path.to_owned(),
-        });
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        read_error(std::io::Error::new(
-            std::io::ErrorKind::InvalidData,
-            format!(
-                "not UTF-8 text (invalid byte at offset {})",
-                e.utf8_error().valid_up_to()
-            ),
-        ))
-    })
-}
-
-/// What a non-regular file is, for [`ParamsError::NotAFile`].
-fn file_kind(meta: &std::fs::Metadata) -> &'static str {
-    let t = meta.file_type();
-    if t.is_dir() {
-        return "a directory";
-    }
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::FileTypeExt as _;
-        if t.is_char_device() || t.is_block_device() {
-            return "a device";
-        }
-        if t.is_fifo() {
-            return "a FIFO";
-        }
-        if t.is_socket() {
-            return "a socket";
-        }
-    }
-    "not a file"
-}
-
-/// An optional 1-based line number, displayed as `", line N"` or nothing.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct LineNo(pub Option<usize>);
-
-impl fmt::Display for LineNo {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.0 {
-            Some(l) => write!(f, ", line {l}"),
-            None => Ok(()),
-        }
-    }
 }
 
 /// A complete set of parameter values for one model, in [`ctc_runtime::ModelInfo::params`]
@@ -277,50 +123,20 @@ impl<'m> ParamSet<'m> {
         text: &str,
         origin: Origin,
     ) -> Result<Self, ParamsError> {
-        let table: BTreeMap<Spanned<String>, Spanned<toml::Value>> =
-            toml::from_str(text).map_err(|e| ParamsError::Syntax {
-                origin: origin.clone(),
-                line: e.span().map_or(1, |s| line_of(text, s.start)),
-                message: one_line(e.message()),
-            })?;
+        let shown = origin.to_string();
+        let entries = ctc_param_file::parse(text, &shown)?;
         let info = model.info();
         let mut values = vec![None; info.np()];
-        for (key, value) in &table {
-            let name = key.get_ref();
-            let at = LineNo(Some(line_of(text, key.span().start)));
-            if let toml::Value::Table(_) = value.get_ref() {
-                return Err(ParamsError::NotFlat {
-                    section: name.clone(),
-                    origin,
-                    at,
-                });
+        for entry in &entries {
+            // A table first, then the name, then the value: the first fault of the entry.
+            if entry.value == Err(BadValue::Table) {
+                entry.number(&shown)?;
             }
-            let Some(i) = info.param_index(name) else {
-                return Err(unknown(model, model_name, name, origin, at));
+            let Some(i) = info.param_index(&entry.name) else {
+                let at = LineNo(Some(entry.line));
+                return Err(unknown(model, model_name, &entry.name, origin, at));
             };
-            let v = match value.get_ref() {
-                toml::Value::Float(x) => *x,
-                // An i64 parameter value is far below 2^53 in any physical model; the cast is
-                // exact there and merely rounds beyond.
-                toml::Value::Integer(n) => *n as f64,
-                other => {
-                    return Err(ParamsError::NotNumeric {
-                        name: name.clone(),
-                        origin,
-                        at,
-                        found: describe(other),
-                    });
-                }
-            };
-            if !v.is_finite() {
-                return Err(ParamsError::NonFinite {
-                    name: name.clone(),
-                    origin,
-                    at,
-                    value: v,
-                });
-            }
-            values[i] = Some(v);
+            values[i] = Some(entry.number(&shown)?);
         }
         let values = values
             .iter()
@@ -342,9 +158,9 @@ impl<'m> ParamSet<'m> {
 
     /// Reads and parses the parameter file at `path` (see [`ParamSet::parse`]). The path must
     /// be a regular file (checked before it is opened, so a FIFO cannot block) of at most
-    /// [`MAX_PARAMS_FILE`] bytes.
+    /// [`MAX_PARAMS_FILE`] bytes ([`ctc_param_file::read_bounded`]).
     pub fn load(model: &'m dyn Model, model_name: &str, path: &Path) -> Result<Self, ParamsError> {
-        let text = read_bounded(path)?;
+        let text = ctc_param_file::read_bounded(path)?;
         Self::parse(model, model_name, &text, Origin::File(path.to_owned()))
     }
 
@@ -390,9 +206,9 @@ impl<'m> ParamSet<'m> {
                 LineNo(None),
             ));
         };
-        let v: f64 = value.parse().map_err(|_| ParamsError::NotNumeric {
+        let v: f64 = value.parse().map_err(|_| TextError::NotNumeric {
             name: name.to_owned(),
-            origin: Origin::Override,
+            origin: Origin::Override.to_string(),
             at: LineNo(None),
             found: format!("`{value}`"),
         })?;
@@ -411,12 +227,13 @@ impl<'m> ParamSet<'m> {
             )
         })?;
         if !value.is_finite() {
-            return Err(ParamsError::NonFinite {
+            return Err(TextError::NonFinite {
                 name: name.to_owned(),
-                origin: Origin::Override,
+                origin: Origin::Override.to_string(),
                 at: LineNo(None),
                 value,
-            });
+            }
+            .into());
         }
         self.values[i] = value;
         Ok(())
@@ -505,30 +322,6 @@ fn unknown(
         at,
         model: model_name.to_owned(),
         hint,
-    }
-}
-
-/// 1-based line number of byte offset `pos` in `text`.
-fn line_of(text: &str, pos: usize) -> usize {
-    text.as_bytes()[..pos.min(text.len())]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count()
-        + 1
-}
-
-fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
-}
-
-fn describe(v: &toml::Value) -> String {
-    match v {
-        toml::Value::String(s) => format!("the string {s:?}"),
-        toml::Value::Boolean(b) => format!("the boolean {b}"),
-        toml::Value::Datetime(d) => format!("the date {d}"),
-        toml::Value::Array(_) => "an array".into(),
-        toml::Value::Table(_) => "a table (the file must be flat)".into(),
-        toml::Value::Integer(_) | toml::Value::Float(_) => "a number".into(),
     }
 }
 

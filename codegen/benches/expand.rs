@@ -28,24 +28,11 @@ use std::hint::black_box;
 
 /// The ESTM parameters of `models/estm.toml` (every top-level number, by name).
 fn estm_params() -> EstmParams {
-    let path = workspace_root().join("models/estm.toml");
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let table: toml::Table = text
-        .parse()
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let pairs: Vec<(&str, f64)> = table
-        .iter()
-        .map(|(k, v)| {
-            let x = v
-                .as_float()
-                .or_else(|| v.as_integer().map(|i| i as f64))
-                .unwrap_or_else(|| panic!("{}: `{k}` is not a number", path.display()));
-            (k.as_str(), x)
-        })
-        .collect();
-    let p = EstmParams::from_pairs(&pairs).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let pairs = ctc_test_support::model_params("estm");
+    let p = EstmParams::from_pairs(&ctc_test_support::as_str_pairs(&pairs))
+        .unwrap_or_else(|e| panic!("models/estm.toml: {e}"));
     p.validate()
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        .unwrap_or_else(|e| panic!("models/estm.toml: {e}"));
     p
 }
 

@@ -20,20 +20,8 @@ use std::hint::black_box;
 
 /// The ESTM parameters of `models/estm.toml`, in declaration order.
 fn estm_params() -> Vec<f64> {
-    let path = workspace_root().join("models/estm.toml");
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let table: toml::Table = text
-        .parse()
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    EstmParams::NAMES
-        .iter()
-        .map(|k| {
-            let v = &table[*k];
-            v.as_float()
-                .or_else(|| v.as_integer().map(|i| i as f64))
-                .unwrap_or_else(|| panic!("{}: `{k}` is not a number", path.display()))
-        })
-        .collect()
+    let pairs = ctc_test_support::model_params("estm");
+    ctc_test_support::in_order(&pairs, EstmParams::NAMES.iter().copied())
 }
 
 fn bench(c: &mut Criterion) {

@@ -107,7 +107,7 @@ fn c_command(args: &[String]) -> Result<(), String> {
     let c = match &params {
         None => codegen::emit_c::generate_c(&sys, &file, &command),
         Some(pf) => {
-            let defaults = read_params(Path::new(pf))?;
+            let defaults = ctc_param_file::load(Path::new(pf)).map_err(|e| e.to_string())?;
             codegen::emit_c::generate_c_with_defaults(&sys, &file, &command, &defaults)
                 .map_err(|e| format!("{pf}: {e}"))?
         }
@@ -195,23 +195,4 @@ fn derive_file(file: &str) -> Result<codegen::derive::System, String> {
             .trim_end()
             .to_string()
     })
-}
-
-/// A flat parameter file (`name = value`, as `models/NAME.toml`).
-fn read_params(path: &Path) -> Result<Vec<(String, f64)>, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let table: toml::Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| format!("{}: {}", path.display(), e.message()))?;
-    table
-        .iter()
-        .map(|(k, v)| {
-            let x = v
-                .as_float()
-                .or(v.as_integer().map(|i| i as f64))
-                .ok_or_else(|| format!("{}: `{k}` is not a number", path.display()))?;
-            Ok((k.clone(), x))
-        })
-        .collect()
 }

@@ -404,6 +404,69 @@ fn c_command_writes_both_files_or_none() {
     }
 }
 
+/// Guards `c --params`: a bad parameter file is read by the workspace's one reader
+/// (`ctc-param-file`, as `ctc --params` reads it), so the error is its one line naming the file,
+/// the line and the fix; a non-finite default (which the generator's own loader let through
+/// into the C) is one of them.
+#[test]
+fn c_params_errors_name_the_file_and_the_fix() {
+    let dir = scratch("params");
+    let out = dir.join("out");
+    let defaults = std::fs::read_to_string(root().join("models/estm.toml")).expect("estm.toml");
+    let write = |name: &str, text: String| {
+        let path = dir.join(name);
+        std::fs::write(&path, text).expect("write");
+        path
+    };
+    let table = write("table.toml", format!("{defaults}[car]\nm = 1\n"));
+    let nan = write("nan.toml", defaults.replace("m2 = 1880.0", "m2 = nan"));
+    let text = write(
+        "text.toml",
+        defaults.replace("m2 = 1880.0", "m2 = \"1880\""),
+    );
+    let line = defaults.lines().count() + 1;
+    for (path, want) in [
+        (
+            dir.join("missing.toml"),
+            "cannot read parameter file `".to_owned(),
+        ),
+        (
+            dir.clone(),
+            "is not a regular file (a directory); give the path".to_owned(),
+        ),
+        (
+            table,
+            format!("line {line} has a table `car`, but parameter files are flat"),
+        ),
+        (
+            nan,
+            ", line 10 is NaN, which is not finite; give a finite number".to_owned(),
+        ),
+        (
+            text,
+            "is not a number (found the string \"1880\"); give a number".to_owned(),
+        ),
+    ] {
+        let p = path.to_str().expect("utf-8");
+        let o = codegen_bin(&[
+            "c",
+            "models/estm.ctc",
+            "--out",
+            out.to_str().unwrap(),
+            "--params",
+            p,
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{p}: {err}");
+        assert_eq!(err.lines().count(), 1, "{p}: {err}");
+        assert!(
+            err.starts_with("error: ") && err.contains(p) && err.contains(&want),
+            "{p}: {err}"
+        );
+        assert!(!out.exists(), "{p} wrote {}", out.display());
+    }
+}
+
 /// The state, input and parameters of the docs' examples, in Rust.
 fn demo_rhs() -> Vec<f64> {
     let mut p = ordered(

@@ -1,6 +1,6 @@
 //! Test-only helpers shared by the workspace's tests (a dev-dependency, never a dependency of
-//! a shipped crate): the one copy of reading a model parameter file (`models/NAME.toml`, flat
-//! `name = number` entries) into name/value pairs.
+//! a shipped crate): reading a model parameter file (`models/NAME.toml`, flat `name = number`
+//! entries) into name/value pairs, with the workspace's one reader (`ctc-param-file`).
 //!
 //! Every function panics with the file's path on an unreadable or malformed file, since a test
 //! cannot go on without its parameters.
@@ -17,27 +17,25 @@ pub fn models_dir() -> PathBuf {
     workspace_root().join("models")
 }
 
-/// The entries of the parameter file at `path` as `(name, value)` pairs, in the order of
-/// [`toml::Table`]; an integer value is taken as the same `f64`.
+/// The entries of the parameter file at `path` as `(name, value)` pairs, sorted by name, as
+/// [`ctc_param_file::load`] reads them (an integer value is taken as the same `f64`).
 ///
 /// # Panics
 ///
-/// If the file cannot be read or parsed, or an entry is not a number.
+/// With the loader's one-line message if the file cannot be read or parsed, or an entry is not
+/// a finite number.
 pub fn param_pairs(path: impl AsRef<Path>) -> Vec<(String, f64)> {
-    let path = path.as_ref();
-    let shown = path.display();
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{shown}: {e}"));
-    let table: toml::Table = text.parse().unwrap_or_else(|e| panic!("{shown}: {e}"));
-    table
-        .iter()
-        .map(|(k, v)| {
-            let x = v
-                .as_float()
-                .or(v.as_integer().map(|i| i as f64))
-                .unwrap_or_else(|| panic!("{shown}: `{k}` = {v} is not a number"));
-            (k.clone(), x)
-        })
-        .collect()
+    ctc_param_file::load(path.as_ref()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The entries of the parameter text `text` (named `origin` in messages, e.g. the embedded
+/// defaults of a model) as `(name, value)` pairs, sorted by name ([`ctc_param_file::pairs`]).
+///
+/// # Panics
+///
+/// With the loader's one-line message if the text is not a flat file of finite numbers.
+pub fn text_pairs(text: &str, origin: &str) -> Vec<(String, f64)> {
+    ctc_param_file::pairs(text, origin).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// The pairs of the shipped parameter file `models/{name}.toml` ([`param_pairs`]), e.g.

@@ -14,17 +14,7 @@ use nalgebra::SVector;
 /// model's order.
 fn default_params(name: &str, model: &dyn Model) -> Vec<f64> {
     let text = ctc_models::default_params(name).unwrap_or_else(|| panic!("{name}: no parameters"));
-    let table: toml::Table = text.parse().unwrap_or_else(|e| panic!("{name}: {e}"));
-    let pairs: Vec<(String, f64)> = table
-        .iter()
-        .map(|(k, v)| {
-            let x = v
-                .as_float()
-                .or(v.as_integer().map(|i| i as f64))
-                .unwrap_or_else(|| panic!("{name}: `{k}` is not a number"));
-            (k.clone(), x)
-        })
-        .collect();
+    let pairs = ctc_test_support::text_pairs(text, &format!("the default parameters of `{name}`"));
     ctc_test_support::in_order(&pairs, model.info().params.iter().map(|p| p.name))
 }
 
