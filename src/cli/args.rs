@@ -132,11 +132,11 @@ pub struct OutArgs {
     pub json: bool,
 }
 
-/// `ctc analyze`.
+/// `--speeds FROM:TO:N` or `--speed V`: the speeds of a linear analysis (`analyze`,
+/// `frequency`). The help of `--speeds` is `analyze`'s; a command that words it otherwise
+/// changes it with `#[command(mut_arg("speeds", ...))]`.
 #[derive(Debug, Args)]
-pub struct AnalyzeArgs {
-    #[command(flatten)]
-    pub model: ModelArgs,
+pub struct SpeedsArgs {
     /// The speeds [m/s]: N equally spaced values from FROM to TO, e.g. `10:60:251`. Default: a
     /// range around the critical speed.
     /// (`V:V:1` is the single speed V.)
@@ -150,6 +150,25 @@ pub struct AnalyzeArgs {
         allow_hyphen_values = true
     )]
     pub speed: Option<f64>,
+}
+
+/// `--range FROM:TO`: the speed range a critical-speed or Hopf search covers. The help is
+/// `critical`'s; a command that says what it searches for changes it with
+/// `#[command(mut_arg("range", ...))]`.
+#[derive(Debug, Args)]
+pub struct RangeArgs {
+    /// The speed range searched [m/s], e.g. `1:100` (the default).
+    #[arg(long, value_name = "FROM:TO", allow_hyphen_values = true)]
+    pub range: Option<String>,
+}
+
+/// `ctc analyze`.
+#[derive(Debug, Args)]
+pub struct AnalyzeArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    #[command(flatten)]
+    pub speeds: SpeedsArgs,
     #[command(flatten)]
     pub out: OutArgs,
 }
@@ -159,9 +178,8 @@ pub struct AnalyzeArgs {
 pub struct CriticalArgs {
     #[command(flatten)]
     pub model: ModelArgs,
-    /// The speed range searched [m/s], e.g. `1:100` (the default).
-    #[arg(long, value_name = "FROM:TO", allow_hyphen_values = true)]
-    pub range: Option<String>,
+    #[command(flatten)]
+    pub search: RangeArgs,
     /// Print JSON instead of a summary.
     #[arg(long)]
     pub json: bool,
@@ -169,12 +187,14 @@ pub struct CriticalArgs {
 
 /// `ctc sensitivity`.
 #[derive(Debug, Args)]
+#[command(mut_arg("range", |a| a.help(
+    "The speed range searched for the critical speed [m/s], e.g. `1:100` (the default)"
+)))]
 pub struct SensitivityArgs {
     #[command(flatten)]
     pub model: ModelArgs,
-    /// The speed range searched for the critical speed [m/s], e.g. `1:100` (the default).
-    #[arg(long, value_name = "FROM:TO", allow_hyphen_values = true)]
-    pub range: Option<String>,
+    #[command(flatten)]
+    pub search: RangeArgs,
     /// Instead of the critical speed's sensitivities: the derivative of every eigenvalue with
     /// respect to every parameter at this speed [m/s].
     #[arg(
@@ -190,6 +210,9 @@ pub struct SensitivityArgs {
 
 /// `ctc robust`.
 #[derive(Debug, Args)]
+#[command(mut_arg("range", |a| a.help(
+    "The speed range searched for each sample's critical speed [m/s], e.g. `1:100` (the default)"
+)))]
 pub struct RobustArgs {
     #[command(flatten)]
     pub model: ModelArgs,
@@ -212,16 +235,17 @@ pub struct RobustArgs {
     /// A speed limit [km/h]: the probability that the critical speed falls below it is reported.
     #[arg(long = "limit-kmh", value_name = "V", allow_hyphen_values = true)]
     pub limit_kmh: Option<f64>,
-    /// The speed range searched for each sample's critical speed [m/s], e.g. `1:100` (the
-    /// default).
-    #[arg(long, value_name = "FROM:TO", allow_hyphen_values = true)]
-    pub range: Option<String>,
+    #[command(flatten)]
+    pub search: RangeArgs,
     #[command(flatten)]
     pub out: OutArgs,
 }
 
 /// `ctc sweep`.
 #[derive(Debug, Args)]
+#[command(mut_arg("range", |a| a.help(
+    "The speed range searched for each value [m/s], e.g. `1:100` (the default)"
+)))]
 pub struct SweepArgs {
     #[command(flatten)]
     pub model: ModelArgs,
@@ -231,9 +255,8 @@ pub struct SweepArgs {
     /// Its values: N equally spaced from FROM to TO, e.g. `3:7:41` (N at most 10000).
     #[arg(long, value_name = "FROM:TO:N", allow_hyphen_values = true)]
     pub values: String,
-    /// The speed range searched for each value [m/s], e.g. `1:100` (the default).
-    #[arg(long, value_name = "FROM:TO", allow_hyphen_values = true)]
-    pub range: Option<String>,
+    #[command(flatten)]
+    pub search: RangeArgs,
     #[command(flatten)]
     pub out: OutArgs,
 }
@@ -286,12 +309,14 @@ pub struct SimulateArgs {
 
 /// `ctc cycles`.
 #[derive(Debug, Args)]
+#[command(mut_arg("range", |a| a.help(
+    "The speed range searched for the Hopf point [m/s], e.g. `1:100` (the default)"
+)))]
 pub struct CyclesArgs {
     #[command(flatten)]
     pub model: ModelArgs,
-    /// The speed range searched for the Hopf point [m/s], e.g. `1:100` (the default).
-    #[arg(long, value_name = "FROM:TO", allow_hyphen_values = true)]
-    pub range: Option<String>,
+    #[command(flatten)]
+    pub search: RangeArgs,
     /// The state whose amplitude is reported (default: the articulation angle).
     #[arg(long, value_name = "STATE")]
     pub state: Option<String>,
@@ -335,4 +360,65 @@ pub struct PulseTestArgs {
     pub signal: Option<String>,
     #[command(flatten)]
     pub out: OutArgs,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    /// The `(help, value name)` of flag `arg` of subcommand `sub`.
+    fn flag(sub: &str, arg: &str) -> (String, String) {
+        let cmd = LowArgs::command();
+        let a = cmd
+            .find_subcommand(sub)
+            .and_then(|s| s.get_arguments().find(|a| a.get_id() == arg).cloned())
+            .unwrap_or_else(|| panic!("{sub} --{arg}"));
+        let help = a.get_help().map(ToString::to_string).unwrap_or_default();
+        let name = a.get_value_names().map_or("", |n| n[0].as_str()).to_owned();
+        (help, name)
+    }
+
+    /// Guards the shared [`RangeArgs`] and [`SpeedsArgs`]: clap accepts the command (the
+    /// `conflicts_with` of `--speed` still names a flag), and each command keeps its own help
+    /// for the shared flag (its `mut_arg` applied), `hopf-curve` its value name `V1:V2`.
+    #[test]
+    fn shared_speed_flags_keep_each_commands_help() {
+        LowArgs::command().debug_assert();
+        let ranges = [
+            "critical",
+            "sensitivity",
+            "robust",
+            "sweep",
+            "cycles",
+            "hopf-curve",
+        ];
+        let helps: Vec<(String, String)> = ranges.iter().map(|c| flag(c, "range")).collect();
+        for (i, (help, name)) in helps.iter().enumerate() {
+            assert!(
+                help.starts_with("The speed range searched"),
+                "{}: {help}",
+                ranges[i]
+            );
+            let want = if ranges[i] == "hopf-curve" {
+                "V1:V2"
+            } else {
+                "FROM:TO"
+            };
+            assert_eq!(name, want, "{}", ranges[i]);
+            for (j, other) in helps.iter().enumerate().skip(i + 1) {
+                assert_ne!(help, &other.0, "{} and {}", ranges[i], ranges[j]);
+            }
+        }
+        let (analyze, frequency) = (flag("analyze", "speeds"), flag("frequency", "speeds"));
+        assert!(
+            analyze.0.contains("around the critical speed"),
+            "{analyze:?}"
+        );
+        assert!(
+            frequency.0.contains("the parameter set's speed"),
+            "{frequency:?}"
+        );
+        assert_eq!(flag("analyze", "speed"), flag("frequency", "speed"));
+    }
 }

@@ -7,12 +7,15 @@ use clap::Args;
 use ctc::render::bifurcations as render;
 use ctc::report;
 
-use super::args::{ModelArgs, OutArgs};
+use super::args::{ModelArgs, OutArgs, RangeArgs};
 use super::hi::{Setup, resolve_hopf_curve, resolve_model};
 use super::{CliError, finish, open_out, print, print_json, written_text};
 
 /// `ctc hopf-curve`.
 #[derive(Debug, Args)]
+#[command(mut_arg("range", |a| a.help(
+    "The speed range searched for the Hopf point [m/s] (default `1:100`)"
+).value_name("V1:V2")))]
 pub struct HopfCurveArgs {
     #[command(flatten)]
     pub model: ModelArgs,
@@ -22,9 +25,8 @@ pub struct HopfCurveArgs {
     /// Its values: N equally spaced from FROM to TO, e.g. `0.3:2.0:18` (at most 200).
     #[arg(long, value_name = "FROM:TO:N", allow_hyphen_values = true)]
     pub values: String,
-    /// The speed range searched for the Hopf point [m/s] (default `1:100`).
-    #[arg(long, value_name = "V1:V2", allow_hyphen_values = true)]
-    pub range: Option<String>,
+    #[command(flatten)]
+    pub search: RangeArgs,
     /// Orbits per branch of cycles behind the safe speed (default 120, at most 1000).
     #[arg(long, value_name = "N")]
     pub max_points: Option<usize>,

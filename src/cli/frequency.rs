@@ -7,12 +7,16 @@ use clap::Args;
 use ctc::render::linear as render;
 use ctc::report;
 
-use super::args::{ModelArgs, OutArgs};
+use super::args::{ModelArgs, OutArgs, SpeedsArgs};
 use super::hi::{self, Setup, resolve_model};
 use super::{CliError, finish, open_out, print, print_json, written_text};
 
 /// `ctc frequency`.
 #[derive(Debug, Args)]
+#[command(mut_arg("speeds", |a| a.help(
+    "The speeds [m/s]: N equally spaced values from FROM to TO, e.g. `15:35:5` (`V:V:1`: one \
+     speed). Default: the parameter set's speed"
+)))]
 pub struct FrequencyArgs {
     #[command(flatten)]
     pub model: ModelArgs,
@@ -23,18 +27,8 @@ pub struct FrequencyArgs {
     /// its first output).
     #[arg(long, value_name = "NAME")]
     pub output: Option<String>,
-    /// The speeds [m/s]: N equally spaced values from FROM to TO, e.g. `15:35:5` (`V:V:1`: one
-    /// speed). Default: the parameter set's speed.
-    #[arg(long, value_name = "FROM:TO:N", allow_hyphen_values = true)]
-    pub speeds: Option<String>,
-    /// A single speed [m/s]: the same as `--speeds V:V:1`.
-    #[arg(
-        long,
-        value_name = "V",
-        conflicts_with = "speeds",
-        allow_hyphen_values = true
-    )]
-    pub speed: Option<f64>,
+    #[command(flatten)]
+    pub speeds: SpeedsArgs,
     /// The frequencies [Hz]: N log-spaced values from FROM to TO (0 < FROM < TO), default
     /// `0.05:5:200`.
     #[arg(long, value_name = "FROM:TO:N", allow_hyphen_values = true)]

@@ -14,7 +14,7 @@ use super::{CliError, finish, open_out, print, print_json, written_text};
 pub fn analyze(args: &AnalyzeArgs) -> Result<(), CliError> {
     let model = resolve_model(&args.model)?;
     let setup = Setup::resolve(&model, &args.model)?;
-    let grid = hi::resolve_speeds(&setup, args.speeds.as_deref(), args.speed)?;
+    let grid = hi::resolve_speeds(&setup, args.speeds.speeds.as_deref(), args.speeds.speed)?;
     let out = open_out(&args.out)?;
     let report = report::analyze(setup.model, setup.name, setup.params.values(), &grid)?;
     let written = match out {
@@ -35,7 +35,7 @@ pub fn analyze(args: &AnalyzeArgs) -> Result<(), CliError> {
 pub fn critical(args: &CriticalArgs) -> Result<(), CliError> {
     let model = resolve_model(&args.model)?;
     let setup = Setup::resolve(&model, &args.model)?;
-    let range = hi::resolve_range(&setup, args.range.as_deref())?;
+    let range = hi::resolve_range(&setup, args.search.range.as_deref())?;
     let report = report::critical(setup.model, setup.name, setup.params.values(), range)?;
     if args.json {
         return print_json(&report);
@@ -66,7 +66,7 @@ pub fn sensitivity(args: &SensitivityArgs) -> Result<(), CliError> {
         let text = render::mode_sensitivity_text(&report);
         return print(&(text + &written_text(written.as_deref())));
     }
-    let range = hi::resolve_range(&setup, args.range.as_deref())?;
+    let range = hi::resolve_range(&setup, args.search.range.as_deref())?;
     let out = open_out(&args.out)?;
     let report = report::sensitivity(setup.model, setup.name, setup.params.values(), range)?;
     let written = match out {
@@ -89,7 +89,7 @@ pub fn robust(args: &RobustArgs) -> Result<(), CliError> {
     let setup = Setup::resolve(&model, &args.model)?;
     let (variations, samples, limit) =
         hi::resolve_robust(&setup, &args.vary, args.samples, args.limit_kmh)?;
-    let range = hi::resolve_range(&setup, args.range.as_deref())?;
+    let range = hi::resolve_range(&setup, args.search.range.as_deref())?;
     let out = open_out(&args.out)?;
     let report = report::robust(
         setup.model,
@@ -126,7 +126,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
     let model = resolve_model(&args.model)?;
     let setup = Setup::resolve(&model, &args.model)?;
     let (param, values) = hi::resolve_sweep(&setup, &args.param, &args.values)?;
-    let range = hi::resolve_range(&setup, args.range.as_deref())?;
+    let range = hi::resolve_range(&setup, args.search.range.as_deref())?;
     let out = open_out(&args.out)?;
     let report = report::sweep(
         setup.model,

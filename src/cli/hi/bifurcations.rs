@@ -42,7 +42,7 @@ pub fn resolve_hopf_curve(
     setup.check_values(param, &values, "--values", &args.values)?;
     let cycles = continuation_settings(
         setup,
-        args.range.as_deref(),
+        args.search.range.as_deref(),
         args.max_points,
         args.max_amplitude,
     )?;

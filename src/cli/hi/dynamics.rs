@@ -102,7 +102,7 @@ pub fn resolve_simulation<'m>(
 pub fn resolve_cycles(setup: &Setup, args: &CyclesArgs) -> Result<ContinuationSettings, CliError> {
     let mut settings = continuation_settings(
         setup,
-        args.range.as_deref(),
+        args.search.range.as_deref(),
         args.max_points,
         args.max_amplitude,
     )?;

@@ -33,7 +33,7 @@ pub fn resolve_frequency(
         Some(name) => named(name, info.outputs, "--output", "output", setup.name)?,
         None => info.outputs.iter().position(|o| *o == "ay2").unwrap_or(0),
     };
-    let speeds = match (&args.speeds, args.speed) {
+    let speeds = match (&args.speeds.speeds, args.speeds.speed) {
         (None, None) => {
             let i = info
                 .speed_index()
