@@ -444,4 +444,61 @@ static int ctc_state_deserialize(const unsigned char *in, size_t size, void **st
     return 0;
 }
 
+/* Every function of the glue is exported with default visibility. */
+#if defined(__GNUC__)
+#define CTC_EXPORT __attribute__((visibility("default")))
+#else
+#define CTC_EXPORT
+#endif
+
+/* Defines the six FMU-state functions of one standard over the ctc_state_* functions above:
+ * the same in FMI 2 and FMI 3 but for names and types, so each glue expands this once.
+ * INST is the glue's instance type (holding the core in member `core`), COMP its instance
+ * handle, STATE the FMU-state handle, BYTE the serialised byte, STATUS the status type with
+ * OK and ERROR; then the names of Get, Set, Free, SerializedSize, Serialize and Deserialize.
+ * Each returns OK on success and ERROR on a null instance or a ctc_state_* failure. */
+#define CTC_FMU_STATE_FUNCTIONS(INST, COMP, STATE, BYTE, STATUS, OK, ERROR, GET, SET, FREE,     \
+                                SIZE, SERIALIZE, DESERIALIZE)                                  \
+    CTC_EXPORT STATUS GET(COMP c, STATE *state)                                                \
+    {                                                                                          \
+        INST *m = (INST *)c;                                                                   \
+        return (m != NULL && ctc_state_get(&m->core, state) == 0) ? OK : ERROR;                \
+    }                                                                                          \
+                                                                                               \
+    CTC_EXPORT STATUS SET(COMP c, STATE state)                                                 \
+    {                                                                                          \
+        INST *m = (INST *)c;                                                                   \
+        return (m != NULL && ctc_state_set(&m->core, state) == 0) ? OK : ERROR;                \
+    }                                                                                          \
+                                                                                               \
+    CTC_EXPORT STATUS FREE(COMP c, STATE *state)                                               \
+    {                                                                                          \
+        return (c != NULL && ctc_state_free(state) == 0) ? OK : ERROR;                         \
+    }                                                                                          \
+                                                                                               \
+    CTC_EXPORT STATUS SIZE(COMP c, STATE state, size_t *size)                                  \
+    {                                                                                          \
+        (void)state;                                                                           \
+        return (c != NULL && ctc_state_size(size) == 0) ? OK : ERROR;                          \
+    }                                                                                          \
+                                                                                               \
+    CTC_EXPORT STATUS SERIALIZE(COMP c, STATE state, BYTE serialized[], size_t size)           \
+    {                                                                                          \
+        return (c != NULL &&                                                                   \
+                ctc_state_serialize(state, (unsigned char *)serialized, size) == 0)            \
+                   ? OK                                                                        \
+                   : ERROR;                                                                    \
+    }                                                                                          \
+                                                                                               \
+    CTC_EXPORT STATUS DESERIALIZE(COMP c, const BYTE serialized[], size_t size, STATE *state)  \
+    {                                                                                          \
+        void *s = NULL;                                                                        \
+        if (c == NULL || state == NULL ||                                                      \
+            ctc_state_deserialize((const unsigned char *)serialized, size, &s) != 0) {         \
+            return ERROR;                                                                      \
+        }                                                                                      \
+        *state = s;                                                                            \
+        return OK;                                                                             \
+    }
+
 #endif /* CTC_FMU_CORE_H */

@@ -54,13 +54,6 @@ typedef struct {
     fmi2Real nextEventTime;
 } fmi2EventInfo;
 
-/* Every function below is exported with default visibility. */
-#if defined(__GNUC__)
-#define CTC_EXPORT __attribute__((visibility("default")))
-#else
-#define CTC_EXPORT
-#endif
-
 typedef struct {
     ctc_core core;
     fmi2Type type;
@@ -307,48 +300,9 @@ CTC_EXPORT fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr
 }
 
 /* FMU states: a copy of the core (canGetAndSetFMUstate, canSerializeFMUstate). */
-CTC_EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
-{
-    ctc_instance2 *m = (ctc_instance2 *)c;
-    return (m != NULL && ctc_state_get(&m->core, FMUstate) == 0) ? fmi2OK : fmi2Error;
-}
-
-CTC_EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
-{
-    ctc_instance2 *m = (ctc_instance2 *)c;
-    return (m != NULL && ctc_state_set(&m->core, FMUstate) == 0) ? fmi2OK : fmi2Error;
-}
-
-CTC_EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
-{
-    return (c != NULL && ctc_state_free(FMUstate) == 0) ? fmi2OK : fmi2Error;
-}
-
-CTC_EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
-{
-    (void)FMUstate;
-    return (c != NULL && ctc_state_size(size) == 0) ? fmi2OK : fmi2Error;
-}
-
-CTC_EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate,
-                                            fmi2Byte serializedState[], size_t size)
-{
-    return (c != NULL && ctc_state_serialize(FMUstate, (unsigned char *)serializedState, size) == 0)
-               ? fmi2OK
-               : fmi2Error;
-}
-
-CTC_EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[],
-                                              size_t size, fmi2FMUstate *FMUstate)
-{
-    void *s = NULL;
-    if (c == NULL || FMUstate == NULL ||
-        ctc_state_deserialize((const unsigned char *)serializedState, size, &s) != 0) {
-        return fmi2Error;
-    }
-    *FMUstate = s;
-    return fmi2OK;
-}
+CTC_FMU_STATE_FUNCTIONS(ctc_instance2, fmi2Component, fmi2FMUstate, fmi2Byte, fmi2Status, fmi2OK,
+                        fmi2Error, fmi2GetFMUstate, fmi2SetFMUstate, fmi2FreeFMUstate,
+                        fmi2SerializedFMUstateSize, fmi2SerializeFMUstate, fmi2DeSerializeFMUstate)
 
 CTC_EXPORT fmi2Status fmi2GetDirectionalDerivative(fmi2Component c,
                                                    const fmi2ValueReference vUnknown_ref[],

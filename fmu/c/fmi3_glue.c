@@ -55,12 +55,6 @@ typedef void (*fmi3IntermediateUpdateCallback)(fmi3InstanceEnvironment, fmi3Floa
 typedef void (*fmi3LockPreemptionCallback)(void);
 typedef void (*fmi3UnlockPreemptionCallback)(void);
 
-#if defined(__GNUC__)
-#define CTC_EXPORT __attribute__((visibility("default")))
-#else
-#define CTC_EXPORT
-#endif
-
 typedef struct {
     ctc_core core;
     int cosim;
@@ -393,48 +387,10 @@ CTC_EXPORT fmi3Status fmi3GetVariableDependencies(
     return (instance == NULL || nDependencies != 0) ? fmi3Error : fmi3OK;
 }
 
-CTC_EXPORT fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState *FMUState)
-{
-    ctc_instance3 *m = (ctc_instance3 *)c;
-    return (m != NULL && ctc_state_get(&m->core, FMUState) == 0) ? fmi3OK : fmi3Error;
-}
-
-CTC_EXPORT fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState FMUState)
-{
-    ctc_instance3 *m = (ctc_instance3 *)c;
-    return (m != NULL && ctc_state_set(&m->core, FMUState) == 0) ? fmi3OK : fmi3Error;
-}
-
-CTC_EXPORT fmi3Status fmi3FreeFMUState(fmi3Instance c, fmi3FMUState *FMUState)
-{
-    return (c != NULL && ctc_state_free(FMUState) == 0) ? fmi3OK : fmi3Error;
-}
-
-CTC_EXPORT fmi3Status fmi3SerializedFMUStateSize(fmi3Instance c, fmi3FMUState FMUState, size_t *size)
-{
-    (void)FMUState;
-    return (c != NULL && ctc_state_size(size) == 0) ? fmi3OK : fmi3Error;
-}
-
-CTC_EXPORT fmi3Status fmi3SerializeFMUState(fmi3Instance c, fmi3FMUState FMUState,
-                                            fmi3Byte serializedState[], size_t size)
-{
-    return (c != NULL && ctc_state_serialize(FMUState, (unsigned char *)serializedState, size) == 0)
-               ? fmi3OK
-               : fmi3Error;
-}
-
-CTC_EXPORT fmi3Status fmi3DeserializeFMUState(fmi3Instance c, const fmi3Byte serializedState[],
-                                              size_t size, fmi3FMUState *FMUState)
-{
-    void *s = NULL;
-    if (c == NULL || FMUState == NULL ||
-        ctc_state_deserialize((const unsigned char *)serializedState, size, &s) != 0) {
-        return fmi3Error;
-    }
-    *FMUState = s;
-    return fmi3OK;
-}
+/* FMU states: a copy of the core (canGetAndSetFMUstate, canSerializeFMUstate). */
+CTC_FMU_STATE_FUNCTIONS(ctc_instance3, fmi3Instance, fmi3FMUState, fmi3Byte, fmi3Status, fmi3OK,
+                        fmi3Error, fmi3GetFMUState, fmi3SetFMUState, fmi3FreeFMUState,
+                        fmi3SerializedFMUStateSize, fmi3SerializeFMUState, fmi3DeserializeFMUState)
 
 CTC_EXPORT fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance,
                                                    const fmi3ValueReference unknowns[],
