@@ -9,7 +9,7 @@ use faer::linalg::evd::{ComputeEigenvectors, evd_real, evd_scratch};
 use faer::{Mat, MatRef, Par};
 
 use super::CoreError;
-use super::schur::{Inverse, LARGE, Schur};
+use super::schur::{LARGE, Schur};
 
 /// An eigendecomposition `J V = V Λ` of a real matrix `J`.
 #[derive(Clone, Debug, PartialEq)]
@@ -97,12 +97,6 @@ pub(crate) struct EigenSolver {
     /// The right eigenvectors of the last solve (if requested), column-major `n × n`, each of
     /// unit 2-norm with its largest entry real and positive.
     pub(crate) vectors: Vec<Complex<f64>>,
-    /// After [`EigenSolver::use_inverse_iteration`], the workspace of the inverse-iteration
-    /// vectors (see `schur::inverse`).
-    inverse: Option<Inverse>,
-    /// The number of solves with inverse iteration enabled that fell back to the full
-    /// decomposition (near-multiple or ill-conditioned eigenvalues, no accepted iterate).
-    pub(crate) fallbacks: usize,
 }
 
 enum Backend {
@@ -154,8 +148,6 @@ impl EigenSolver {
             backend,
             values: vec![Complex::new(0.0, 0.0); n],
             vectors: vec![Complex::new(0.0, 0.0); if with_vectors { n * n } else { 0 }],
-            inverse: None,
-            fallbacks: 0,
         }
     }
 
@@ -166,23 +158,6 @@ impl EigenSolver {
         match &mut self.backend {
             Backend::Small(schur) if self.with_vectors => {
                 schur.compute_left();
-                true
-            }
-            _ => false,
-        }
-    }
-
-    /// Makes every later solve compute the right and left eigenvectors by inverse iteration
-    /// on the Hessenberg form after a values-only QR (`schur::inverse`: about half the work
-    /// of the full `hqr2` with back substitution and of the Schur-form left vectors for
-    /// `n = 8`), falling back to the full decomposition where that cannot vouch for its
-    /// vectors; the eigenvalues are bit for bit the same either way. Needs
-    /// [`EigenSolver::compute_left`] first (and so the compact backend); returns whether it
-    /// will.
-    pub(crate) fn use_inverse_iteration(&mut self) -> bool {
-        match &self.backend {
-            Backend::Small(schur) if self.with_vectors && !schur.left.is_empty() => {
-                self.inverse = Some(Inverse::new(self.n));
                 true
             }
             _ => false,
@@ -227,13 +202,6 @@ impl EigenSolver {
         // Real parts, imaginary parts and the real eigenvector matrix (entry (r, c) via `u`).
         match &mut self.backend {
             Backend::Small(schur) => {
-                if let Some(inverse) = &mut self.inverse {
-                    let done = inverse.solve(schur, j, &mut self.values, &mut self.vectors);
-                    if matches!(done, Ok(true)) {
-                        return Ok(());
-                    }
-                    self.fallbacks += 1;
-                }
                 schur.solve(j, wv).map_err(|_| NoConvergence)?;
                 let (re, im, u) = (&schur.re, &schur.im, &schur.vectors);
                 unpack(
@@ -320,7 +288,7 @@ fn unpack(
 
 /// Scales `v` to unit 2-norm with its largest-magnitude entry real and positive (a zero vector
 /// is left alone).
-pub(crate) fn normalise(v: &mut [Complex<f64>]) {
+fn normalise(v: &mut [Complex<f64>]) {
     let (mut sum, mut big, mut at) = (0.0, -1.0, 0);
     for (i, c) in v.iter().enumerate() {
         let m = c.norm_sqr();

@@ -23,9 +23,6 @@
 
 use ctc_runtime::nalgebra::Complex;
 
-mod inverse;
-pub(crate) use inverse::Inverse;
-
 /// From this order up, faer is used instead of this solver.
 pub(crate) const LARGE: usize = 24;
 

@@ -353,9 +353,6 @@ fn sweep_on(
     let mut part_ws = ParticipationWorkspace::new(n);
     let mut predictor = Predictor::new(n);
     let use_left = settings.left_vectors == LeftVectors::Schur && solver.compute_left();
-    if use_left {
-        solver.use_inverse_iteration();
-    }
     let mut buf = vec![0.0; if form.is_some() { n * n } else { 0 }];
     let mut out = Vec::with_capacity(speeds.len());
     for &speed in speeds {
