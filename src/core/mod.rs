@@ -8,6 +8,7 @@
 mod context;
 pub(crate) mod eigen;
 mod error;
+mod hessenberg;
 pub(crate) mod linearize;
 mod names;
 mod schur;

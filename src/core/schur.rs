@@ -116,8 +116,10 @@ impl Schur {
                         self.vectors[j * n + i] *= d;
                     }
                     if !self.left.is_empty() {
+                        // 1/d is exact (a power of 2): the same as dividing by d.
+                        let inv = 1.0 / d;
                         for j in 0..n {
-                            self.left[j * n + i] /= d;
+                            self.left[j * n + i] *= inv;
                         }
                     }
                 }
@@ -184,92 +186,16 @@ impl Schur {
     }
 
     /// Householder reduction to upper Hessenberg form `H = QᵀAQ`; with vectors, `Q` is
-    /// accumulated in `self.vectors`. The loops run along rows of `h` (row-major) and columns
-    /// of `Q` (column-major), contiguous slices.
+    /// accumulated in `self.vectors` (see [`super::hessenberg::orthes`]).
     fn orthes<const N: usize>(&mut self, with_vectors: bool) {
-        let n = if N == 0 { self.n } else { N };
-        let (h, ort, f) = (
-            &mut self.h[..n * n],
-            &mut self.ort[..n],
-            &mut self.work[..n],
+        super::hessenberg::orthes::<N>(
+            &mut self.h,
+            &mut self.ort,
+            &mut self.work,
+            &mut self.vectors,
+            self.n,
+            with_vectors,
         );
-        let high = n.saturating_sub(1);
-        for m in 1..high {
-            let mut scale = 0.0;
-            for i in m..=high {
-                scale += h[i * n + m - 1].abs();
-            }
-            if scale == 0.0 {
-                continue;
-            }
-            let mut hh = 0.0;
-            for i in (m..=high).rev() {
-                ort[i] = h[i * n + m - 1] / scale;
-                hh += ort[i] * ort[i];
-            }
-            let g = if ort[m] > 0.0 { -hh.sqrt() } else { hh.sqrt() };
-            hh -= ort[m] * g;
-            ort[m] -= g;
-            let u = &ort[m..=high];
-            // H ← (I − u uᵀ/hh) H on columns m..n: f = uᵀH / hh, accumulated row by row.
-            let f = &mut f[m..n];
-            f.fill(0.0);
-            for (i, &o) in (m..=high).zip(u) {
-                for (a, &b) in f.iter_mut().zip(&h[i * n + m..(i + 1) * n]) {
-                    *a += o * b;
-                }
-            }
-            f.iter_mut().for_each(|a| *a /= hh);
-            for (i, &o) in (m..=high).zip(u) {
-                for (x, &a) in h[i * n + m..(i + 1) * n].iter_mut().zip(f.iter()) {
-                    *x -= a * o;
-                }
-            }
-            // H ← H (I − u uᵀ/hh) on rows 0..=high.
-            for i in 0..=high {
-                let row = &mut h[i * n + m..=i * n + high];
-                let mut dot = 0.0;
-                for (&x, &o) in row.iter().zip(u) {
-                    dot += o * x;
-                }
-                let g = dot / hh;
-                for (x, &o) in row.iter_mut().zip(u) {
-                    *x -= g * o;
-                }
-            }
-            ort[m] *= scale;
-            h[m * n + m - 1] = scale * g;
-        }
-        if !with_vectors {
-            return;
-        }
-        let v = &mut self.vectors[..n * n];
-        v.fill(0.0);
-        for i in 0..n {
-            v[i * n + i] = 1.0; // (diagonal: the same in either layout)
-        }
-        for m in (1..high).rev() {
-            let sub = h[m * n + m - 1];
-            if sub == 0.0 {
-                continue;
-            }
-            for i in m + 1..=high {
-                ort[i] = h[i * n + m - 1];
-            }
-            let u = &ort[m..=high];
-            for j in m..=high {
-                let col = &mut v[j * n + m..=j * n + high];
-                let mut g = 0.0;
-                for (&o, &x) in u.iter().zip(col.iter()) {
-                    g += o * x;
-                }
-                // Two divisions avoid a possible underflow.
-                let g = (g / u[0]) / sub;
-                for (x, &o) in col.iter_mut().zip(u) {
-                    *x += g * o;
-                }
-            }
-        }
     }
 
     /// Francis double-shift QR from Hessenberg to real Schur form, then (with vectors) back

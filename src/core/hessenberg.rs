@@ -1,0 +1,135 @@
+//! Householder reduction to upper Hessenberg form for the compact eigen-solver of
+//! [`super::schur`]: the Martin–Wilkinson `orthes` of EISPACK/JAMA, statement by statement as
+//! before it moved here, with the loop over the reduced columns unrolled for the orders up to
+//! [`UNROLLED`]: each column step is inlined with its column index a constant, so that every
+//! inner loop has a constant trip count (fully unrolled, no bounds checks). The arithmetic and
+//! its order are unchanged, so the result is bit for bit that of the rolled loop.
+
+/// The largest order whose column steps are unrolled (the shipped models have 4 to 9 states).
+pub(crate) const UNROLLED: usize = 8;
+
+/// `H = QᵀAQ` in place in the row-major `n × n` block `h` (`N`: the order as a constant, or
+/// `0` for any order `n`), with the reflectors' leading entries in `ort` and `f` as scratch
+/// (both of length `n`); with vectors, `Q` (column-major) into `v`. The reflector of column
+/// `m − 1` is `P_m = I − u uᵀ / (u_m h_{m,m−1})`-scaled as in EISPACK, `u = (ort_m,
+/// h_{m+1,m−1}, …, h_{n−1,m−1})`, and `Q = P₁ ⋯ P_{n−2}`.
+pub(crate) fn orthes<const N: usize>(
+    h: &mut [f64],
+    ort: &mut [f64],
+    f: &mut [f64],
+    v: &mut [f64],
+    n: usize,
+    with_vectors: bool,
+) {
+    let n = if N == 0 { n } else { N };
+    let high = n.saturating_sub(1);
+    let (h, ort, f) = (&mut h[..n * n], &mut ort[..n], &mut f[..n]);
+    let unrolled = N != 0 && N <= UNROLLED;
+    if unrolled {
+        macro_rules! steps {
+            ($($m:literal)*) => { $( if $m < high { reduce::<N>(h, ort, f, $m); } )* };
+        }
+        steps!(1 2 3 4 5 6);
+    } else {
+        for m in 1..high {
+            reduce::<N>(h, ort, f, m);
+        }
+    }
+    if !with_vectors {
+        return;
+    }
+    let v = &mut v[..n * n];
+    v.fill(0.0);
+    for i in 0..n {
+        v[i * n + i] = 1.0; // (diagonal: the same in either layout)
+    }
+    if unrolled {
+        macro_rules! steps {
+            ($($m:literal)*) => { $( if $m < high { accumulate::<N>(h, ort, v, $m); } )* };
+        }
+        steps!(6 5 4 3 2 1);
+    } else {
+        for m in (1..high).rev() {
+            accumulate::<N>(h, ort, v, m);
+        }
+    }
+}
+
+/// One column step of the reduction: the reflector annihilating `h[m + 1.., m − 1]`, applied
+/// from both sides. The loops run along rows of `h`, contiguous slices.
+#[inline(always)]
+fn reduce<const N: usize>(h: &mut [f64], ort: &mut [f64], f: &mut [f64], m: usize) {
+    let n = ort.len();
+    let high = n - 1;
+    let mut scale = 0.0;
+    for i in m..=high {
+        scale += h[i * n + m - 1].abs();
+    }
+    if scale == 0.0 {
+        return;
+    }
+    let mut hh = 0.0;
+    for i in (m..=high).rev() {
+        ort[i] = h[i * n + m - 1] / scale;
+        hh += ort[i] * ort[i];
+    }
+    let g = if ort[m] > 0.0 { -hh.sqrt() } else { hh.sqrt() };
+    hh -= ort[m] * g;
+    ort[m] -= g;
+    let u = &ort[m..=high];
+    // H ← (I − u uᵀ/hh) H on columns m..n: f = uᵀH / hh, accumulated row by row.
+    let f = &mut f[m..n];
+    f.fill(0.0);
+    for (i, &o) in (m..=high).zip(u) {
+        for (a, &b) in f.iter_mut().zip(&h[i * n + m..(i + 1) * n]) {
+            *a += o * b;
+        }
+    }
+    f.iter_mut().for_each(|a| *a /= hh);
+    for (i, &o) in (m..=high).zip(u) {
+        for (x, &a) in h[i * n + m..(i + 1) * n].iter_mut().zip(f.iter()) {
+            *x -= a * o;
+        }
+    }
+    // H ← H (I − u uᵀ/hh) on rows 0..=high.
+    for i in 0..=high {
+        let row = &mut h[i * n + m..=i * n + high];
+        let mut dot = 0.0;
+        for (&x, &o) in row.iter().zip(u) {
+            dot += o * x;
+        }
+        let g = dot / hh;
+        for (x, &o) in row.iter_mut().zip(u) {
+            *x -= g * o;
+        }
+    }
+    ort[m] *= scale;
+    h[m * n + m - 1] = scale * g;
+}
+
+/// One step of the accumulation `Q ← P_m Q` (columns of `Q` contiguous).
+#[inline(always)]
+fn accumulate<const N: usize>(h: &[f64], ort: &mut [f64], v: &mut [f64], m: usize) {
+    let n = ort.len();
+    let high = n - 1;
+    let sub = h[m * n + m - 1];
+    if sub == 0.0 {
+        return;
+    }
+    for i in m + 1..=high {
+        ort[i] = h[i * n + m - 1];
+    }
+    let u = &ort[m..=high];
+    for j in m..=high {
+        let col = &mut v[j * n + m..=j * n + high];
+        let mut g = 0.0;
+        for (&o, &x) in u.iter().zip(col.iter()) {
+            g += o * x;
+        }
+        // Two divisions avoid a possible underflow.
+        let g = (g / u[0]) / sub;
+        for (x, &o) in col.iter_mut().zip(u) {
+            *x += g * o;
+        }
+    }
+}
