@@ -390,12 +390,17 @@ fn sweep_on(
         } else {
             part_ws.compute(&solver.vectors, Some(&solver.values))
         };
-        let modes = order
-            .iter()
-            .enumerate()
-            .filter(|&(_, &k)| solver.values[k].im >= 0.0)
-            .map(|(slot, &k)| summary(slot, solver.values[k], &part[k * n..(k + 1) * n], &groups))
-            .collect();
+        // Sized once: a `filter` gives `collect` no length, and it would grow the Vec.
+        let mut modes = Vec::with_capacity(n);
+        modes.extend(
+            order
+                .iter()
+                .enumerate()
+                .filter(|&(_, &k)| solver.values[k].im >= 0.0)
+                .map(|(slot, &k)| {
+                    summary(slot, solver.values[k], &part[k * n..(k + 1) * n], &groups)
+                }),
+        );
         let (max_real, stable) = verdict(&solver.values, jnorm, settings.neutral_tol);
         out.push(SpeedPoint {
             speed,
