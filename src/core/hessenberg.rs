@@ -133,3 +133,72 @@ fn accumulate<const N: usize>(h: &[f64], ort: &mut [f64], v: &mut [f64], m: usiz
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A seeded xorshift generator of uniform numbers in `[−1, 1)`.
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        }
+    }
+
+    /// `(h, ort, v)` after the reduction of `a` with the order as the constant `N`.
+    fn reduce_with<const N: usize>(a: &[f64], n: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let (mut h, mut ort, mut f, mut v) =
+            (a.to_vec(), vec![0.0; n], vec![0.0; n], vec![0.0; n * n]);
+        orthes::<N>(&mut h, &mut ort, &mut f, &mut v, n, true);
+        (h, ort, v)
+    }
+
+    /// The unrolled reduction (orders 2…8 as constants) is bit for bit the rolled one, on
+    /// random matrices and on matrices with zero columns below the subdiagonal (the skipped
+    /// steps), and it is a reduction: `Q` orthogonal, `QᵀAQ = H` upper Hessenberg.
+    #[test]
+    fn unrolled_reduction_is_the_rolled_one_bit_for_bit() {
+        let mut uniform = uniform(0x4e55_e1b0);
+        for trial in 0..20 {
+            for n in 2..=UNROLLED {
+                let mut a: Vec<f64> = (0..n * n).map(|_| uniform()).collect();
+                if trial % 4 == 3 {
+                    // Column 0 zero below the subdiagonal: the first step is skipped.
+                    for i in 2..n {
+                        a[i * n] = 0.0;
+                    }
+                }
+                let rolled = reduce_with::<0>(&a, n);
+                let unrolled = match n {
+                    2 => reduce_with::<2>(&a, n),
+                    3 => reduce_with::<3>(&a, n),
+                    4 => reduce_with::<4>(&a, n),
+                    5 => reduce_with::<5>(&a, n),
+                    6 => reduce_with::<6>(&a, n),
+                    7 => reduce_with::<7>(&a, n),
+                    _ => reduce_with::<8>(&a, n),
+                };
+                assert_eq!(rolled, unrolled, "n = {n}, trial {trial}");
+                let (h, _, q) = unrolled;
+                // a and h row-major, q column-major: (QᵀAQ)_ij = Σ q_ki a_kl q_lj.
+                for i in 0..n {
+                    for j in 0..n {
+                        let qtq: f64 = (0..n).map(|k| q[i * n + k] * q[j * n + k]).sum();
+                        let want = f64::from(u8::from(i == j));
+                        assert!((qtq - want).abs() < 1e-14, "QᵀQ at ({i}, {j}): {qtq}");
+                        let qaq: f64 = (0..n)
+                            .flat_map(|k| (0..n).map(move |l| (k, l)))
+                            .map(|(k, l)| q[i * n + k] * a[k * n + l] * q[j * n + l])
+                            .sum();
+                        let hij = if i > j + 1 { 0.0 } else { h[i * n + j] };
+                        assert!((qaq - hij).abs() < 1e-13 * n as f64, "H at ({i}, {j})");
+                    }
+                }
+            }
+        }
+    }
+}
