@@ -481,6 +481,80 @@ mod tests {
         }
     }
 
+    /// Unit vectors, with the conjugate of a complex pair's vector as its partner's, as the
+    /// eigen-solver returns them; `values` in the solver's order.
+    fn eigenpairs(values: &[Complex<f64>], uniform: &mut impl FnMut() -> f64) -> Vec<Complex<f64>> {
+        let n = values.len();
+        let mut vectors = vec![Complex::new(0.0, 0.0); n * n];
+        for k in 0..n {
+            let col: Vec<Complex<f64>> = if values[k].im < 0.0 {
+                vectors[(k - 1) * n..k * n]
+                    .iter()
+                    .map(|c| c.conj())
+                    .collect()
+            } else if values[k].im == 0.0 {
+                (0..n).map(|_| Complex::new(uniform(), 0.0)).collect()
+            } else {
+                (0..n).map(|_| Complex::new(uniform(), uniform())).collect()
+            };
+            let norm = col.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
+            for (v, c) in vectors[k * n..(k + 1) * n].iter_mut().zip(&col) {
+                *v = if values[k].im < 0.0 { *c } else { c / norm };
+            }
+        }
+        vectors
+    }
+
+    /// The cost rows copied from the conjugate partners are bit for bit the computed costs,
+    /// over random spectra of pairs and real values whose members move, merge into pairs
+    /// and split from one step to the next.
+    #[test]
+    fn conjugate_rows_are_the_computed_costs() {
+        let mut state = 0x7ac4_u64;
+        let mut uniform = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for trial in 0..200 {
+            let n = 2 + trial % 8;
+            let mut tracker = Tracker::new(n, 1.0);
+            for _ in 0..4 {
+                let mut values = Vec::new();
+                while values.len() < n {
+                    if values.len() + 1 < n && uniform() > -0.3 {
+                        let l = Complex::new(uniform(), uniform().abs() + 0.01);
+                        values.extend([l, l.conj()]);
+                    } else {
+                        values.push(Complex::new(uniform(), 0.0));
+                    }
+                }
+                let vectors = eigenpairs(&values, &mut uniform);
+                let (started, prev_values, prev_vectors) = (
+                    tracker.started,
+                    tracker.prev_values.clone(),
+                    tracker.prev_vectors.clone(),
+                );
+                tracker.next(&values, &vectors);
+                if !started {
+                    continue;
+                }
+                let mut reference = Tracker::new(n, 1.0);
+                reference.prev_values = prev_values;
+                reference.prev_vectors = prev_vectors;
+                reference.radius = values.iter().map(|&m| modulus(m)).collect();
+                for k in 0..n {
+                    for j in 0..n {
+                        let want = reference.cost_entry(k, j, &values, &vectors, true);
+                        let got = tracker.cost[k * n + j];
+                        assert_eq!(got.to_bits(), want.to_bits(), "trial {trial}: ({k}, {j})");
+                    }
+                }
+            }
+        }
+    }
+
     #[test]
     fn mac_is_scale_and_phase_invariant() {
         let v = [Complex::new(1.0, 2.0), Complex::new(-0.5, 0.1)];
