@@ -170,7 +170,8 @@ impl Schur {
                     f /= RADIX;
                     c /= RADIX * RADIX;
                 }
-                if (c + r) / f < 0.95 * s {
+                // With f = 1, c + r is s, never below 0.95 s: the division is skipped.
+                if f != 1.0 && (c + r) / f < 0.95 * s {
                     done = false;
                     scale[i] *= f;
                     for j in 0..n {
@@ -705,7 +706,9 @@ impl Schur {
                 z[k + 1] = pick.1;
                 k + 2
             };
+            let mut big_sq = z[k..j].iter().map(|c| c.norm_sqr()).fold(0.0, f64::max);
             while j < nn {
+                let j_prev = j;
                 if e[j] == 0.0 {
                     let mut r = Complex::new(0.0, 0.0);
                     for i in k..j {
@@ -729,14 +732,19 @@ impl Schur {
                     z[j + 1] = (b * r1 - r2 * am) / det;
                     j += 2;
                 }
-                // Overflow control.
-                let big = z[k..j]
+                // Overflow control, on the running maximum of |z_i|² over z[k..j] (the same
+                // maximum as recomputed, without the O(n²) rescan): (ε·big)·big > 1 needs
+                // big² > 4.5·10¹⁵, so below 10¹⁵ the square root is skipped.
+                big_sq = z[j_prev..j]
                     .iter()
                     .map(|c| c.norm_sqr())
-                    .fold(0.0, f64::max)
-                    .sqrt();
-                if (f64::EPSILON * big) * big > 1.0 {
-                    z[k..j].iter_mut().for_each(|c| *c /= big);
+                    .fold(big_sq, f64::max);
+                if big_sq > 1e15 {
+                    let big = big_sq.sqrt();
+                    if (f64::EPSILON * big) * big > 1.0 {
+                        z[k..j].iter_mut().for_each(|c| *c /= big);
+                        big_sq = z[k..j].iter().map(|c| c.norm_sqr()).fold(0.0, f64::max);
+                    }
                 }
             }
             // w_B = Q z, z vanishing above k.
