@@ -390,8 +390,9 @@ fn sweep_on(
         } else {
             part_ws.compute(&solver.vectors, Some(&solver.values))
         };
-        // Sized once: a `filter` gives `collect` no length, and it would grow the Vec.
-        let mut modes = Vec::with_capacity(n);
+        // Sized exactly: a `filter` gives `collect` no length, and it would grow the Vec.
+        let count = solver.values.iter().filter(|l| l.im >= 0.0).count();
+        let mut modes = Vec::with_capacity(count);
         modes.extend(
             order
                 .iter()
