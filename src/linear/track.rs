@@ -30,11 +30,6 @@ pub(crate) struct Tracker {
     cost: Vec<f64>,
     radius: Vec<f64>,
     taken: Vec<bool>,
-    /// The conjugate partner of each new eigenpair (itself for a real one, [`NONE`] if
-    /// its conjugate is not beside it).
-    col_partner: Vec<usize>,
-    /// The slot holding the conjugate of each slot's last value (see `col_partner`).
-    slot_partner: Vec<usize>,
     hungarian: Hungarian,
 }
 
@@ -51,8 +46,6 @@ impl Tracker {
             cost: vec![0.0; n * n],
             radius: vec![0.0; n],
             taken: vec![false; n],
-            col_partner: vec![NONE; n],
-            slot_partner: vec![NONE; n],
             hungarian: Hungarian::new(n),
         }
     }
@@ -72,29 +65,33 @@ impl Tracker {
             for (r, &m) in self.radius.iter_mut().zip(values) {
                 *r = modulus(m);
             }
-            // The costs are conjugate-symmetric, c(k̄, j̄) = c(k, j) bit for bit (the moduli of
-            // conjugates, and the MAC of conjugate vectors, are computed from the same
-            // magnitudes with flipped signs), so the rows of the slots with `Im < 0` copy those
-            // of their partners, in the conjugate columns.
-            for (j, p) in self.col_partner.iter_mut().enumerate() {
-                *p = conjugate_index(values, j);
-            }
             for k in 0..n {
-                if self.prev_values[k].im >= 0.0 || self.slot_partner[k] == NONE {
-                    self.cost_row(k, values, vectors, use_vectors);
-                }
-            }
-            for k in 0..n {
-                let pk = self.slot_partner[k];
-                if self.prev_values[k].im < 0.0 && pk != NONE {
-                    for j in 0..n {
-                        let pj = self.col_partner[j];
-                        self.cost[k * n + j] = if pj == NONE {
-                            self.cost_entry(k, j, values, vectors, use_vectors)
-                        } else {
-                            self.cost[pk * n + pj]
-                        };
+                let l = self.prev_values[k];
+                let rl = modulus(l);
+                for j in 0..n {
+                    let m = values[j];
+                    let scale = rl + self.radius[j];
+                    let mut c = if scale > 0.0 {
+                        modulus(l - m) / scale
+                    } else {
+                        0.0
+                    };
+                    if use_vectors && c >= MAC_RANGE {
+                        // Far apart in eigenvalue: the largest MAC penalty, without computing
+                        // it (this can only make an already unlikely continuation costlier).
+                        c += self.mac_weight;
+                    } else if use_vectors {
+                        // The vectors are of unit norm, so MAC = |vᴴu|².
+                        let v = &self.prev_vectors[k * n..(k + 1) * n];
+                        let u = &vectors[j * n..(j + 1) * n];
+                        let dot: Complex<f64> = v.iter().zip(u).map(|(a, b)| a.conj() * b).sum();
+                        c += self.mac_weight * (1.0 - dot.norm_sqr().min(1.0));
                     }
+                    self.cost[k * n + j] = if c.is_finite() {
+                        c
+                    } else {
+                        2.0 + self.mac_weight
+                    };
                 }
             }
             if !dominant_assignment(&self.cost, n, &mut self.order, &mut self.taken) {
@@ -106,15 +103,6 @@ impl Tracker {
         for (k, &j) in order.iter().enumerate() {
             self.prev_values[k] = values[j];
         }
-        // slot_partner[k] = the slot continued by the conjugate of order[k]; `taken` is
-        // free scratch here, `radius` not: use col_partner as the inverse permutation.
-        for (k, &j) in order.iter().enumerate() {
-            self.col_partner[j] = k;
-        }
-        for k in 0..n {
-            let p = conjugate_index(values, order[k]);
-            self.slot_partner[k] = if p == NONE { NONE } else { self.col_partner[p] };
-        }
         if vectors.is_empty() {
             self.prev_vectors.clear();
         } else {
@@ -124,55 +112,6 @@ impl Tracker {
             }
         }
         &self.order
-    }
-    /// Row `k` of the cost matrix.
-    fn cost_row(
-        &mut self,
-        k: usize,
-        values: &[Complex<f64>],
-        vectors: &[Complex<f64>],
-        use_vectors: bool,
-    ) {
-        for j in 0..self.n {
-            self.cost[k * self.n + j] = self.cost_entry(k, j, values, vectors, use_vectors);
-        }
-    }
-
-    /// The cost of continuing slot `k` with eigenpair `j` (see [`Tracker`]).
-    fn cost_entry(
-        &self,
-        k: usize,
-        j: usize,
-        values: &[Complex<f64>],
-        vectors: &[Complex<f64>],
-        use_vectors: bool,
-    ) -> f64 {
-        let n = self.n;
-        let l = self.prev_values[k];
-        let rl = modulus(l);
-        let m = values[j];
-        let scale = rl + self.radius[j];
-        let mut c = if scale > 0.0 {
-            modulus(l - m) / scale
-        } else {
-            0.0
-        };
-        if use_vectors && c >= MAC_RANGE {
-            // Far apart in eigenvalue: the largest MAC penalty, without computing
-            // it (this can only make an already unlikely continuation costlier).
-            c += self.mac_weight;
-        } else if use_vectors {
-            // The vectors are of unit norm, so MAC = |vᴴu|².
-            let v = &self.prev_vectors[k * n..(k + 1) * n];
-            let u = &vectors[j * n..(j + 1) * n];
-            let dot: Complex<f64> = v.iter().zip(u).map(|(a, b)| a.conj() * b).sum();
-            c += self.mac_weight * (1.0 - dot.norm_sqr().min(1.0));
-        }
-        if c.is_finite() {
-            c
-        } else {
-            2.0 + self.mac_weight
-        }
     }
 }
 
@@ -270,26 +209,6 @@ impl Predictor {
                 out.push(Complex::new(p.re, p.im.abs()));
             }
         }
-    }
-}
-
-/// No partner (see [`Tracker`]'s conjugate symmetry).
-const NONE: usize = usize::MAX;
-
-/// The index of the conjugate of `values[j]` in the solver's order (a pair adjacent, `+Im`
-/// first): `j` itself for a real value, [`NONE`] if the neighbour is not its exact conjugate.
-fn conjugate_index(values: &[Complex<f64>], j: usize) -> usize {
-    let l = values[j];
-    let p = if l.im == 0.0 {
-        j
-    } else if l.im > 0.0 {
-        j + 1
-    } else {
-        j.wrapping_sub(1)
-    };
-    match values.get(p) {
-        Some(&m) if m == l.conj() => p,
-        _ => NONE,
     }
 }
 
