@@ -1,5 +1,6 @@
 //! A compact, allocation-free real eigen-solver for the small matrices of vehicle models: the
-//! Martin–Wilkinson algorithms `orthes` (Householder reduction to Hessenberg form) and `hqr2`
+//! Martin–Wilkinson algorithms `orthes` (Householder reduction to Hessenberg form, in
+//! [`super::hessenberg`]) and `hqr2`
 //! (Francis double-shift QR to real Schur form, then back substitution for the eigenvectors),
 //! as in EISPACK and the public-domain JAMA library, rewritten here over flat buffers, preceded
 //! by Parlett–Reinsch balancing (EISPACK `balanc`, scaling only: `D⁻¹AD` with `D` a diagonal of
