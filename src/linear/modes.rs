@@ -396,15 +396,19 @@ fn sweep_on(
         } else {
             part_ws.compute(&solver.vectors, Some(&solver.values))
         };
-        let modes = order
-            .iter()
-            .enumerate()
-            .filter(|&(_, &k)| solver.values[k].im >= 0.0)
-            .map(|(slot, &k)| {
-                let p = &part[k * n..(k + 1) * n];
-                summary(slot, solver.values[k], p, &groups, zero)
-            })
-            .collect();
+        // Sized exactly: a `filter` gives `collect` no length, and it would grow the Vec.
+        let count = solver.values.iter().filter(|l| l.im >= 0.0).count();
+        let mut modes = Vec::with_capacity(count);
+        modes.extend(
+            order
+                .iter()
+                .enumerate()
+                .filter(|&(_, &k)| solver.values[k].im >= 0.0)
+                .map(|(slot, &k)| {
+                    let p = &part[k * n..(k + 1) * n];
+                    summary(slot, solver.values[k], p, &groups, zero)
+                }),
+        );
         let (max_real, stable) = verdict(&solver.values, jnorm, settings.neutral_tol);
         out.push(SpeedPoint {
             speed,
