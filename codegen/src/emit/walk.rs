@@ -3,8 +3,9 @@
 //! ([`crate::cse`]), sums and products taken apart into terms and factors in one fixed order,
 //! negative powers moved to a denominator. Only the spelling differs between the targets: it
 //! is the [`Syntax`] trait, so the two emitters evaluate the same operations in the same
-//! order by construction. (A syntax with blocks, Rust, writes the bindings used in one branch of
-//! a conditional inside that branch, [`Syntax::scoped`]: it runs fewer of them, never others.)
+//! order by construction. (A syntax with blocks, Rust, writes the bindings used only in branches
+//! of a conditional inside those branches, [`Syntax::scoped`]: it runs fewer of them, never
+//! others.)
 //! The same walk also emits the staged bodies of a prepared model ([`body_staged`]).
 
 use crate::cse::{self, Plan};
@@ -139,8 +140,9 @@ pub(crate) trait Syntax {
     /// Statements still to write after the roots (partial results the roots need).
     fn finish(&mut self) -> Vec<Self::Stmt>;
     /// Whether a branch of a conditional may hold statements ([`Syntax::block`]): then every
-    /// binding whose uses all lie in one branch is written in that branch, and evaluated only
-    /// when it is taken. `false` (the default): every binding comes first.
+    /// binding whose uses all lie in branches of a conditional is written in those branches
+    /// ([`scopes`]), and evaluated only when one of them is taken. `false` (the default): every
+    /// binding comes first.
     fn scoped(&self) -> bool {
         false
     }
@@ -161,72 +163,112 @@ pub(crate) trait Syntax {
 /// 2 its own zero value).
 type Branch = (ExprId, u8);
 
-/// The innermost branch scope of every bound node of `plan` that lies inside a branch: the
-/// longest common prefix of the scopes of its uses, where a use in a branch slot of a switch
-/// (the zero slot counted as the branch it equals) is in the switch's scope plus that branch.
-/// Nodes with `given` values have no uses of their own children.
+/// Where each bound node of `plan` that lies inside a branch is written: its branch scopes.
+/// A node's uses each lie in a scope (the list of the switch branches around it, where a use
+/// in a branch slot of a switch — the zero slot counted as the branch it equals — is in the
+/// switch's scope plus that branch); it is written once, in the longest common prefix of those
+/// scopes, unless the uses below that prefix all lie in different branches of one switch: then
+/// it is written in each of those branches (placed again, recursively, within each). Branches
+/// of one switch exclude each other, so such a node is still evaluated at most once per
+/// evaluation, and only when a branch that needs it is taken (the ESTM's `∂R/∂x` uses a
+/// damper side in its switch's `> 0` branch and in its zero branch, the mean of the one-sided
+/// derivatives). Nodes with `given` values have no uses of their own children.
 fn scopes(
     g: &Graph,
     roots: &[ExprId],
     plan: &Plan,
     given: &dyn Fn(ExprId) -> bool,
-) -> HashMap<ExprId, Vec<Branch>> {
+) -> HashMap<ExprId, Vec<Vec<Branch>>> {
     let Some(max) = roots.iter().max() else {
         return HashMap::new();
     };
     let len = max.index() + 1;
-    let mut scope: Vec<Option<Vec<Branch>>> = vec![None; len];
-    fn merge(slot: &mut Option<Vec<Branch>>, t: Vec<Branch>) {
-        *slot = Some(match slot.take() {
-            None => t,
-            Some(old) => old
-                .iter()
-                .zip(&t)
-                .take_while(|(a, b)| a == b)
-                .map(|(a, _)| *a)
-                .collect(),
-        });
+    // The scopes of each node's uses (deduplicated), then, once its parents are done (they
+    // have larger ids), where it is written.
+    let mut uses: Vec<Vec<Vec<Branch>>> = vec![Vec::new(); len];
+    fn add(slot: &mut Vec<Vec<Branch>>, t: Vec<Branch>) {
+        if !slot.contains(&t) {
+            slot.push(t);
+        }
     }
     for &r in roots {
-        merge(&mut scope[r.index()], Vec::new());
+        add(&mut uses[r.index()], Vec::new());
     }
+    let mut placed: HashMap<ExprId, Vec<Vec<Branch>>> = HashMap::new();
     for i in (0..len).rev() {
-        let id = ExprId::from_index(i);
-        let Some(s) = scope[i].clone() else { continue };
-        if given(id) {
+        if uses[i].is_empty() {
             continue;
         }
-        let inner = |b: u8| {
-            let mut t = s.clone();
-            t.push((id, b));
-            t
+        let id = ExprId::from_index(i);
+        let here = if plan.is_bound(id) {
+            placement(&uses[i])
+        } else {
+            // Written inline, inside each use.
+            std::mem::take(&mut uses[i])
         };
-        match g.node(id) {
-            Node::Switch { c, pos, zero, neg } => {
-                merge(&mut scope[c.index()], s.clone());
-                merge(&mut scope[pos.index()], inner(0));
-                merge(&mut scope[neg.index()], inner(1));
-                let z = if zero == pos {
-                    0
-                } else if zero == neg {
-                    1
-                } else {
-                    2
+        if !given(id) {
+            for s in &here {
+                let inner = |b: u8| {
+                    let mut t = s.clone();
+                    t.push((id, b));
+                    t
                 };
-                merge(&mut scope[zero.index()], inner(z));
-            }
-            _ => {
-                for c in g.children(id) {
-                    merge(&mut scope[c.index()], s.clone());
+                match g.node(id) {
+                    Node::Switch { c, pos, zero, neg } => {
+                        add(&mut uses[c.index()], s.clone());
+                        add(&mut uses[pos.index()], inner(0));
+                        add(&mut uses[neg.index()], inner(1));
+                        let z = if zero == pos {
+                            0
+                        } else if zero == neg {
+                            1
+                        } else {
+                            2
+                        };
+                        add(&mut uses[zero.index()], inner(z));
+                    }
+                    _ => {
+                        for c in g.children(id) {
+                            add(&mut uses[c.index()], s.clone());
+                        }
+                    }
                 }
             }
         }
+        if plan.is_bound(id) && here.iter().any(|s| !s.is_empty()) {
+            placed.insert(id, here);
+        }
     }
-    plan.bound
+    placed
+}
+
+/// Where a bound node with uses in the scopes `uses` is written (see [`scopes`]).
+fn placement(uses: &[Vec<Branch>]) -> Vec<Vec<Branch>> {
+    let prefix: Vec<Branch> = uses[1..].iter().fold(uses[0].clone(), |p, t| {
+        p.iter()
+            .zip(t)
+            .take_while(|(a, b)| a == b)
+            .map(|(a, _)| *a)
+            .collect()
+    });
+    let k = prefix.len();
+    // Below the prefix: the branch of the next switch each use lies in (`None`: a use at the
+    // prefix itself, e.g. in the switch's condition or outside any branch).
+    let next: Vec<Option<Branch>> = uses.iter().map(|t| t.get(k).copied()).collect();
+    let one_switch = next
         .iter()
-        .filter_map(|&id| match &scope[id.index()] {
-            Some(s) if !s.is_empty() => Some((id, s.clone())),
-            _ => None,
+        .all(|b| matches!((b, next[0]), (Some((sw, _)), Some((sw0, _))) if *sw == sw0));
+    if !one_switch || uses.len() < 2 {
+        return vec![prefix];
+    }
+    let mut branches: Vec<Branch> = next.into_iter().flatten().collect();
+    branches.sort_by_key(|&(sw, b)| (sw.index(), b));
+    branches.dedup();
+    branches
+        .into_iter()
+        .flat_map(|br| {
+            let group: Vec<Vec<Branch>> = uses.iter().filter(|t| t[k] == br).cloned().collect();
+            placement(&group)
         })
         .collect()
 }
@@ -343,7 +385,8 @@ struct Walk<'a, S: Syntax> {
     /// `None`: the walk's own plan.
     key: Option<Plan>,
     /// The bindings that belong in a branch ([`scopes`]), by branch scope, in id order (empty
-    /// unless the syntax is [`Syntax::scoped`]).
+    /// unless the syntax is [`Syntax::scoped`]); a node may belong in several branches of one
+    /// switch.
     by_scope: HashMap<Vec<Branch>, Vec<ExprId>>,
     /// The branch scope being written.
     cur: Vec<Branch>,
@@ -376,7 +419,7 @@ impl<'a, S: Syntax> Walk<'a, S> {
         let temps = &self.temps;
         let sc = scopes(self.g, roots, &self.plan, &|id| temps.contains_key(&id));
         for &id in &self.plan.bound {
-            if let Some(s) = sc.get(&id) {
+            for s in sc.get(&id).into_iter().flatten() {
                 self.by_scope.entry(s.clone()).or_default().push(id);
                 self.branched.insert(id);
             }
@@ -395,7 +438,7 @@ impl<'a, S: Syntax> Walk<'a, S> {
         let saved = self.syntax.finish();
         let outer = std::mem::replace(&mut self.cur, key);
         let mut stmts = Vec::new();
-        for id in ids {
+        for &id in &ids {
             let code = self.node(id).text;
             let (name, mut st) = self.syntax.bind(code);
             stmts.append(&mut st);
@@ -403,6 +446,11 @@ impl<'a, S: Syntax> Walk<'a, S> {
         }
         let v = self.expr(e);
         stmts.append(&mut self.syntax.finish());
+        // Its names are out of scope after the branch (a node written in several branches of
+        // one switch is written again in the next).
+        for id in &ids {
+            self.temps.remove(id);
+        }
         self.cur = outer;
         self.syntax.resume(saved);
         if stmts.is_empty() {
