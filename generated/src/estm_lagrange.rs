@@ -1879,272 +1879,404 @@ impl EstmLagrange {
         let __t0 = 1.0 / _vx;
         let __t1 = _w1 * _phi1_dot;
         let __t2 = _w1 * _d1r_B * _phi1_dot;
-        let __t3 = __t2.atan();
-        let __t4 = __t2 - __t3;
-        let __t5 = __t2 - _d1r_R * __t4 + _d1r_K * __t3;
-        let __t6 = ::ctc_runtime::sign(__t4);
-        let __t7 = _w1 * _d1c_B * _phi1_dot;
-        let __t8 = __t7.atan();
-        let __t9 = __t7 - __t8;
-        let __t10 = __t7 - _d1c_R * __t9 + _d1c_K * __t8;
-        let __t11 = ::ctc_runtime::sign(__t9);
-        let __t12 = -_w1 * _phi1_dot;
-        let __t13 = -_w1 * _d1r_B * _phi1_dot;
-        let __t14 = __t13.atan();
-        let __t15 = __t13 - __t14;
-        let __t16 = __t13 + _d1r_R * (__t2 + __t14) + _d1r_K * __t14;
-        let __t17 = ::ctc_runtime::sign(__t15);
-        let __t18 = -_w1 * _d1c_B * _phi1_dot;
-        let __t19 = __t18.atan();
-        let __t20 = __t18 - __t19;
-        let __t21 = __t18 + _d1c_R * (__t7 + __t19) + _d1c_K * __t19;
-        let __t22 = ::ctc_runtime::sign(__t20);
-        let __t23 = _w2 * _phi2_dot;
-        let __t24 = _w2 * _d2r_B * _phi2_dot;
-        let __t25 = __t24.atan();
-        let __t26 = __t24 - __t25;
-        let __t27 = __t24 - _d2r_R * __t26 + _d2r_K * __t25;
-        let __t28 = ::ctc_runtime::sign(__t26);
-        let __t29 = _w2 * _d2c_B * _phi2_dot;
-        let __t30 = __t29.atan();
-        let __t31 = __t29 - __t30;
-        let __t32 = __t29 - _d2c_R * __t31 + _d2c_K * __t30;
-        let __t33 = ::ctc_runtime::sign(__t31);
-        let __t34 = -_w2 * _phi2_dot;
-        let __t35 = -_w2 * _d2r_B * _phi2_dot;
-        let __t36 = __t35.atan();
-        let __t37 = __t35 - __t36;
-        let __t38 = __t35 + _d2r_R * (__t24 + __t36) + _d2r_K * __t36;
-        let __t39 = ::ctc_runtime::sign(__t37);
-        let __t40 = -_w2 * _d2c_B * _phi2_dot;
-        let __t41 = __t40.atan();
-        let __t42 = __t40 - __t41;
-        let __t43 = __t40 + _d2c_R * (__t29 + __t41) + _d2c_K * __t41;
-        let __t44 = ::ctc_runtime::sign(__t42);
-        let __t45 = _phi1.sin();
-        let __t46 = _phi1.cos();
-        let __t47 = _Y_dot - _h1 * _phi1_dot * __t46;
-        let __t48 = _phi1_dot.powi(2);
-        let __t49 = _h1.powi(2);
-        let __t50 = _lh1 + _lh2;
-        let __t51 = _phi2.sin();
-        let __t52 = _phi2.cos();
-        let __t53 = _Y_dot - _psi_dot * __t50 + _lh2 * _theta_h_dot - _h2 * _phi2_dot * __t52;
-        let __t54 = _phi2_dot.powi(2);
-        let __t55 = _h2.powi(2);
-        let __t56 = _w1.powi(2);
-        let __t57 = _w2.powi(2);
-        let __t58 = _lh1 + _lh2 - _lf2;
-        let __t59 = _lh2 - _lf2;
-        let __t60 = _lh1 + _lh2 + _lr2;
-        let __t61 = _lh2 + _lr2;
-        let __t62 = __t46.powi(2);
-        let __t63 = __t52.powi(2);
-        let __t64 = -_lr1 * _Cr1 * __t0;
-        let __t65 = _lh2 * __t0;
-        let __t66 = -__t0 * __t50 + _lf2 * __t0;
-        let __t67 = __t65 - _lf2 * __t0;
-        let __t68 = _lr2 * __t0;
-        let __t69 = __t65 + __t68;
-        let __t70 = __t0 * __t50 + __t68;
-        let __t71 = _lf1 * _Cf1 * __t0;
-        let __t72 = -1.0 + _d1r_H;
-        let __t73 = __t4.abs().powf(__t72);
-        let __t74 = if __t4 > 0.0 {
-            __t73
-        } else if __t4 < 0.0 {
-            -__t73
-        } else {
-            0.0
-        };
-        let __t75 = -1.0 + _d1c_H;
-        let __t76 = __t9.abs().powf(__t75);
-        let __t77 = if __t9 > 0.0 {
-            __t76
-        } else if __t9 < 0.0 {
-            -__t76
-        } else {
-            0.0
-        };
-        let __t78 = __t15.abs().powf(__t72);
-        let __t79 = if __t15 > 0.0 {
-            __t78
-        } else if __t15 < 0.0 {
-            -__t78
-        } else {
-            0.0
-        };
-        let __t80 = __t20.abs().powf(__t75);
-        let __t81 = if __t20 > 0.0 {
-            __t80
-        } else if __t20 < 0.0 {
-            -__t80
-        } else {
-            0.0
-        };
-        let __t82 = -1.0 + _d2r_H;
-        let __t83 = __t26.abs().powf(__t82);
-        let __t84 = if __t26 > 0.0 {
-            __t83
-        } else if __t26 < 0.0 {
-            -__t83
-        } else {
-            0.0
-        };
-        let __t85 = -1.0 + _d2c_H;
-        let __t86 = __t31.abs().powf(__t85);
-        let __t87 = if __t31 > 0.0 {
-            __t86
-        } else if __t31 < 0.0 {
-            -__t86
-        } else {
-            0.0
-        };
-        let __t88 = __t37.abs().powf(__t82);
-        let __t89 = if __t37 > 0.0 {
-            __t88
-        } else if __t37 < 0.0 {
-            -__t88
-        } else {
-            0.0
-        };
-        let __t90 = __t42.abs().powf(__t85);
-        let __t91 = if __t42 > 0.0 {
-            __t90
-        } else if __t42 < 0.0 {
-            -__t90
-        } else {
-            0.0
-        };
-        let __t92 = _w1 * _d1r_B;
-        let __t93 = 1.0 / (1.0 + __t48 * __t56 * _d1r_B.powi(2));
-        let __t94 = __t92 - _w1 * _d1r_B * __t93;
-        let __t95 = __t92 - _d1r_R * __t94 + _w1 * _d1r_B * _d1r_K * __t93;
-        let __t96 = 1.0 / (1.0 + __t5.powi(2));
-        let __t97 = (_d1r_C * __t5.atan()).cos();
-        let __t98 = _w1 * _d1c_B;
-        let __t99 = 1.0 / (1.0 + __t48 * __t56 * _d1c_B.powi(2));
-        let __t100 = __t98 - _w1 * _d1c_B * __t99;
-        let __t101 = __t98 - _d1c_R * __t100 + _w1 * _d1c_B * _d1c_K * __t99;
-        let __t102 = 1.0 / (1.0 + __t10.powi(2));
-        let __t103 = (_d1c_C * __t10.atan()).cos();
-        let __t104 = 1.0 / (1.0 + __t16.powi(2));
-        let __t105 = (_d1r_C * __t16.atan()).cos();
-        let __t106 = 1.0 / (1.0 + __t21.powi(2));
-        let __t107 = (_d1c_C * __t21.atan()).cos();
-        let __t108 = _w2 * _d2r_B;
-        let __t109 = 1.0 / (1.0 + __t54 * __t57 * _d2r_B.powi(2));
-        let __t110 = __t108 - _w2 * _d2r_B * __t109;
-        let __t111 = __t108 - _d2r_R * __t110 + _w2 * _d2r_B * _d2r_K * __t109;
-        let __t112 = 1.0 / (1.0 + __t27.powi(2));
-        let __t113 = (_d2r_C * __t27.atan()).cos();
-        let __t114 = _w2 * _d2c_B;
-        let __t115 = 1.0 / (1.0 + __t54 * __t57 * _d2c_B.powi(2));
-        let __t116 = __t114 - _w2 * _d2c_B * __t115;
-        let __t117 = __t114 - _d2c_R * __t116 + _w2 * _d2c_B * _d2c_K * __t115;
-        let __t118 = 1.0 / (1.0 + __t32.powi(2));
-        let __t119 = (_d2c_C * __t32.atan()).cos();
-        let __t120 = 1.0 / (1.0 + __t38.powi(2));
-        let __t121 = (_d2r_C * __t38.atan()).cos();
-        let __t122 = 1.0 / (1.0 + __t43.powi(2));
-        let __t123 = (_d2c_C * __t43.atan()).cos();
+        let __t3 = _w1 * _d1c_B * _phi1_dot;
+        let __t4 = -_w1 * _phi1_dot;
+        let __t5 = _w2 * _phi2_dot;
+        let __t6 = _w2 * _d2r_B * _phi2_dot;
+        let __t7 = _w2 * _d2c_B * _phi2_dot;
+        let __t8 = -_w2 * _phi2_dot;
+        let __t9 = _phi1.sin();
+        let __t10 = _phi1.cos();
+        let __t11 = _Y_dot - _h1 * _phi1_dot * __t10;
+        let __t12 = _phi1_dot.powi(2);
+        let __t13 = _h1.powi(2);
+        let __t14 = _lh1 + _lh2;
+        let __t15 = _phi2.sin();
+        let __t16 = _phi2.cos();
+        let __t17 = _Y_dot - _psi_dot * __t14 + _lh2 * _theta_h_dot - _h2 * _phi2_dot * __t16;
+        let __t18 = _phi2_dot.powi(2);
+        let __t19 = _h2.powi(2);
+        let __t20 = _w1.powi(2);
+        let __t21 = _w2.powi(2);
+        let __t22 = _lh1 + _lh2 - _lf2;
+        let __t23 = _lh2 - _lf2;
+        let __t24 = _lh1 + _lh2 + _lr2;
+        let __t25 = _lh2 + _lr2;
+        let __t26 = __t10.powi(2);
+        let __t27 = __t16.powi(2);
+        let __t28 = -_lr1 * _Cr1 * __t0;
+        let __t29 = _lh2 * __t0;
+        let __t30 = -__t0 * __t14 + _lf2 * __t0;
+        let __t31 = __t29 - _lf2 * __t0;
+        let __t32 = _lr2 * __t0;
+        let __t33 = __t29 + __t32;
+        let __t34 = __t0 * __t14 + __t32;
+        let __t35 = _lf1 * _Cf1 * __t0;
+        let __t36 = -1.0 + _d1r_H;
+        let __t37 = -1.0 + _d1c_H;
+        let __t38 = -1.0 + _d2r_H;
+        let __t39 = -1.0 + _d2c_H;
+        let __t40 = _w1 * _d1r_B;
+        let __t41 = 1.0 / (1.0 + __t12 * __t20 * _d1r_B.powi(2));
+        let __t42 = __t40 - _w1 * _d1r_B * __t41;
+        let __t43 = __t40 - _d1r_R * __t42 + _w1 * _d1r_B * _d1r_K * __t41;
+        let __t44 = _w1 * _d1c_B;
+        let __t45 = 1.0 / (1.0 + __t12 * __t20 * _d1c_B.powi(2));
+        let __t46 = __t44 - _w1 * _d1c_B * __t45;
+        let __t47 = __t44 - _d1c_R * __t46 + _w1 * _d1c_B * _d1c_K * __t45;
+        let __t48 = _w2 * _d2r_B;
+        let __t49 = 1.0 / (1.0 + __t18 * __t21 * _d2r_B.powi(2));
+        let __t50 = __t48 - _w2 * _d2r_B * __t49;
+        let __t51 = __t48 - _d2r_R * __t50 + _w2 * _d2r_B * _d2r_K * __t49;
+        let __t52 = _w2 * _d2c_B;
+        let __t53 = 1.0 / (1.0 + __t18 * __t21 * _d2c_B.powi(2));
+        let __t54 = __t52 - _w2 * _d2c_B * __t53;
+        let __t55 = __t52 - _d2c_R * __t54 + _w2 * _d2c_B * _d2c_K * __t53;
         let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 9, 9>::zeros();
         __m[(0, 0)] = _Cr1 * __t0 + _Cf2 * __t0 + _Cr2 * __t0 + _Cf1 * __t0;
         __m[(0, 1)] = -_Cr1 - _Cf2 - _Cr2 - _Cf1;
-        __m[(0, 2)] = __t64 + _Cf2 * __t66 - _Cr2 * __t70 + __t71;
+        __m[(0, 2)] = __t28 + _Cf2 * __t30 - _Cr2 * __t34 + __t35;
         __m[(0, 3)] = _Cf2 + _Cr2;
-        __m[(0, 4)] = _Cf2 * __t67 + _Cr2 * __t69;
+        __m[(0, 4)] = _Cf2 * __t31 + _Cr2 * __t33;
         __m[(0, 5)] = -_Cr1 * _er1 - _Cf1 * _ef1
-            + _ms1 * _h1 * __t46 * __t48
-            + _ms1 * _h1 * __d_phi1_dot * __t45;
-        __m[(0, 6)] = 2.0 * _ms1 * _h1 * _phi1_dot * __t45;
+            + _ms1 * _h1 * __t10 * __t12
+            + _ms1 * _h1 * __d_phi1_dot * __t9;
+        __m[(0, 6)] = 2.0 * _ms1 * _h1 * _phi1_dot * __t9;
         __m[(0, 7)] = -_Cf2 * _ef2 - _Cr2 * _er2
-            + _ms2 * _h2 * __t52 * __t54
-            + _ms2 * _h2 * __d_phi2_dot * __t51;
-        __m[(0, 8)] = 2.0 * _ms2 * _h2 * _phi2_dot * __t51;
+            + _ms2 * _h2 * __t16 * __t18
+            + _ms2 * _h2 * __d_phi2_dot * __t15;
+        __m[(0, 8)] = 2.0 * _ms2 * _h2 * _phi2_dot * __t15;
         __m[(1, 2)] = -1.0;
-        __m[(2, 0)] = __t64 + __t71 - _Cf2 * __t0 * __t58 - _Cr2 * __t0 * __t60;
-        __m[(2, 1)] = -_lf1 * _Cf1 + _lr1 * _Cr1 + _Cf2 * __t58 + _Cr2 * __t60;
+        __m[(2, 0)] = __t28 + __t35 - _Cf2 * __t0 * __t22 - _Cr2 * __t0 * __t24;
+        __m[(2, 1)] = -_lf1 * _Cf1 + _lr1 * _Cr1 + _Cf2 * __t22 + _Cr2 * __t24;
         __m[(2, 2)] = _Cf1 * __t0 * _lf1.powi(2) + _Cr1 * __t0 * _lr1.powi(2)
-            - _Cf2 * __t58 * __t66
-            + _Cr2 * __t60 * __t70;
-        __m[(2, 3)] = -_Cf2 * __t58 - _Cr2 * __t60;
-        __m[(2, 4)] = -_Cf2 * __t58 * __t67 - _Cr2 * __t60 * __t69;
+            - _Cf2 * __t22 * __t30
+            + _Cr2 * __t24 * __t34;
+        __m[(2, 3)] = -_Cf2 * __t22 - _Cr2 * __t24;
+        __m[(2, 4)] = -_Cf2 * __t22 * __t31 - _Cr2 * __t24 * __t33;
         __m[(2, 5)] = -_lf1 * _Cf1 * _ef1 + _lr1 * _Cr1 * _er1;
-        __m[(2, 7)] = _Cf2 * _ef2 * __t58 + _Cr2 * _er2 * __t60
-            - _ms2 * _h2 * __t50 * __t52 * __t54
-            - _ms2 * _h2 * __d_phi2_dot * __t50 * __t51;
-        __m[(2, 8)] = -2.0 * _ms2 * _h2 * _phi2_dot * __t50 * __t51;
+        __m[(2, 7)] = _Cf2 * _ef2 * __t22 + _Cr2 * _er2 * __t24
+            - _ms2 * _h2 * __t14 * __t16 * __t18
+            - _ms2 * _h2 * __d_phi2_dot * __t14 * __t15;
+        __m[(2, 8)] = -2.0 * _ms2 * _h2 * _phi2_dot * __t14 * __t15;
         __m[(3, 4)] = -1.0;
-        __m[(4, 0)] = _Cf2 * __t0 * __t59 + _Cr2 * __t0 * __t61;
-        __m[(4, 1)] = -_Cf2 * __t59 - _Cr2 * __t61;
-        __m[(4, 2)] = _Cf2 * __t59 * __t66 - _Cr2 * __t61 * __t70;
-        __m[(4, 3)] = _Cf2 * __t59 + _Cr2 * __t61;
-        __m[(4, 4)] = _Cf2 * __t59 * __t67 + _Cr2 * __t61 * __t69;
-        __m[(4, 7)] = -_Cf2 * _ef2 * __t59 - _Cr2 * _er2 * __t61
-            + _ms2 * _lh2 * _h2 * __t52 * __t54
-            + _ms2 * _lh2 * _h2 * __d_phi2_dot * __t51;
-        __m[(4, 8)] = 2.0 * _ms2 * _lh2 * _h2 * _phi2_dot * __t51;
+        __m[(4, 0)] = _Cf2 * __t0 * __t23 + _Cr2 * __t0 * __t25;
+        __m[(4, 1)] = -_Cf2 * __t23 - _Cr2 * __t25;
+        __m[(4, 2)] = _Cf2 * __t23 * __t30 - _Cr2 * __t25 * __t34;
+        __m[(4, 3)] = _Cf2 * __t23 + _Cr2 * __t25;
+        __m[(4, 4)] = _Cf2 * __t23 * __t31 + _Cr2 * __t25 * __t33;
+        __m[(4, 7)] = -_Cf2 * _ef2 * __t23 - _Cr2 * _er2 * __t25
+            + _ms2 * _lh2 * _h2 * __t16 * __t18
+            + _ms2 * _lh2 * _h2 * __d_phi2_dot * __t15;
+        __m[(4, 8)] = 2.0 * _ms2 * _lh2 * _h2 * _phi2_dot * __t15;
         __m[(5, 6)] = -1.0;
-        __m[(6, 5)] = _c1 * __t56
-            + _ms1 * _h1 * __d_Y_dot * __t45
-            + _ms1 * _phi1_dot * (_h1 * __t46 * __t47 + _phi1_dot * __t49 * __t62)
-            - 9.81 * _ms1 * _h1 * __t46
-            - _ms1 * (__t48 * __t49 * __t62 + _h1 * _phi1_dot * __t46 * __t47);
+        __m[(6, 5)] = _c1 * __t20
+            + _ms1 * _h1 * __d_Y_dot * __t9
+            + _ms1 * _phi1_dot * (_h1 * __t10 * __t11 + _phi1_dot * __t13 * __t26)
+            - 9.81 * _ms1 * _h1 * __t10
+            - _ms1 * (__t12 * __t13 * __t26 + _h1 * _phi1_dot * __t10 * __t11);
         __m[(6, 6)] = _w1
             * ((if __t1 > 0.0 {
-                _d1r_C * _d1r_D * __t95 * __t97 * __t96
-                    + _d1r_D * _d1r_G * _d1r_H * __t6 * __t74 * __t94
+                let __t56 = __t2.atan();
+                let __t57 = __t2 - __t56;
+                let __t58 = __t2 - _d1r_R * __t57 + _d1r_K * __t56;
+                let __t59 = ::ctc_runtime::sign(__t57);
+                let __t62 = if __t57 > 0.0 {
+                    let __t60 = __t57.abs().powf(__t36);
+                    __t60
+                } else if __t57 < 0.0 {
+                    let __t61 = __t57.abs().powf(__t36);
+                    -__t61
+                } else {
+                    0.0
+                };
+                let __t63 = 1.0 / (1.0 + __t58.powi(2));
+                let __t64 = (_d1r_C * __t58.atan()).cos();
+                _d1r_C * _d1r_D * __t43 * __t64 * __t63
+                    + _d1r_D * _d1r_G * _d1r_H * __t59 * __t62 * __t42
             } else if __t1 < 0.0 {
-                _d1c_C * _d1c_D * __t101 * __t103 * __t102
-                    + _d1c_D * _d1c_G * _d1c_H * __t11 * __t77 * __t100
+                let __t65 = __t3.atan();
+                let __t66 = __t3 - __t65;
+                let __t67 = __t3 - _d1c_R * __t66 + _d1c_K * __t65;
+                let __t68 = ::ctc_runtime::sign(__t66);
+                let __t71 = if __t66 > 0.0 {
+                    let __t69 = __t66.abs().powf(__t37);
+                    __t69
+                } else if __t66 < 0.0 {
+                    let __t70 = __t66.abs().powf(__t37);
+                    -__t70
+                } else {
+                    0.0
+                };
+                let __t72 = 1.0 / (1.0 + __t67.powi(2));
+                let __t73 = (_d1c_C * __t67.atan()).cos();
+                _d1c_C * _d1c_D * __t47 * __t73 * __t72
+                    + _d1c_D * _d1c_G * _d1c_H * __t68 * __t71 * __t46
             } else {
-                0.5 * _d1r_C * _d1r_D * __t95 * __t97 * __t96
-                    + 0.5 * _d1r_D * _d1r_G * _d1r_H * __t6 * __t74 * __t94
-                    + 0.5 * _d1c_C * _d1c_D * __t101 * __t103 * __t102
-                    + 0.5 * _d1c_D * _d1c_G * _d1c_H * __t11 * __t77 * __t100
-            }) - (if __t12 > 0.0 {
-                -_d1r_C * _d1r_D * __t95 * __t105 * __t104
-                    - _d1r_D * _d1r_G * _d1r_H * __t17 * __t79 * __t94
-            } else if __t12 < 0.0 {
-                -_d1c_C * _d1c_D * __t101 * __t107 * __t106
-                    - _d1c_D * _d1c_G * _d1c_H * __t22 * __t81 * __t100
+                let __t74 = __t2.atan();
+                let __t75 = __t2 - __t74;
+                let __t76 = __t2 - _d1r_R * __t75 + _d1r_K * __t74;
+                let __t77 = ::ctc_runtime::sign(__t75);
+                let __t78 = __t3.atan();
+                let __t79 = __t3 - __t78;
+                let __t80 = __t3 - _d1c_R * __t79 + _d1c_K * __t78;
+                let __t81 = ::ctc_runtime::sign(__t79);
+                let __t84 = if __t75 > 0.0 {
+                    let __t82 = __t75.abs().powf(__t36);
+                    __t82
+                } else if __t75 < 0.0 {
+                    let __t83 = __t75.abs().powf(__t36);
+                    -__t83
+                } else {
+                    0.0
+                };
+                let __t87 = if __t79 > 0.0 {
+                    let __t85 = __t79.abs().powf(__t37);
+                    __t85
+                } else if __t79 < 0.0 {
+                    let __t86 = __t79.abs().powf(__t37);
+                    -__t86
+                } else {
+                    0.0
+                };
+                let __t88 = 1.0 / (1.0 + __t76.powi(2));
+                let __t89 = (_d1r_C * __t76.atan()).cos();
+                let __t90 = 1.0 / (1.0 + __t80.powi(2));
+                let __t91 = (_d1c_C * __t80.atan()).cos();
+                0.5 * _d1r_C * _d1r_D * __t43 * __t89 * __t88
+                    + 0.5 * _d1r_D * _d1r_G * _d1r_H * __t77 * __t84 * __t42
+                    + 0.5 * _d1c_C * _d1c_D * __t47 * __t91 * __t90
+                    + 0.5 * _d1c_D * _d1c_G * _d1c_H * __t81 * __t87 * __t46
+            }) - (if __t4 > 0.0 {
+                let __t92 = -_w1 * _d1r_B * _phi1_dot;
+                let __t93 = __t92.atan();
+                let __t94 = __t92 - __t93;
+                let __t95 = __t92 + _d1r_R * (__t2 + __t93) + _d1r_K * __t93;
+                let __t96 = ::ctc_runtime::sign(__t94);
+                let __t99 = if __t94 > 0.0 {
+                    let __t97 = __t94.abs().powf(__t36);
+                    __t97
+                } else if __t94 < 0.0 {
+                    let __t98 = __t94.abs().powf(__t36);
+                    -__t98
+                } else {
+                    0.0
+                };
+                let __t100 = 1.0 / (1.0 + __t95.powi(2));
+                let __t101 = (_d1r_C * __t95.atan()).cos();
+                -_d1r_C * _d1r_D * __t43 * __t101 * __t100
+                    - _d1r_D * _d1r_G * _d1r_H * __t96 * __t99 * __t42
+            } else if __t4 < 0.0 {
+                let __t102 = -_w1 * _d1c_B * _phi1_dot;
+                let __t103 = __t102.atan();
+                let __t104 = __t102 - __t103;
+                let __t105 = __t102 + _d1c_R * (__t3 + __t103) + _d1c_K * __t103;
+                let __t106 = ::ctc_runtime::sign(__t104);
+                let __t109 = if __t104 > 0.0 {
+                    let __t107 = __t104.abs().powf(__t37);
+                    __t107
+                } else if __t104 < 0.0 {
+                    let __t108 = __t104.abs().powf(__t37);
+                    -__t108
+                } else {
+                    0.0
+                };
+                let __t110 = 1.0 / (1.0 + __t105.powi(2));
+                let __t111 = (_d1c_C * __t105.atan()).cos();
+                -_d1c_C * _d1c_D * __t47 * __t111 * __t110
+                    - _d1c_D * _d1c_G * _d1c_H * __t106 * __t109 * __t46
             } else {
-                -0.5 * _d1r_C * _d1r_D * __t95 * __t105 * __t104
-                    - 0.5 * _d1r_D * _d1r_G * _d1r_H * __t17 * __t79 * __t94
-                    - 0.5 * _d1c_C * _d1c_D * __t101 * __t107 * __t106
-                    - 0.5 * _d1c_D * _d1c_G * _d1c_H * __t22 * __t81 * __t100
+                let __t112 = -_w1 * _d1r_B * _phi1_dot;
+                let __t113 = __t112.atan();
+                let __t114 = __t112 - __t113;
+                let __t115 = __t112 + _d1r_R * (__t2 + __t113) + _d1r_K * __t113;
+                let __t116 = ::ctc_runtime::sign(__t114);
+                let __t117 = -_w1 * _d1c_B * _phi1_dot;
+                let __t118 = __t117.atan();
+                let __t119 = __t117 - __t118;
+                let __t120 = __t117 + _d1c_R * (__t3 + __t118) + _d1c_K * __t118;
+                let __t121 = ::ctc_runtime::sign(__t119);
+                let __t124 = if __t114 > 0.0 {
+                    let __t122 = __t114.abs().powf(__t36);
+                    __t122
+                } else if __t114 < 0.0 {
+                    let __t123 = __t114.abs().powf(__t36);
+                    -__t123
+                } else {
+                    0.0
+                };
+                let __t127 = if __t119 > 0.0 {
+                    let __t125 = __t119.abs().powf(__t37);
+                    __t125
+                } else if __t119 < 0.0 {
+                    let __t126 = __t119.abs().powf(__t37);
+                    -__t126
+                } else {
+                    0.0
+                };
+                let __t128 = 1.0 / (1.0 + __t115.powi(2));
+                let __t129 = (_d1r_C * __t115.atan()).cos();
+                let __t130 = 1.0 / (1.0 + __t120.powi(2));
+                let __t131 = (_d1c_C * __t120.atan()).cos();
+                -0.5 * _d1r_C * _d1r_D * __t43 * __t129 * __t128
+                    - 0.5 * _d1r_D * _d1r_G * _d1r_H * __t116 * __t124 * __t42
+                    - 0.5 * _d1c_C * _d1c_D * __t47 * __t131 * __t130
+                    - 0.5 * _d1c_D * _d1c_G * _d1c_H * __t121 * __t127 * __t46
             }));
         __m[(7, 8)] = -1.0;
-        __m[(8, 7)] = _c2 * __t57 + _ms2 * _h2 * __d_Y_dot * __t51
-            - _ms2 * _h2 * __d_psi_dot * __t50 * __t51
-            + _ms2 * _lh2 * _h2 * __d_theta_h_dot * __t51
-            + _ms2 * _phi2_dot * (_h2 * __t52 * __t53 + _phi2_dot * __t55 * __t63)
-            - 9.81 * _ms2 * _h2 * __t52
-            - _ms2 * (__t54 * __t55 * __t63 + _h2 * _phi2_dot * __t52 * __t53);
+        __m[(8, 7)] = _c2 * __t21 + _ms2 * _h2 * __d_Y_dot * __t15
+            - _ms2 * _h2 * __d_psi_dot * __t14 * __t15
+            + _ms2 * _lh2 * _h2 * __d_theta_h_dot * __t15
+            + _ms2 * _phi2_dot * (_h2 * __t16 * __t17 + _phi2_dot * __t19 * __t27)
+            - 9.81 * _ms2 * _h2 * __t16
+            - _ms2 * (__t18 * __t19 * __t27 + _h2 * _phi2_dot * __t16 * __t17);
         __m[(8, 8)] = _w2
-            * ((if __t23 > 0.0 {
-                _d2r_C * _d2r_D * __t111 * __t113 * __t112
-                    + _d2r_D * _d2r_G * _d2r_H * __t28 * __t84 * __t110
-            } else if __t23 < 0.0 {
-                _d2c_C * _d2c_D * __t117 * __t119 * __t118
-                    + _d2c_D * _d2c_G * _d2c_H * __t33 * __t87 * __t116
+            * ((if __t5 > 0.0 {
+                let __t132 = __t6.atan();
+                let __t133 = __t6 - __t132;
+                let __t134 = __t6 - _d2r_R * __t133 + _d2r_K * __t132;
+                let __t135 = ::ctc_runtime::sign(__t133);
+                let __t138 = if __t133 > 0.0 {
+                    let __t136 = __t133.abs().powf(__t38);
+                    __t136
+                } else if __t133 < 0.0 {
+                    let __t137 = __t133.abs().powf(__t38);
+                    -__t137
+                } else {
+                    0.0
+                };
+                let __t139 = 1.0 / (1.0 + __t134.powi(2));
+                let __t140 = (_d2r_C * __t134.atan()).cos();
+                _d2r_C * _d2r_D * __t51 * __t140 * __t139
+                    + _d2r_D * _d2r_G * _d2r_H * __t135 * __t138 * __t50
+            } else if __t5 < 0.0 {
+                let __t141 = __t7.atan();
+                let __t142 = __t7 - __t141;
+                let __t143 = __t7 - _d2c_R * __t142 + _d2c_K * __t141;
+                let __t144 = ::ctc_runtime::sign(__t142);
+                let __t147 = if __t142 > 0.0 {
+                    let __t145 = __t142.abs().powf(__t39);
+                    __t145
+                } else if __t142 < 0.0 {
+                    let __t146 = __t142.abs().powf(__t39);
+                    -__t146
+                } else {
+                    0.0
+                };
+                let __t148 = 1.0 / (1.0 + __t143.powi(2));
+                let __t149 = (_d2c_C * __t143.atan()).cos();
+                _d2c_C * _d2c_D * __t55 * __t149 * __t148
+                    + _d2c_D * _d2c_G * _d2c_H * __t144 * __t147 * __t54
             } else {
-                0.5 * _d2r_C * _d2r_D * __t111 * __t113 * __t112
-                    + 0.5 * _d2r_D * _d2r_G * _d2r_H * __t28 * __t84 * __t110
-                    + 0.5 * _d2c_C * _d2c_D * __t117 * __t119 * __t118
-                    + 0.5 * _d2c_D * _d2c_G * _d2c_H * __t33 * __t87 * __t116
-            }) - (if __t34 > 0.0 {
-                -_d2r_C * _d2r_D * __t111 * __t121 * __t120
-                    - _d2r_D * _d2r_G * _d2r_H * __t39 * __t89 * __t110
-            } else if __t34 < 0.0 {
-                -_d2c_C * _d2c_D * __t117 * __t123 * __t122
-                    - _d2c_D * _d2c_G * _d2c_H * __t44 * __t91 * __t116
+                let __t150 = __t6.atan();
+                let __t151 = __t6 - __t150;
+                let __t152 = __t6 - _d2r_R * __t151 + _d2r_K * __t150;
+                let __t153 = ::ctc_runtime::sign(__t151);
+                let __t154 = __t7.atan();
+                let __t155 = __t7 - __t154;
+                let __t156 = __t7 - _d2c_R * __t155 + _d2c_K * __t154;
+                let __t157 = ::ctc_runtime::sign(__t155);
+                let __t160 = if __t151 > 0.0 {
+                    let __t158 = __t151.abs().powf(__t38);
+                    __t158
+                } else if __t151 < 0.0 {
+                    let __t159 = __t151.abs().powf(__t38);
+                    -__t159
+                } else {
+                    0.0
+                };
+                let __t163 = if __t155 > 0.0 {
+                    let __t161 = __t155.abs().powf(__t39);
+                    __t161
+                } else if __t155 < 0.0 {
+                    let __t162 = __t155.abs().powf(__t39);
+                    -__t162
+                } else {
+                    0.0
+                };
+                let __t164 = 1.0 / (1.0 + __t152.powi(2));
+                let __t165 = (_d2r_C * __t152.atan()).cos();
+                let __t166 = 1.0 / (1.0 + __t156.powi(2));
+                let __t167 = (_d2c_C * __t156.atan()).cos();
+                0.5 * _d2r_C * _d2r_D * __t51 * __t165 * __t164
+                    + 0.5 * _d2r_D * _d2r_G * _d2r_H * __t153 * __t160 * __t50
+                    + 0.5 * _d2c_C * _d2c_D * __t55 * __t167 * __t166
+                    + 0.5 * _d2c_D * _d2c_G * _d2c_H * __t157 * __t163 * __t54
+            }) - (if __t8 > 0.0 {
+                let __t168 = -_w2 * _d2r_B * _phi2_dot;
+                let __t169 = __t168.atan();
+                let __t170 = __t168 - __t169;
+                let __t171 = __t168 + _d2r_R * (__t6 + __t169) + _d2r_K * __t169;
+                let __t172 = ::ctc_runtime::sign(__t170);
+                let __t175 = if __t170 > 0.0 {
+                    let __t173 = __t170.abs().powf(__t38);
+                    __t173
+                } else if __t170 < 0.0 {
+                    let __t174 = __t170.abs().powf(__t38);
+                    -__t174
+                } else {
+                    0.0
+                };
+                let __t176 = 1.0 / (1.0 + __t171.powi(2));
+                let __t177 = (_d2r_C * __t171.atan()).cos();
+                -_d2r_C * _d2r_D * __t51 * __t177 * __t176
+                    - _d2r_D * _d2r_G * _d2r_H * __t172 * __t175 * __t50
+            } else if __t8 < 0.0 {
+                let __t178 = -_w2 * _d2c_B * _phi2_dot;
+                let __t179 = __t178.atan();
+                let __t180 = __t178 - __t179;
+                let __t181 = __t178 + _d2c_R * (__t7 + __t179) + _d2c_K * __t179;
+                let __t182 = ::ctc_runtime::sign(__t180);
+                let __t185 = if __t180 > 0.0 {
+                    let __t183 = __t180.abs().powf(__t39);
+                    __t183
+                } else if __t180 < 0.0 {
+                    let __t184 = __t180.abs().powf(__t39);
+                    -__t184
+                } else {
+                    0.0
+                };
+                let __t186 = 1.0 / (1.0 + __t181.powi(2));
+                let __t187 = (_d2c_C * __t181.atan()).cos();
+                -_d2c_C * _d2c_D * __t55 * __t187 * __t186
+                    - _d2c_D * _d2c_G * _d2c_H * __t182 * __t185 * __t54
             } else {
-                -0.5 * _d2r_C * _d2r_D * __t111 * __t121 * __t120
-                    - 0.5 * _d2r_D * _d2r_G * _d2r_H * __t39 * __t89 * __t110
-                    - 0.5 * _d2c_C * _d2c_D * __t117 * __t123 * __t122
-                    - 0.5 * _d2c_D * _d2c_G * _d2c_H * __t44 * __t91 * __t116
+                let __t188 = -_w2 * _d2r_B * _phi2_dot;
+                let __t189 = __t188.atan();
+                let __t190 = __t188 - __t189;
+                let __t191 = __t188 + _d2r_R * (__t6 + __t189) + _d2r_K * __t189;
+                let __t192 = ::ctc_runtime::sign(__t190);
+                let __t193 = -_w2 * _d2c_B * _phi2_dot;
+                let __t194 = __t193.atan();
+                let __t195 = __t193 - __t194;
+                let __t196 = __t193 + _d2c_R * (__t7 + __t194) + _d2c_K * __t194;
+                let __t197 = ::ctc_runtime::sign(__t195);
+                let __t200 = if __t190 > 0.0 {
+                    let __t198 = __t190.abs().powf(__t38);
+                    __t198
+                } else if __t190 < 0.0 {
+                    let __t199 = __t190.abs().powf(__t38);
+                    -__t199
+                } else {
+                    0.0
+                };
+                let __t203 = if __t195 > 0.0 {
+                    let __t201 = __t195.abs().powf(__t39);
+                    __t201
+                } else if __t195 < 0.0 {
+                    let __t202 = __t195.abs().powf(__t39);
+                    -__t202
+                } else {
+                    0.0
+                };
+                let __t204 = 1.0 / (1.0 + __t191.powi(2));
+                let __t205 = (_d2r_C * __t191.atan()).cos();
+                let __t206 = 1.0 / (1.0 + __t196.powi(2));
+                let __t207 = (_d2c_C * __t196.atan()).cos();
+                -0.5 * _d2r_C * _d2r_D * __t51 * __t205 * __t204
+                    - 0.5 * _d2r_D * _d2r_G * _d2r_H * __t192 * __t200 * __t50
+                    - 0.5 * _d2c_C * _d2c_D * __t55 * __t207 * __t206
+                    - 0.5 * _d2c_D * _d2c_G * _d2c_H * __t197 * __t203 * __t54
             }));
         __m
     }
@@ -3039,150 +3171,34 @@ impl EstmLagrangePrepared {
         ) = (*p, <[f64; 9]>::from(*x), <[f64; 9]>::from(__xd));
         let __t0 = _w1 * _phi1_dot;
         let __t1 = _w1 * _d1r_B * _phi1_dot;
-        let __t2 = __t1.atan();
-        let __t3 = __t1 - __t2;
-        let __t4 = __t1 - _d1r_R * __t3 + _d1r_K * __t2;
-        let __t5 = ::ctc_runtime::sign(__t3);
-        let __t6 = _w1 * _d1c_B * _phi1_dot;
-        let __t7 = __t6.atan();
-        let __t8 = __t6 - __t7;
-        let __t9 = __t6 - _d1c_R * __t8 + _d1c_K * __t7;
-        let __t10 = ::ctc_runtime::sign(__t8);
-        let __t11 = -_w1 * _phi1_dot;
-        let __t12 = -_w1 * _d1r_B * _phi1_dot;
-        let __t13 = __t12.atan();
-        let __t14 = __t12 - __t13;
-        let __t15 = __t12 + _d1r_R * (__t1 + __t13) + _d1r_K * __t13;
-        let __t16 = ::ctc_runtime::sign(__t14);
-        let __t17 = -_w1 * _d1c_B * _phi1_dot;
-        let __t18 = __t17.atan();
-        let __t19 = __t17 - __t18;
-        let __t20 = __t17 + _d1c_R * (__t6 + __t18) + _d1c_K * __t18;
-        let __t21 = ::ctc_runtime::sign(__t19);
-        let __t22 = _w2 * _phi2_dot;
-        let __t23 = _w2 * _d2r_B * _phi2_dot;
-        let __t24 = __t23.atan();
-        let __t25 = __t23 - __t24;
-        let __t26 = __t23 - _d2r_R * __t25 + _d2r_K * __t24;
-        let __t27 = ::ctc_runtime::sign(__t25);
-        let __t28 = _w2 * _d2c_B * _phi2_dot;
-        let __t29 = __t28.atan();
-        let __t30 = __t28 - __t29;
-        let __t31 = __t28 - _d2c_R * __t30 + _d2c_K * __t29;
-        let __t32 = ::ctc_runtime::sign(__t30);
-        let __t33 = -_w2 * _phi2_dot;
-        let __t34 = -_w2 * _d2r_B * _phi2_dot;
-        let __t35 = __t34.atan();
-        let __t36 = __t34 - __t35;
-        let __t37 = __t34 + _d2r_R * (__t23 + __t35) + _d2r_K * __t35;
-        let __t38 = ::ctc_runtime::sign(__t36);
-        let __t39 = -_w2 * _d2c_B * _phi2_dot;
-        let __t40 = __t39.atan();
-        let __t41 = __t39 - __t40;
-        let __t42 = __t39 + _d2c_R * (__t28 + __t40) + _d2c_K * __t40;
-        let __t43 = ::ctc_runtime::sign(__t41);
-        let __t44 = _phi1.sin();
-        let __t45 = _phi1.cos();
-        let __t46 = _Y_dot - _h1 * _phi1_dot * __t45;
-        let __t47 = _phi1_dot.powi(2);
-        let __t48 = _phi2.sin();
-        let __t49 = _phi2.cos();
-        let __t50 = _Y_dot - _psi_dot * __h[11] + _lh2 * _theta_h_dot - _h2 * _phi2_dot * __t49;
-        let __t51 = _phi2_dot.powi(2);
-        let __t52 = __t45.powi(2);
-        let __t53 = __t49.powi(2);
-        let __t54 = __t3.abs().powf(__h[41]);
-        let __t55 = if __t3 > 0.0 {
-            __t54
-        } else if __t3 < 0.0 {
-            -__t54
-        } else {
-            0.0
-        };
-        let __t56 = __t8.abs().powf(__h[42]);
-        let __t57 = if __t8 > 0.0 {
-            __t56
-        } else if __t8 < 0.0 {
-            -__t56
-        } else {
-            0.0
-        };
-        let __t58 = __t14.abs().powf(__h[41]);
-        let __t59 = if __t14 > 0.0 {
-            __t58
-        } else if __t14 < 0.0 {
-            -__t58
-        } else {
-            0.0
-        };
-        let __t60 = __t19.abs().powf(__h[42]);
-        let __t61 = if __t19 > 0.0 {
-            __t60
-        } else if __t19 < 0.0 {
-            -__t60
-        } else {
-            0.0
-        };
-        let __t62 = __t25.abs().powf(__h[43]);
-        let __t63 = if __t25 > 0.0 {
-            __t62
-        } else if __t25 < 0.0 {
-            -__t62
-        } else {
-            0.0
-        };
-        let __t64 = __t30.abs().powf(__h[44]);
-        let __t65 = if __t30 > 0.0 {
-            __t64
-        } else if __t30 < 0.0 {
-            -__t64
-        } else {
-            0.0
-        };
-        let __t66 = __t36.abs().powf(__h[43]);
-        let __t67 = if __t36 > 0.0 {
-            __t66
-        } else if __t36 < 0.0 {
-            -__t66
-        } else {
-            0.0
-        };
-        let __t68 = __t41.abs().powf(__h[44]);
-        let __t69 = if __t41 > 0.0 {
-            __t68
-        } else if __t41 < 0.0 {
-            -__t68
-        } else {
-            0.0
-        };
-        let __t70 = 1.0 / (1.0 + __t47 * __h[13] * __h[46]);
-        let __t71 = __h[45] - _w1 * _d1r_B * __t70;
-        let __t72 = __h[45] - _d1r_R * __t71 + _w1 * _d1r_B * _d1r_K * __t70;
-        let __t73 = 1.0 / (1.0 + __t4.powi(2));
-        let __t74 = (_d1r_C * __t4.atan()).cos();
-        let __t75 = 1.0 / (1.0 + __t47 * __h[13] * __h[48]);
-        let __t76 = __h[47] - _w1 * _d1c_B * __t75;
-        let __t77 = __h[47] - _d1c_R * __t76 + _w1 * _d1c_B * _d1c_K * __t75;
-        let __t78 = 1.0 / (1.0 + __t9.powi(2));
-        let __t79 = (_d1c_C * __t9.atan()).cos();
-        let __t80 = 1.0 / (1.0 + __t15.powi(2));
-        let __t81 = (_d1r_C * __t15.atan()).cos();
-        let __t82 = 1.0 / (1.0 + __t20.powi(2));
-        let __t83 = (_d1c_C * __t20.atan()).cos();
-        let __t84 = 1.0 / (1.0 + __t51 * __h[14] * __h[50]);
-        let __t85 = __h[49] - _w2 * _d2r_B * __t84;
-        let __t86 = __h[49] - _d2r_R * __t85 + _w2 * _d2r_B * _d2r_K * __t84;
-        let __t87 = 1.0 / (1.0 + __t26.powi(2));
-        let __t88 = (_d2r_C * __t26.atan()).cos();
-        let __t89 = 1.0 / (1.0 + __t51 * __h[14] * __h[52]);
-        let __t90 = __h[51] - _w2 * _d2c_B * __t89;
-        let __t91 = __h[51] - _d2c_R * __t90 + _w2 * _d2c_B * _d2c_K * __t89;
-        let __t92 = 1.0 / (1.0 + __t31.powi(2));
-        let __t93 = (_d2c_C * __t31.atan()).cos();
-        let __t94 = 1.0 / (1.0 + __t37.powi(2));
-        let __t95 = (_d2r_C * __t37.atan()).cos();
-        let __t96 = 1.0 / (1.0 + __t42.powi(2));
-        let __t97 = (_d2c_C * __t42.atan()).cos();
+        let __t2 = _w1 * _d1c_B * _phi1_dot;
+        let __t3 = -_w1 * _phi1_dot;
+        let __t4 = _w2 * _phi2_dot;
+        let __t5 = _w2 * _d2r_B * _phi2_dot;
+        let __t6 = _w2 * _d2c_B * _phi2_dot;
+        let __t7 = -_w2 * _phi2_dot;
+        let __t8 = _phi1.sin();
+        let __t9 = _phi1.cos();
+        let __t10 = _Y_dot - _h1 * _phi1_dot * __t9;
+        let __t11 = _phi1_dot.powi(2);
+        let __t12 = _phi2.sin();
+        let __t13 = _phi2.cos();
+        let __t14 = _Y_dot - _psi_dot * __h[11] + _lh2 * _theta_h_dot - _h2 * _phi2_dot * __t13;
+        let __t15 = _phi2_dot.powi(2);
+        let __t16 = __t9.powi(2);
+        let __t17 = __t13.powi(2);
+        let __t18 = 1.0 / (1.0 + __t11 * __h[13] * __h[46]);
+        let __t19 = __h[45] - _w1 * _d1r_B * __t18;
+        let __t20 = __h[45] - _d1r_R * __t19 + _w1 * _d1r_B * _d1r_K * __t18;
+        let __t21 = 1.0 / (1.0 + __t11 * __h[13] * __h[48]);
+        let __t22 = __h[47] - _w1 * _d1c_B * __t21;
+        let __t23 = __h[47] - _d1c_R * __t22 + _w1 * _d1c_B * _d1c_K * __t21;
+        let __t24 = 1.0 / (1.0 + __t15 * __h[14] * __h[50]);
+        let __t25 = __h[49] - _w2 * _d2r_B * __t24;
+        let __t26 = __h[49] - _d2r_R * __t25 + _w2 * _d2r_B * _d2r_K * __t24;
+        let __t27 = 1.0 / (1.0 + __t15 * __h[14] * __h[52]);
+        let __t28 = __h[51] - _w2 * _d2c_B * __t27;
+        let __t29 = __h[51] - _d2c_R * __t28 + _w2 * _d2c_B * _d2c_K * __t27;
         let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 9, 9>::zeros();
         __m[(0, 0)] = __h[19];
         __m[(0, 1)] = __h[20];
@@ -3190,11 +3206,11 @@ impl EstmLagrangePrepared {
         __m[(0, 3)] = __h[22];
         __m[(0, 4)] = __h[23];
         __m[(0, 5)] =
-            __h[15] + __h[18] + _ms1 * _h1 * __t45 * __t47 + _ms1 * _h1 * __d_phi1_dot * __t44;
-        __m[(0, 6)] = 2.0 * _ms1 * _h1 * _phi1_dot * __t44;
+            __h[15] + __h[18] + _ms1 * _h1 * __t9 * __t11 + _ms1 * _h1 * __d_phi1_dot * __t8;
+        __m[(0, 6)] = 2.0 * _ms1 * _h1 * _phi1_dot * __t8;
         __m[(0, 7)] =
-            __h[16] + __h[17] + _ms2 * _h2 * __t49 * __t51 + _ms2 * _h2 * __d_phi2_dot * __t48;
-        __m[(0, 8)] = 2.0 * _ms2 * _h2 * _phi2_dot * __t48;
+            __h[16] + __h[17] + _ms2 * _h2 * __t13 * __t15 + _ms2 * _h2 * __d_phi2_dot * __t12;
+        __m[(0, 8)] = 2.0 * _ms2 * _h2 * _phi2_dot * __t12;
         __m[(1, 2)] = -1.0;
         __m[(2, 0)] = __h[26];
         __m[(2, 1)] = __h[27];
@@ -3203,9 +3219,9 @@ impl EstmLagrangePrepared {
         __m[(2, 4)] = __h[30];
         __m[(2, 5)] = __h[31];
         __m[(2, 7)] = __h[24] + __h[25]
-            - _ms2 * _h2 * __h[11] * __t49 * __t51
-            - _ms2 * _h2 * __d_phi2_dot * __h[11] * __t48;
-        __m[(2, 8)] = -2.0 * _ms2 * _h2 * _phi2_dot * __h[11] * __t48;
+            - _ms2 * _h2 * __h[11] * __t13 * __t15
+            - _ms2 * _h2 * __d_phi2_dot * __h[11] * __t12;
+        __m[(2, 8)] = -2.0 * _ms2 * _h2 * _phi2_dot * __h[11] * __t12;
         __m[(3, 4)] = -1.0;
         __m[(4, 0)] = __h[34];
         __m[(4, 1)] = __h[35];
@@ -3214,69 +3230,317 @@ impl EstmLagrangePrepared {
         __m[(4, 4)] = __h[38];
         __m[(4, 7)] = __h[32]
             + __h[33]
-            + _ms2 * _lh2 * _h2 * __t49 * __t51
-            + _ms2 * _lh2 * _h2 * __d_phi2_dot * __t48;
-        __m[(4, 8)] = 2.0 * _ms2 * _lh2 * _h2 * _phi2_dot * __t48;
+            + _ms2 * _lh2 * _h2 * __t13 * __t15
+            + _ms2 * _lh2 * _h2 * __d_phi2_dot * __t12;
+        __m[(4, 8)] = 2.0 * _ms2 * _lh2 * _h2 * _phi2_dot * __t12;
         __m[(5, 6)] = -1.0;
         __m[(6, 5)] = __h[39]
-            + _ms1 * _h1 * __d_Y_dot * __t44
-            + _ms1 * _phi1_dot * (_h1 * __t45 * __t46 + _phi1_dot * __h[10] * __t52)
-            - 9.81 * _ms1 * _h1 * __t45
-            - _ms1 * (__t47 * __h[10] * __t52 + _h1 * _phi1_dot * __t45 * __t46);
+            + _ms1 * _h1 * __d_Y_dot * __t8
+            + _ms1 * _phi1_dot * (_h1 * __t9 * __t10 + _phi1_dot * __h[10] * __t16)
+            - 9.81 * _ms1 * _h1 * __t9
+            - _ms1 * (__t11 * __h[10] * __t16 + _h1 * _phi1_dot * __t9 * __t10);
         __m[(6, 6)] = _w1
             * ((if __t0 > 0.0 {
-                _d1r_C * _d1r_D * __t72 * __t74 * __t73
-                    + _d1r_D * _d1r_G * _d1r_H * __t5 * __t55 * __t71
+                let __t30 = __t1.atan();
+                let __t31 = __t1 - __t30;
+                let __t32 = __t1 - _d1r_R * __t31 + _d1r_K * __t30;
+                let __t33 = ::ctc_runtime::sign(__t31);
+                let __t36 = if __t31 > 0.0 {
+                    let __t34 = __t31.abs().powf(__h[41]);
+                    __t34
+                } else if __t31 < 0.0 {
+                    let __t35 = __t31.abs().powf(__h[41]);
+                    -__t35
+                } else {
+                    0.0
+                };
+                let __t37 = 1.0 / (1.0 + __t32.powi(2));
+                let __t38 = (_d1r_C * __t32.atan()).cos();
+                _d1r_C * _d1r_D * __t20 * __t38 * __t37
+                    + _d1r_D * _d1r_G * _d1r_H * __t33 * __t36 * __t19
             } else if __t0 < 0.0 {
-                _d1c_C * _d1c_D * __t77 * __t79 * __t78
-                    + _d1c_D * _d1c_G * _d1c_H * __t10 * __t57 * __t76
+                let __t39 = __t2.atan();
+                let __t40 = __t2 - __t39;
+                let __t41 = __t2 - _d1c_R * __t40 + _d1c_K * __t39;
+                let __t42 = ::ctc_runtime::sign(__t40);
+                let __t45 = if __t40 > 0.0 {
+                    let __t43 = __t40.abs().powf(__h[42]);
+                    __t43
+                } else if __t40 < 0.0 {
+                    let __t44 = __t40.abs().powf(__h[42]);
+                    -__t44
+                } else {
+                    0.0
+                };
+                let __t46 = 1.0 / (1.0 + __t41.powi(2));
+                let __t47 = (_d1c_C * __t41.atan()).cos();
+                _d1c_C * _d1c_D * __t23 * __t47 * __t46
+                    + _d1c_D * _d1c_G * _d1c_H * __t42 * __t45 * __t22
             } else {
-                0.5 * _d1r_C * _d1r_D * __t72 * __t74 * __t73
-                    + 0.5 * _d1r_D * _d1r_G * _d1r_H * __t5 * __t55 * __t71
-                    + 0.5 * _d1c_C * _d1c_D * __t77 * __t79 * __t78
-                    + 0.5 * _d1c_D * _d1c_G * _d1c_H * __t10 * __t57 * __t76
-            }) - (if __t11 > 0.0 {
-                -_d1r_C * _d1r_D * __t72 * __t81 * __t80
-                    - _d1r_D * _d1r_G * _d1r_H * __t16 * __t59 * __t71
-            } else if __t11 < 0.0 {
-                -_d1c_C * _d1c_D * __t77 * __t83 * __t82
-                    - _d1c_D * _d1c_G * _d1c_H * __t21 * __t61 * __t76
+                let __t48 = __t1.atan();
+                let __t49 = __t1 - __t48;
+                let __t50 = __t1 - _d1r_R * __t49 + _d1r_K * __t48;
+                let __t51 = ::ctc_runtime::sign(__t49);
+                let __t52 = __t2.atan();
+                let __t53 = __t2 - __t52;
+                let __t54 = __t2 - _d1c_R * __t53 + _d1c_K * __t52;
+                let __t55 = ::ctc_runtime::sign(__t53);
+                let __t58 = if __t49 > 0.0 {
+                    let __t56 = __t49.abs().powf(__h[41]);
+                    __t56
+                } else if __t49 < 0.0 {
+                    let __t57 = __t49.abs().powf(__h[41]);
+                    -__t57
+                } else {
+                    0.0
+                };
+                let __t61 = if __t53 > 0.0 {
+                    let __t59 = __t53.abs().powf(__h[42]);
+                    __t59
+                } else if __t53 < 0.0 {
+                    let __t60 = __t53.abs().powf(__h[42]);
+                    -__t60
+                } else {
+                    0.0
+                };
+                let __t62 = 1.0 / (1.0 + __t50.powi(2));
+                let __t63 = (_d1r_C * __t50.atan()).cos();
+                let __t64 = 1.0 / (1.0 + __t54.powi(2));
+                let __t65 = (_d1c_C * __t54.atan()).cos();
+                0.5 * _d1r_C * _d1r_D * __t20 * __t63 * __t62
+                    + 0.5 * _d1r_D * _d1r_G * _d1r_H * __t51 * __t58 * __t19
+                    + 0.5 * _d1c_C * _d1c_D * __t23 * __t65 * __t64
+                    + 0.5 * _d1c_D * _d1c_G * _d1c_H * __t55 * __t61 * __t22
+            }) - (if __t3 > 0.0 {
+                let __t66 = -_w1 * _d1r_B * _phi1_dot;
+                let __t67 = __t66.atan();
+                let __t68 = __t66 - __t67;
+                let __t69 = __t66 + _d1r_R * (__t1 + __t67) + _d1r_K * __t67;
+                let __t70 = ::ctc_runtime::sign(__t68);
+                let __t73 = if __t68 > 0.0 {
+                    let __t71 = __t68.abs().powf(__h[41]);
+                    __t71
+                } else if __t68 < 0.0 {
+                    let __t72 = __t68.abs().powf(__h[41]);
+                    -__t72
+                } else {
+                    0.0
+                };
+                let __t74 = 1.0 / (1.0 + __t69.powi(2));
+                let __t75 = (_d1r_C * __t69.atan()).cos();
+                -_d1r_C * _d1r_D * __t20 * __t75 * __t74
+                    - _d1r_D * _d1r_G * _d1r_H * __t70 * __t73 * __t19
+            } else if __t3 < 0.0 {
+                let __t76 = -_w1 * _d1c_B * _phi1_dot;
+                let __t77 = __t76.atan();
+                let __t78 = __t76 - __t77;
+                let __t79 = __t76 + _d1c_R * (__t2 + __t77) + _d1c_K * __t77;
+                let __t80 = ::ctc_runtime::sign(__t78);
+                let __t83 = if __t78 > 0.0 {
+                    let __t81 = __t78.abs().powf(__h[42]);
+                    __t81
+                } else if __t78 < 0.0 {
+                    let __t82 = __t78.abs().powf(__h[42]);
+                    -__t82
+                } else {
+                    0.0
+                };
+                let __t84 = 1.0 / (1.0 + __t79.powi(2));
+                let __t85 = (_d1c_C * __t79.atan()).cos();
+                -_d1c_C * _d1c_D * __t23 * __t85 * __t84
+                    - _d1c_D * _d1c_G * _d1c_H * __t80 * __t83 * __t22
             } else {
-                -0.5 * _d1r_C * _d1r_D * __t72 * __t81 * __t80
-                    - 0.5 * _d1r_D * _d1r_G * _d1r_H * __t16 * __t59 * __t71
-                    - 0.5 * _d1c_C * _d1c_D * __t77 * __t83 * __t82
-                    - 0.5 * _d1c_D * _d1c_G * _d1c_H * __t21 * __t61 * __t76
+                let __t86 = -_w1 * _d1r_B * _phi1_dot;
+                let __t87 = __t86.atan();
+                let __t88 = __t86 - __t87;
+                let __t89 = __t86 + _d1r_R * (__t1 + __t87) + _d1r_K * __t87;
+                let __t90 = ::ctc_runtime::sign(__t88);
+                let __t91 = -_w1 * _d1c_B * _phi1_dot;
+                let __t92 = __t91.atan();
+                let __t93 = __t91 - __t92;
+                let __t94 = __t91 + _d1c_R * (__t2 + __t92) + _d1c_K * __t92;
+                let __t95 = ::ctc_runtime::sign(__t93);
+                let __t98 = if __t88 > 0.0 {
+                    let __t96 = __t88.abs().powf(__h[41]);
+                    __t96
+                } else if __t88 < 0.0 {
+                    let __t97 = __t88.abs().powf(__h[41]);
+                    -__t97
+                } else {
+                    0.0
+                };
+                let __t101 = if __t93 > 0.0 {
+                    let __t99 = __t93.abs().powf(__h[42]);
+                    __t99
+                } else if __t93 < 0.0 {
+                    let __t100 = __t93.abs().powf(__h[42]);
+                    -__t100
+                } else {
+                    0.0
+                };
+                let __t102 = 1.0 / (1.0 + __t89.powi(2));
+                let __t103 = (_d1r_C * __t89.atan()).cos();
+                let __t104 = 1.0 / (1.0 + __t94.powi(2));
+                let __t105 = (_d1c_C * __t94.atan()).cos();
+                -0.5 * _d1r_C * _d1r_D * __t20 * __t103 * __t102
+                    - 0.5 * _d1r_D * _d1r_G * _d1r_H * __t90 * __t98 * __t19
+                    - 0.5 * _d1c_C * _d1c_D * __t23 * __t105 * __t104
+                    - 0.5 * _d1c_D * _d1c_G * _d1c_H * __t95 * __t101 * __t22
             }));
         __m[(7, 8)] = -1.0;
-        __m[(8, 7)] = __h[40] + _ms2 * _h2 * __d_Y_dot * __t48
-            - _ms2 * _h2 * __d_psi_dot * __h[11] * __t48
-            + _ms2 * _lh2 * _h2 * __d_theta_h_dot * __t48
-            + _ms2 * _phi2_dot * (_h2 * __t49 * __t50 + _phi2_dot * __h[12] * __t53)
-            - 9.81 * _ms2 * _h2 * __t49
-            - _ms2 * (__t51 * __h[12] * __t53 + _h2 * _phi2_dot * __t49 * __t50);
+        __m[(8, 7)] = __h[40] + _ms2 * _h2 * __d_Y_dot * __t12
+            - _ms2 * _h2 * __d_psi_dot * __h[11] * __t12
+            + _ms2 * _lh2 * _h2 * __d_theta_h_dot * __t12
+            + _ms2 * _phi2_dot * (_h2 * __t13 * __t14 + _phi2_dot * __h[12] * __t17)
+            - 9.81 * _ms2 * _h2 * __t13
+            - _ms2 * (__t15 * __h[12] * __t17 + _h2 * _phi2_dot * __t13 * __t14);
         __m[(8, 8)] = _w2
-            * ((if __t22 > 0.0 {
-                _d2r_C * _d2r_D * __t86 * __t88 * __t87
-                    + _d2r_D * _d2r_G * _d2r_H * __t27 * __t63 * __t85
-            } else if __t22 < 0.0 {
-                _d2c_C * _d2c_D * __t91 * __t93 * __t92
-                    + _d2c_D * _d2c_G * _d2c_H * __t32 * __t65 * __t90
+            * ((if __t4 > 0.0 {
+                let __t106 = __t5.atan();
+                let __t107 = __t5 - __t106;
+                let __t108 = __t5 - _d2r_R * __t107 + _d2r_K * __t106;
+                let __t109 = ::ctc_runtime::sign(__t107);
+                let __t112 = if __t107 > 0.0 {
+                    let __t110 = __t107.abs().powf(__h[43]);
+                    __t110
+                } else if __t107 < 0.0 {
+                    let __t111 = __t107.abs().powf(__h[43]);
+                    -__t111
+                } else {
+                    0.0
+                };
+                let __t113 = 1.0 / (1.0 + __t108.powi(2));
+                let __t114 = (_d2r_C * __t108.atan()).cos();
+                _d2r_C * _d2r_D * __t26 * __t114 * __t113
+                    + _d2r_D * _d2r_G * _d2r_H * __t109 * __t112 * __t25
+            } else if __t4 < 0.0 {
+                let __t115 = __t6.atan();
+                let __t116 = __t6 - __t115;
+                let __t117 = __t6 - _d2c_R * __t116 + _d2c_K * __t115;
+                let __t118 = ::ctc_runtime::sign(__t116);
+                let __t121 = if __t116 > 0.0 {
+                    let __t119 = __t116.abs().powf(__h[44]);
+                    __t119
+                } else if __t116 < 0.0 {
+                    let __t120 = __t116.abs().powf(__h[44]);
+                    -__t120
+                } else {
+                    0.0
+                };
+                let __t122 = 1.0 / (1.0 + __t117.powi(2));
+                let __t123 = (_d2c_C * __t117.atan()).cos();
+                _d2c_C * _d2c_D * __t29 * __t123 * __t122
+                    + _d2c_D * _d2c_G * _d2c_H * __t118 * __t121 * __t28
             } else {
-                0.5 * _d2r_C * _d2r_D * __t86 * __t88 * __t87
-                    + 0.5 * _d2r_D * _d2r_G * _d2r_H * __t27 * __t63 * __t85
-                    + 0.5 * _d2c_C * _d2c_D * __t91 * __t93 * __t92
-                    + 0.5 * _d2c_D * _d2c_G * _d2c_H * __t32 * __t65 * __t90
-            }) - (if __t33 > 0.0 {
-                -_d2r_C * _d2r_D * __t86 * __t95 * __t94
-                    - _d2r_D * _d2r_G * _d2r_H * __t38 * __t67 * __t85
-            } else if __t33 < 0.0 {
-                -_d2c_C * _d2c_D * __t91 * __t97 * __t96
-                    - _d2c_D * _d2c_G * _d2c_H * __t43 * __t69 * __t90
+                let __t124 = __t5.atan();
+                let __t125 = __t5 - __t124;
+                let __t126 = __t5 - _d2r_R * __t125 + _d2r_K * __t124;
+                let __t127 = ::ctc_runtime::sign(__t125);
+                let __t128 = __t6.atan();
+                let __t129 = __t6 - __t128;
+                let __t130 = __t6 - _d2c_R * __t129 + _d2c_K * __t128;
+                let __t131 = ::ctc_runtime::sign(__t129);
+                let __t134 = if __t125 > 0.0 {
+                    let __t132 = __t125.abs().powf(__h[43]);
+                    __t132
+                } else if __t125 < 0.0 {
+                    let __t133 = __t125.abs().powf(__h[43]);
+                    -__t133
+                } else {
+                    0.0
+                };
+                let __t137 = if __t129 > 0.0 {
+                    let __t135 = __t129.abs().powf(__h[44]);
+                    __t135
+                } else if __t129 < 0.0 {
+                    let __t136 = __t129.abs().powf(__h[44]);
+                    -__t136
+                } else {
+                    0.0
+                };
+                let __t138 = 1.0 / (1.0 + __t126.powi(2));
+                let __t139 = (_d2r_C * __t126.atan()).cos();
+                let __t140 = 1.0 / (1.0 + __t130.powi(2));
+                let __t141 = (_d2c_C * __t130.atan()).cos();
+                0.5 * _d2r_C * _d2r_D * __t26 * __t139 * __t138
+                    + 0.5 * _d2r_D * _d2r_G * _d2r_H * __t127 * __t134 * __t25
+                    + 0.5 * _d2c_C * _d2c_D * __t29 * __t141 * __t140
+                    + 0.5 * _d2c_D * _d2c_G * _d2c_H * __t131 * __t137 * __t28
+            }) - (if __t7 > 0.0 {
+                let __t142 = -_w2 * _d2r_B * _phi2_dot;
+                let __t143 = __t142.atan();
+                let __t144 = __t142 - __t143;
+                let __t145 = __t142 + _d2r_R * (__t5 + __t143) + _d2r_K * __t143;
+                let __t146 = ::ctc_runtime::sign(__t144);
+                let __t149 = if __t144 > 0.0 {
+                    let __t147 = __t144.abs().powf(__h[43]);
+                    __t147
+                } else if __t144 < 0.0 {
+                    let __t148 = __t144.abs().powf(__h[43]);
+                    -__t148
+                } else {
+                    0.0
+                };
+                let __t150 = 1.0 / (1.0 + __t145.powi(2));
+                let __t151 = (_d2r_C * __t145.atan()).cos();
+                -_d2r_C * _d2r_D * __t26 * __t151 * __t150
+                    - _d2r_D * _d2r_G * _d2r_H * __t146 * __t149 * __t25
+            } else if __t7 < 0.0 {
+                let __t152 = -_w2 * _d2c_B * _phi2_dot;
+                let __t153 = __t152.atan();
+                let __t154 = __t152 - __t153;
+                let __t155 = __t152 + _d2c_R * (__t6 + __t153) + _d2c_K * __t153;
+                let __t156 = ::ctc_runtime::sign(__t154);
+                let __t159 = if __t154 > 0.0 {
+                    let __t157 = __t154.abs().powf(__h[44]);
+                    __t157
+                } else if __t154 < 0.0 {
+                    let __t158 = __t154.abs().powf(__h[44]);
+                    -__t158
+                } else {
+                    0.0
+                };
+                let __t160 = 1.0 / (1.0 + __t155.powi(2));
+                let __t161 = (_d2c_C * __t155.atan()).cos();
+                -_d2c_C * _d2c_D * __t29 * __t161 * __t160
+                    - _d2c_D * _d2c_G * _d2c_H * __t156 * __t159 * __t28
             } else {
-                -0.5 * _d2r_C * _d2r_D * __t86 * __t95 * __t94
-                    - 0.5 * _d2r_D * _d2r_G * _d2r_H * __t38 * __t67 * __t85
-                    - 0.5 * _d2c_C * _d2c_D * __t91 * __t97 * __t96
-                    - 0.5 * _d2c_D * _d2c_G * _d2c_H * __t43 * __t69 * __t90
+                let __t162 = -_w2 * _d2r_B * _phi2_dot;
+                let __t163 = __t162.atan();
+                let __t164 = __t162 - __t163;
+                let __t165 = __t162 + _d2r_R * (__t5 + __t163) + _d2r_K * __t163;
+                let __t166 = ::ctc_runtime::sign(__t164);
+                let __t167 = -_w2 * _d2c_B * _phi2_dot;
+                let __t168 = __t167.atan();
+                let __t169 = __t167 - __t168;
+                let __t170 = __t167 + _d2c_R * (__t6 + __t168) + _d2c_K * __t168;
+                let __t171 = ::ctc_runtime::sign(__t169);
+                let __t174 = if __t164 > 0.0 {
+                    let __t172 = __t164.abs().powf(__h[43]);
+                    __t172
+                } else if __t164 < 0.0 {
+                    let __t173 = __t164.abs().powf(__h[43]);
+                    -__t173
+                } else {
+                    0.0
+                };
+                let __t177 = if __t169 > 0.0 {
+                    let __t175 = __t169.abs().powf(__h[44]);
+                    __t175
+                } else if __t169 < 0.0 {
+                    let __t176 = __t169.abs().powf(__h[44]);
+                    -__t176
+                } else {
+                    0.0
+                };
+                let __t178 = 1.0 / (1.0 + __t165.powi(2));
+                let __t179 = (_d2r_C * __t165.atan()).cos();
+                let __t180 = 1.0 / (1.0 + __t170.powi(2));
+                let __t181 = (_d2c_C * __t170.atan()).cos();
+                -0.5 * _d2r_C * _d2r_D * __t26 * __t179 * __t178
+                    - 0.5 * _d2r_D * _d2r_G * _d2r_H * __t166 * __t174 * __t25
+                    - 0.5 * _d2c_C * _d2c_D * __t29 * __t181 * __t180
+                    - 0.5 * _d2c_D * _d2c_G * _d2c_H * __t171 * __t177 * __t28
             }));
         __m
     }

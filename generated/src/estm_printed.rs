@@ -1792,236 +1792,368 @@ impl EstmPrinted {
         let __t1 = _w1.powi(2);
         let __t2 = _w1 * _dphi1;
         let __t3 = _w1 * _d1r_B * _dphi1;
-        let __t4 = __t3.atan();
-        let __t5 = __t3 - __t4;
-        let __t6 = __t3 - _d1r_R * __t5 + _d1r_K * __t4;
-        let __t7 = ::ctc_runtime::sign(__t5);
-        let __t8 = _w1 * _d1c_B * _dphi1;
-        let __t9 = __t8.atan();
-        let __t10 = __t8 - __t9;
-        let __t11 = __t8 - _d1c_R * __t10 + _d1c_K * __t9;
-        let __t12 = ::ctc_runtime::sign(__t10);
-        let __t13 = -_w1 * _dphi1;
-        let __t14 = -_w1 * _d1r_B * _dphi1;
-        let __t15 = __t14.atan();
-        let __t16 = __t14 - __t15;
-        let __t17 = __t14 + _d1r_R * (__t3 + __t15) + _d1r_K * __t15;
-        let __t18 = ::ctc_runtime::sign(__t16);
-        let __t19 = -_w1 * _d1c_B * _dphi1;
-        let __t20 = __t19.atan();
-        let __t21 = __t19 - __t20;
-        let __t22 = __t19 + _d1c_R * (__t8 + __t20) + _d1c_K * __t20;
-        let __t23 = ::ctc_runtime::sign(__t21);
-        let __t24 = _lh1 + _lh2;
-        let __t25 = _w2.powi(2);
-        let __t26 = _w2 * _dphi2;
-        let __t27 = _w2 * _d2r_B * _dphi2;
-        let __t28 = __t27.atan();
-        let __t29 = __t27 - __t28;
-        let __t30 = __t27 - _d2r_R * __t29 + _d2r_K * __t28;
-        let __t31 = ::ctc_runtime::sign(__t29);
-        let __t32 = _w2 * _d2c_B * _dphi2;
-        let __t33 = __t32.atan();
-        let __t34 = __t32 - __t33;
-        let __t35 = __t32 - _d2c_R * __t34 + _d2c_K * __t33;
-        let __t36 = ::ctc_runtime::sign(__t34);
-        let __t37 = -_w2 * _dphi2;
-        let __t38 = -_w2 * _d2r_B * _dphi2;
-        let __t39 = __t38.atan();
-        let __t40 = __t38 - __t39;
-        let __t41 = __t38 + _d2r_R * (__t27 + __t39) + _d2r_K * __t39;
-        let __t42 = ::ctc_runtime::sign(__t40);
-        let __t43 = -_w2 * _d2c_B * _dphi2;
-        let __t44 = __t43.atan();
-        let __t45 = __t43 - __t44;
-        let __t46 = __t43 + _d2c_R * (__t32 + __t44) + _d2c_K * __t44;
-        let __t47 = ::ctc_runtime::sign(__t45);
-        let __t48 = -_lr1 * _Cr1 * __t0;
-        let __t49 = _lf1 * _Cf1 * __t0;
-        let __t50 = _Cf1 * __t0;
-        let __t51 = _Cr1 * __t0;
-        let __t52 = _m1 * _vx;
-        let __t53 = _Cf1 * _ef1 + _Cr1 * _er1;
-        let __t54 = __t50 + __t51;
-        let __t55 = __t48 + __t49 + __t52;
-        let __t56 = _lh2 * __t0;
-        let __t57 = -__t0 * __t24 + _lf2 * __t0;
-        let __t58 = __t56 - _lf2 * __t0;
-        let __t59 = _lr2 * __t0;
-        let __t60 = __t56 + __t59;
-        let __t61 = __t0 * __t24 + __t59;
-        let __t62 = -1.0 + _d1r_H;
-        let __t63 = __t5.abs().powf(__t62);
-        let __t64 = if __t5 > 0.0 {
-            __t63
-        } else if __t5 < 0.0 {
-            -__t63
-        } else {
-            0.0
-        };
-        let __t65 = -1.0 + _d1c_H;
-        let __t66 = __t10.abs().powf(__t65);
-        let __t67 = if __t10 > 0.0 {
-            __t66
-        } else if __t10 < 0.0 {
-            -__t66
-        } else {
-            0.0
-        };
-        let __t68 = __t16.abs().powf(__t62);
-        let __t69 = if __t16 > 0.0 {
-            __t68
-        } else if __t16 < 0.0 {
-            -__t68
-        } else {
-            0.0
-        };
-        let __t70 = __t21.abs().powf(__t65);
-        let __t71 = if __t21 > 0.0 {
-            __t70
-        } else if __t21 < 0.0 {
-            -__t70
-        } else {
-            0.0
-        };
-        let __t72 = -1.0 + _d2r_H;
-        let __t73 = __t29.abs().powf(__t72);
-        let __t74 = if __t29 > 0.0 {
-            __t73
-        } else if __t29 < 0.0 {
-            -__t73
-        } else {
-            0.0
-        };
-        let __t75 = -1.0 + _d2c_H;
-        let __t76 = __t34.abs().powf(__t75);
-        let __t77 = if __t34 > 0.0 {
-            __t76
-        } else if __t34 < 0.0 {
-            -__t76
-        } else {
-            0.0
-        };
-        let __t78 = __t40.abs().powf(__t72);
-        let __t79 = if __t40 > 0.0 {
-            __t78
-        } else if __t40 < 0.0 {
-            -__t78
-        } else {
-            0.0
-        };
-        let __t80 = __t45.abs().powf(__t75);
-        let __t81 = if __t45 > 0.0 {
-            __t80
-        } else if __t45 < 0.0 {
-            -__t80
-        } else {
-            0.0
-        };
-        let __t82 = _w1 * _d1r_B;
-        let __t83 = _dphi1.powi(2);
-        let __t84 = 1.0 / (1.0 + __t1 * __t83 * _d1r_B.powi(2));
-        let __t85 = __t82 - _w1 * _d1r_B * __t84;
-        let __t86 = __t82 - _d1r_R * __t85 + _w1 * _d1r_B * _d1r_K * __t84;
-        let __t87 = 1.0 / (1.0 + __t6.powi(2));
-        let __t88 = (_d1r_C * __t6.atan()).cos();
-        let __t89 = _w1 * _d1c_B;
-        let __t90 = 1.0 / (1.0 + __t1 * __t83 * _d1c_B.powi(2));
-        let __t91 = __t89 - _w1 * _d1c_B * __t90;
-        let __t92 = __t89 - _d1c_R * __t91 + _w1 * _d1c_B * _d1c_K * __t90;
-        let __t93 = 1.0 / (1.0 + __t11.powi(2));
-        let __t94 = (_d1c_C * __t11.atan()).cos();
-        let __t95 = 1.0 / (1.0 + __t17.powi(2));
-        let __t96 = (_d1r_C * __t17.atan()).cos();
-        let __t97 = 1.0 / (1.0 + __t22.powi(2));
-        let __t98 = (_d1c_C * __t22.atan()).cos();
-        let __t99 = _w2 * _d2r_B;
-        let __t100 = _dphi2.powi(2);
-        let __t101 = 1.0 / (1.0 + __t25 * __t100 * _d2r_B.powi(2));
-        let __t102 = __t99 - _w2 * _d2r_B * __t101;
-        let __t103 = __t99 - _d2r_R * __t102 + _w2 * _d2r_B * _d2r_K * __t101;
-        let __t104 = 1.0 / (1.0 + __t30.powi(2));
-        let __t105 = (_d2r_C * __t30.atan()).cos();
-        let __t106 = _w2 * _d2c_B;
-        let __t107 = 1.0 / (1.0 + __t25 * __t100 * _d2c_B.powi(2));
-        let __t108 = __t106 - _w2 * _d2c_B * __t107;
-        let __t109 = __t106 - _d2c_R * __t108 + _w2 * _d2c_B * _d2c_K * __t107;
-        let __t110 = 1.0 / (1.0 + __t35.powi(2));
-        let __t111 = (_d2c_C * __t35.atan()).cos();
-        let __t112 = 1.0 / (1.0 + __t41.powi(2));
-        let __t113 = (_d2r_C * __t41.atan()).cos();
-        let __t114 = 1.0 / (1.0 + __t46.powi(2));
-        let __t115 = (_d2c_C * __t46.atan()).cos();
+        let __t4 = _w1 * _d1c_B * _dphi1;
+        let __t5 = -_w1 * _dphi1;
+        let __t6 = _lh1 + _lh2;
+        let __t7 = _w2.powi(2);
+        let __t8 = _w2 * _dphi2;
+        let __t9 = _w2 * _d2r_B * _dphi2;
+        let __t10 = _w2 * _d2c_B * _dphi2;
+        let __t11 = -_w2 * _dphi2;
+        let __t12 = -_lr1 * _Cr1 * __t0;
+        let __t13 = _lf1 * _Cf1 * __t0;
+        let __t14 = _Cf1 * __t0;
+        let __t15 = _Cr1 * __t0;
+        let __t16 = _m1 * _vx;
+        let __t17 = _Cf1 * _ef1 + _Cr1 * _er1;
+        let __t18 = __t14 + __t15;
+        let __t19 = __t12 + __t13 + __t16;
+        let __t20 = _lh2 * __t0;
+        let __t21 = -__t0 * __t6 + _lf2 * __t0;
+        let __t22 = __t20 - _lf2 * __t0;
+        let __t23 = _lr2 * __t0;
+        let __t24 = __t20 + __t23;
+        let __t25 = __t0 * __t6 + __t23;
+        let __t26 = -1.0 + _d1r_H;
+        let __t27 = -1.0 + _d1c_H;
+        let __t28 = -1.0 + _d2r_H;
+        let __t29 = -1.0 + _d2c_H;
+        let __t30 = _w1 * _d1r_B;
+        let __t31 = _dphi1.powi(2);
+        let __t32 = 1.0 / (1.0 + __t1 * __t31 * _d1r_B.powi(2));
+        let __t33 = __t30 - _w1 * _d1r_B * __t32;
+        let __t34 = __t30 - _d1r_R * __t33 + _w1 * _d1r_B * _d1r_K * __t32;
+        let __t35 = _w1 * _d1c_B;
+        let __t36 = 1.0 / (1.0 + __t1 * __t31 * _d1c_B.powi(2));
+        let __t37 = __t35 - _w1 * _d1c_B * __t36;
+        let __t38 = __t35 - _d1c_R * __t37 + _w1 * _d1c_B * _d1c_K * __t36;
+        let __t39 = _w2 * _d2r_B;
+        let __t40 = _dphi2.powi(2);
+        let __t41 = 1.0 / (1.0 + __t7 * __t40 * _d2r_B.powi(2));
+        let __t42 = __t39 - _w2 * _d2r_B * __t41;
+        let __t43 = __t39 - _d2r_R * __t42 + _w2 * _d2r_B * _d2r_K * __t41;
+        let __t44 = _w2 * _d2c_B;
+        let __t45 = 1.0 / (1.0 + __t7 * __t40 * _d2c_B.powi(2));
+        let __t46 = __t44 - _w2 * _d2c_B * __t45;
+        let __t47 = __t44 - _d2c_R * __t46 + _w2 * _d2c_B * _d2c_K * __t45;
         let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 8>::zeros();
         __m[(0, 3)] = -1.0;
         __m[(1, 5)] = -1.0;
         __m[(2, 7)] = -1.0;
-        __m[(3, 0)] = __t48 + __t49 + _lh1 * __t54;
-        __m[(3, 1)] = _Cr1 * __t0 * _lr1.powi(2) + _Cf1 * __t0 * _lf1.powi(2) + _lh1 * __t55;
-        __m[(3, 4)] = _lr1 * _Cr1 * _er1 - _lf1 * _Cf1 * _ef1 - _lh1 * __t53;
+        __m[(3, 0)] = __t12 + __t13 + _lh1 * __t18;
+        __m[(3, 1)] = _Cr1 * __t0 * _lr1.powi(2) + _Cf1 * __t0 * _lf1.powi(2) + _lh1 * __t19;
+        __m[(3, 4)] = _lr1 * _Cr1 * _er1 - _lf1 * _Cf1 * _ef1 - _lh1 * __t17;
         __m[(4, 1)] = -_ms1 * _h1 * _vx;
         __m[(4, 4)] = _c1 * __t1 - 9.81 * _ms1 * _h1;
         __m[(4, 5)] = _w1
             * ((if __t2 > 0.0 {
-                _d1r_C * _d1r_D * __t86 * __t88 * __t87
-                    + _d1r_D * _d1r_G * _d1r_H * __t7 * __t64 * __t85
+                let __t48 = __t3.atan();
+                let __t49 = __t3 - __t48;
+                let __t50 = __t3 - _d1r_R * __t49 + _d1r_K * __t48;
+                let __t51 = ::ctc_runtime::sign(__t49);
+                let __t54 = if __t49 > 0.0 {
+                    let __t52 = __t49.abs().powf(__t26);
+                    __t52
+                } else if __t49 < 0.0 {
+                    let __t53 = __t49.abs().powf(__t26);
+                    -__t53
+                } else {
+                    0.0
+                };
+                let __t55 = 1.0 / (1.0 + __t50.powi(2));
+                let __t56 = (_d1r_C * __t50.atan()).cos();
+                _d1r_C * _d1r_D * __t34 * __t56 * __t55
+                    + _d1r_D * _d1r_G * _d1r_H * __t51 * __t54 * __t33
             } else if __t2 < 0.0 {
-                _d1c_C * _d1c_D * __t92 * __t94 * __t93
-                    + _d1c_D * _d1c_G * _d1c_H * __t12 * __t67 * __t91
+                let __t57 = __t4.atan();
+                let __t58 = __t4 - __t57;
+                let __t59 = __t4 - _d1c_R * __t58 + _d1c_K * __t57;
+                let __t60 = ::ctc_runtime::sign(__t58);
+                let __t63 = if __t58 > 0.0 {
+                    let __t61 = __t58.abs().powf(__t27);
+                    __t61
+                } else if __t58 < 0.0 {
+                    let __t62 = __t58.abs().powf(__t27);
+                    -__t62
+                } else {
+                    0.0
+                };
+                let __t64 = 1.0 / (1.0 + __t59.powi(2));
+                let __t65 = (_d1c_C * __t59.atan()).cos();
+                _d1c_C * _d1c_D * __t38 * __t65 * __t64
+                    + _d1c_D * _d1c_G * _d1c_H * __t60 * __t63 * __t37
             } else {
-                0.5 * _d1r_C * _d1r_D * __t86 * __t88 * __t87
-                    + 0.5 * _d1r_D * _d1r_G * _d1r_H * __t7 * __t64 * __t85
-                    + 0.5 * _d1c_C * _d1c_D * __t92 * __t94 * __t93
-                    + 0.5 * _d1c_D * _d1c_G * _d1c_H * __t12 * __t67 * __t91
-            }) - (if __t13 > 0.0 {
-                -_d1r_C * _d1r_D * __t86 * __t96 * __t95
-                    - _d1r_D * _d1r_G * _d1r_H * __t18 * __t69 * __t85
-            } else if __t13 < 0.0 {
-                -_d1c_C * _d1c_D * __t92 * __t98 * __t97
-                    - _d1c_D * _d1c_G * _d1c_H * __t23 * __t71 * __t91
+                let __t66 = __t3.atan();
+                let __t67 = __t3 - __t66;
+                let __t68 = __t3 - _d1r_R * __t67 + _d1r_K * __t66;
+                let __t69 = ::ctc_runtime::sign(__t67);
+                let __t70 = __t4.atan();
+                let __t71 = __t4 - __t70;
+                let __t72 = __t4 - _d1c_R * __t71 + _d1c_K * __t70;
+                let __t73 = ::ctc_runtime::sign(__t71);
+                let __t76 = if __t67 > 0.0 {
+                    let __t74 = __t67.abs().powf(__t26);
+                    __t74
+                } else if __t67 < 0.0 {
+                    let __t75 = __t67.abs().powf(__t26);
+                    -__t75
+                } else {
+                    0.0
+                };
+                let __t79 = if __t71 > 0.0 {
+                    let __t77 = __t71.abs().powf(__t27);
+                    __t77
+                } else if __t71 < 0.0 {
+                    let __t78 = __t71.abs().powf(__t27);
+                    -__t78
+                } else {
+                    0.0
+                };
+                let __t80 = 1.0 / (1.0 + __t68.powi(2));
+                let __t81 = (_d1r_C * __t68.atan()).cos();
+                let __t82 = 1.0 / (1.0 + __t72.powi(2));
+                let __t83 = (_d1c_C * __t72.atan()).cos();
+                0.5 * _d1r_C * _d1r_D * __t34 * __t81 * __t80
+                    + 0.5 * _d1r_D * _d1r_G * _d1r_H * __t69 * __t76 * __t33
+                    + 0.5 * _d1c_C * _d1c_D * __t38 * __t83 * __t82
+                    + 0.5 * _d1c_D * _d1c_G * _d1c_H * __t73 * __t79 * __t37
+            }) - (if __t5 > 0.0 {
+                let __t84 = -_w1 * _d1r_B * _dphi1;
+                let __t85 = __t84.atan();
+                let __t86 = __t84 - __t85;
+                let __t87 = __t84 + _d1r_R * (__t3 + __t85) + _d1r_K * __t85;
+                let __t88 = ::ctc_runtime::sign(__t86);
+                let __t91 = if __t86 > 0.0 {
+                    let __t89 = __t86.abs().powf(__t26);
+                    __t89
+                } else if __t86 < 0.0 {
+                    let __t90 = __t86.abs().powf(__t26);
+                    -__t90
+                } else {
+                    0.0
+                };
+                let __t92 = 1.0 / (1.0 + __t87.powi(2));
+                let __t93 = (_d1r_C * __t87.atan()).cos();
+                -_d1r_C * _d1r_D * __t34 * __t93 * __t92
+                    - _d1r_D * _d1r_G * _d1r_H * __t88 * __t91 * __t33
+            } else if __t5 < 0.0 {
+                let __t94 = -_w1 * _d1c_B * _dphi1;
+                let __t95 = __t94.atan();
+                let __t96 = __t94 - __t95;
+                let __t97 = __t94 + _d1c_R * (__t4 + __t95) + _d1c_K * __t95;
+                let __t98 = ::ctc_runtime::sign(__t96);
+                let __t101 = if __t96 > 0.0 {
+                    let __t99 = __t96.abs().powf(__t27);
+                    __t99
+                } else if __t96 < 0.0 {
+                    let __t100 = __t96.abs().powf(__t27);
+                    -__t100
+                } else {
+                    0.0
+                };
+                let __t102 = 1.0 / (1.0 + __t97.powi(2));
+                let __t103 = (_d1c_C * __t97.atan()).cos();
+                -_d1c_C * _d1c_D * __t38 * __t103 * __t102
+                    - _d1c_D * _d1c_G * _d1c_H * __t98 * __t101 * __t37
             } else {
-                -0.5 * _d1r_C * _d1r_D * __t86 * __t96 * __t95
-                    - 0.5 * _d1r_D * _d1r_G * _d1r_H * __t18 * __t69 * __t85
-                    - 0.5 * _d1c_C * _d1c_D * __t92 * __t98 * __t97
-                    - 0.5 * _d1c_D * _d1c_G * _d1c_H * __t23 * __t71 * __t91
+                let __t104 = -_w1 * _d1r_B * _dphi1;
+                let __t105 = __t104.atan();
+                let __t106 = __t104 - __t105;
+                let __t107 = __t104 + _d1r_R * (__t3 + __t105) + _d1r_K * __t105;
+                let __t108 = ::ctc_runtime::sign(__t106);
+                let __t109 = -_w1 * _d1c_B * _dphi1;
+                let __t110 = __t109.atan();
+                let __t111 = __t109 - __t110;
+                let __t112 = __t109 + _d1c_R * (__t4 + __t110) + _d1c_K * __t110;
+                let __t113 = ::ctc_runtime::sign(__t111);
+                let __t116 = if __t106 > 0.0 {
+                    let __t114 = __t106.abs().powf(__t26);
+                    __t114
+                } else if __t106 < 0.0 {
+                    let __t115 = __t106.abs().powf(__t26);
+                    -__t115
+                } else {
+                    0.0
+                };
+                let __t119 = if __t111 > 0.0 {
+                    let __t117 = __t111.abs().powf(__t27);
+                    __t117
+                } else if __t111 < 0.0 {
+                    let __t118 = __t111.abs().powf(__t27);
+                    -__t118
+                } else {
+                    0.0
+                };
+                let __t120 = 1.0 / (1.0 + __t107.powi(2));
+                let __t121 = (_d1r_C * __t107.atan()).cos();
+                let __t122 = 1.0 / (1.0 + __t112.powi(2));
+                let __t123 = (_d1c_C * __t112.atan()).cos();
+                -0.5 * _d1r_C * _d1r_D * __t34 * __t121 * __t120
+                    - 0.5 * _d1r_D * _d1r_G * _d1r_H * __t108 * __t116 * __t33
+                    - 0.5 * _d1c_C * _d1c_D * __t38 * __t123 * __t122
+                    - 0.5 * _d1c_D * _d1c_G * _d1c_H * __t113 * __t119 * __t37
             }));
-        __m[(5, 0)] = __t50 + __t51 + _Cf2 * __t0 + _Cr2 * __t0;
-        __m[(5, 1)] = __t48 + __t49 + __t52 + _Cf2 * __t57 - _Cr2 * __t61 + _m2 * _vx;
+        __m[(5, 0)] = __t14 + __t15 + _Cf2 * __t0 + _Cr2 * __t0;
+        __m[(5, 1)] = __t12 + __t13 + __t16 + _Cf2 * __t21 - _Cr2 * __t25 + _m2 * _vx;
         __m[(5, 2)] = _Cf2 + _Cr2;
-        __m[(5, 3)] = _Cf2 * __t58 + _Cr2 * __t60;
+        __m[(5, 3)] = _Cf2 * __t22 + _Cr2 * __t24;
         __m[(5, 4)] = -_Cr1 * _er1 - _Cf1 * _ef1;
         __m[(5, 6)] = -_Cf2 * _ef2 - _Cr2 * _er2;
-        __m[(6, 0)] = -_lr2 * _Cr2 * __t0 + _lf2 * _Cf2 * __t0 + _lh2 * __t54;
-        __m[(6, 1)] = _lr2 * _Cr2 * __t61 + _lf2 * _Cf2 * __t57 + _lh2 * __t55;
+        __m[(6, 0)] = -_lr2 * _Cr2 * __t0 + _lf2 * _Cf2 * __t0 + _lh2 * __t18;
+        __m[(6, 1)] = _lr2 * _Cr2 * __t25 + _lf2 * _Cf2 * __t21 + _lh2 * __t19;
         __m[(6, 2)] = -_lr2 * _Cr2 + _lf2 * _Cf2;
-        __m[(6, 3)] = -_lr2 * _Cr2 * __t60 + _lf2 * _Cf2 * __t58;
-        __m[(6, 4)] = -_lh2 * __t53;
+        __m[(6, 3)] = -_lr2 * _Cr2 * __t24 + _lf2 * _Cf2 * __t22;
+        __m[(6, 4)] = -_lh2 * __t17;
         __m[(6, 6)] = _lr2 * _Cr2 * _er2 - _lf2 * _Cf2 * _ef2;
         __m[(7, 1)] = -_ms2 * _h2 * _vx;
-        __m[(7, 6)] = _c2 * __t25 - 9.81 * _ms2 * _h2;
+        __m[(7, 6)] = _c2 * __t7 - 9.81 * _ms2 * _h2;
         __m[(7, 7)] = _w2
-            * ((if __t26 > 0.0 {
-                _d2r_C * _d2r_D * __t103 * __t105 * __t104
-                    + _d2r_D * _d2r_G * _d2r_H * __t31 * __t74 * __t102
-            } else if __t26 < 0.0 {
-                _d2c_C * _d2c_D * __t109 * __t111 * __t110
-                    + _d2c_D * _d2c_G * _d2c_H * __t36 * __t77 * __t108
+            * ((if __t8 > 0.0 {
+                let __t124 = __t9.atan();
+                let __t125 = __t9 - __t124;
+                let __t126 = __t9 - _d2r_R * __t125 + _d2r_K * __t124;
+                let __t127 = ::ctc_runtime::sign(__t125);
+                let __t130 = if __t125 > 0.0 {
+                    let __t128 = __t125.abs().powf(__t28);
+                    __t128
+                } else if __t125 < 0.0 {
+                    let __t129 = __t125.abs().powf(__t28);
+                    -__t129
+                } else {
+                    0.0
+                };
+                let __t131 = 1.0 / (1.0 + __t126.powi(2));
+                let __t132 = (_d2r_C * __t126.atan()).cos();
+                _d2r_C * _d2r_D * __t43 * __t132 * __t131
+                    + _d2r_D * _d2r_G * _d2r_H * __t127 * __t130 * __t42
+            } else if __t8 < 0.0 {
+                let __t133 = __t10.atan();
+                let __t134 = __t10 - __t133;
+                let __t135 = __t10 - _d2c_R * __t134 + _d2c_K * __t133;
+                let __t136 = ::ctc_runtime::sign(__t134);
+                let __t139 = if __t134 > 0.0 {
+                    let __t137 = __t134.abs().powf(__t29);
+                    __t137
+                } else if __t134 < 0.0 {
+                    let __t138 = __t134.abs().powf(__t29);
+                    -__t138
+                } else {
+                    0.0
+                };
+                let __t140 = 1.0 / (1.0 + __t135.powi(2));
+                let __t141 = (_d2c_C * __t135.atan()).cos();
+                _d2c_C * _d2c_D * __t47 * __t141 * __t140
+                    + _d2c_D * _d2c_G * _d2c_H * __t136 * __t139 * __t46
             } else {
-                0.5 * _d2r_C * _d2r_D * __t103 * __t105 * __t104
-                    + 0.5 * _d2r_D * _d2r_G * _d2r_H * __t31 * __t74 * __t102
-                    + 0.5 * _d2c_C * _d2c_D * __t109 * __t111 * __t110
-                    + 0.5 * _d2c_D * _d2c_G * _d2c_H * __t36 * __t77 * __t108
-            }) - (if __t37 > 0.0 {
-                -_d2r_C * _d2r_D * __t103 * __t113 * __t112
-                    - _d2r_D * _d2r_G * _d2r_H * __t42 * __t79 * __t102
-            } else if __t37 < 0.0 {
-                -_d2c_C * _d2c_D * __t109 * __t115 * __t114
-                    - _d2c_D * _d2c_G * _d2c_H * __t47 * __t81 * __t108
+                let __t142 = __t9.atan();
+                let __t143 = __t9 - __t142;
+                let __t144 = __t9 - _d2r_R * __t143 + _d2r_K * __t142;
+                let __t145 = ::ctc_runtime::sign(__t143);
+                let __t146 = __t10.atan();
+                let __t147 = __t10 - __t146;
+                let __t148 = __t10 - _d2c_R * __t147 + _d2c_K * __t146;
+                let __t149 = ::ctc_runtime::sign(__t147);
+                let __t152 = if __t143 > 0.0 {
+                    let __t150 = __t143.abs().powf(__t28);
+                    __t150
+                } else if __t143 < 0.0 {
+                    let __t151 = __t143.abs().powf(__t28);
+                    -__t151
+                } else {
+                    0.0
+                };
+                let __t155 = if __t147 > 0.0 {
+                    let __t153 = __t147.abs().powf(__t29);
+                    __t153
+                } else if __t147 < 0.0 {
+                    let __t154 = __t147.abs().powf(__t29);
+                    -__t154
+                } else {
+                    0.0
+                };
+                let __t156 = 1.0 / (1.0 + __t144.powi(2));
+                let __t157 = (_d2r_C * __t144.atan()).cos();
+                let __t158 = 1.0 / (1.0 + __t148.powi(2));
+                let __t159 = (_d2c_C * __t148.atan()).cos();
+                0.5 * _d2r_C * _d2r_D * __t43 * __t157 * __t156
+                    + 0.5 * _d2r_D * _d2r_G * _d2r_H * __t145 * __t152 * __t42
+                    + 0.5 * _d2c_C * _d2c_D * __t47 * __t159 * __t158
+                    + 0.5 * _d2c_D * _d2c_G * _d2c_H * __t149 * __t155 * __t46
+            }) - (if __t11 > 0.0 {
+                let __t160 = -_w2 * _d2r_B * _dphi2;
+                let __t161 = __t160.atan();
+                let __t162 = __t160 - __t161;
+                let __t163 = __t160 + _d2r_R * (__t9 + __t161) + _d2r_K * __t161;
+                let __t164 = ::ctc_runtime::sign(__t162);
+                let __t167 = if __t162 > 0.0 {
+                    let __t165 = __t162.abs().powf(__t28);
+                    __t165
+                } else if __t162 < 0.0 {
+                    let __t166 = __t162.abs().powf(__t28);
+                    -__t166
+                } else {
+                    0.0
+                };
+                let __t168 = 1.0 / (1.0 + __t163.powi(2));
+                let __t169 = (_d2r_C * __t163.atan()).cos();
+                -_d2r_C * _d2r_D * __t43 * __t169 * __t168
+                    - _d2r_D * _d2r_G * _d2r_H * __t164 * __t167 * __t42
+            } else if __t11 < 0.0 {
+                let __t170 = -_w2 * _d2c_B * _dphi2;
+                let __t171 = __t170.atan();
+                let __t172 = __t170 - __t171;
+                let __t173 = __t170 + _d2c_R * (__t10 + __t171) + _d2c_K * __t171;
+                let __t174 = ::ctc_runtime::sign(__t172);
+                let __t177 = if __t172 > 0.0 {
+                    let __t175 = __t172.abs().powf(__t29);
+                    __t175
+                } else if __t172 < 0.0 {
+                    let __t176 = __t172.abs().powf(__t29);
+                    -__t176
+                } else {
+                    0.0
+                };
+                let __t178 = 1.0 / (1.0 + __t173.powi(2));
+                let __t179 = (_d2c_C * __t173.atan()).cos();
+                -_d2c_C * _d2c_D * __t47 * __t179 * __t178
+                    - _d2c_D * _d2c_G * _d2c_H * __t174 * __t177 * __t46
             } else {
-                -0.5 * _d2r_C * _d2r_D * __t103 * __t113 * __t112
-                    - 0.5 * _d2r_D * _d2r_G * _d2r_H * __t42 * __t79 * __t102
-                    - 0.5 * _d2c_C * _d2c_D * __t109 * __t115 * __t114
-                    - 0.5 * _d2c_D * _d2c_G * _d2c_H * __t47 * __t81 * __t108
+                let __t180 = -_w2 * _d2r_B * _dphi2;
+                let __t181 = __t180.atan();
+                let __t182 = __t180 - __t181;
+                let __t183 = __t180 + _d2r_R * (__t9 + __t181) + _d2r_K * __t181;
+                let __t184 = ::ctc_runtime::sign(__t182);
+                let __t185 = -_w2 * _d2c_B * _dphi2;
+                let __t186 = __t185.atan();
+                let __t187 = __t185 - __t186;
+                let __t188 = __t185 + _d2c_R * (__t10 + __t186) + _d2c_K * __t186;
+                let __t189 = ::ctc_runtime::sign(__t187);
+                let __t192 = if __t182 > 0.0 {
+                    let __t190 = __t182.abs().powf(__t28);
+                    __t190
+                } else if __t182 < 0.0 {
+                    let __t191 = __t182.abs().powf(__t28);
+                    -__t191
+                } else {
+                    0.0
+                };
+                let __t195 = if __t187 > 0.0 {
+                    let __t193 = __t187.abs().powf(__t29);
+                    __t193
+                } else if __t187 < 0.0 {
+                    let __t194 = __t187.abs().powf(__t29);
+                    -__t194
+                } else {
+                    0.0
+                };
+                let __t196 = 1.0 / (1.0 + __t183.powi(2));
+                let __t197 = (_d2r_C * __t183.atan()).cos();
+                let __t198 = 1.0 / (1.0 + __t188.powi(2));
+                let __t199 = (_d2c_C * __t188.atan()).cos();
+                -0.5 * _d2r_C * _d2r_D * __t43 * __t197 * __t196
+                    - 0.5 * _d2r_D * _d2r_G * _d2r_H * __t184 * __t192 * __t42
+                    - 0.5 * _d2c_C * _d2c_D * __t47 * __t199 * __t198
+                    - 0.5 * _d2c_D * _d2c_G * _d2c_H * __t189 * __t195 * __t46
             }));
         __m
     }
@@ -2527,16 +2659,8 @@ pub struct EstmPrintedPrepared {
     p: EstmPrintedParams,
     /// The parameter-only subexpressions of the functions' bodies.
     __h: [f64; 42],
-    /// The mass matrix `A(p)`.
-    __a: ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8>,
-    /// The LU factorisation of its non-kinematic block (`None`: there is none).
-    __lu: ::core::option::Option<
-        ::ctc_runtime::nalgebra::linalg::LU<
-            f64,
-            ::ctc_runtime::nalgebra::Const<5>,
-            ::ctc_runtime::nalgebra::Const<5>,
-        >,
-    >,
+    /// The mass matrix `A(p)` with its non-kinematic block factorised.
+    __f: ::ctc_runtime::MassFactor<8, 5>,
 }
 #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
 impl EstmPrinted {
@@ -2685,18 +2809,12 @@ impl EstmPrinted {
             } = *p;
             __h[41] = _lh1 + _lh2;
         }
-        let __a = EstmPrinted::mass_matrix(p);
-        let __lu = ::ctc_runtime::factor_mass::<8, 5>(
-            &__a,
+        let __f = ::ctc_runtime::MassFactor::<8, 5>::new(
+            &EstmPrinted::mass_matrix(p),
             &EstmPrinted::OTHER_ROWS,
             &EstmPrinted::OTHER_COLS,
         );
-        EstmPrintedPrepared {
-            p: *p,
-            __h,
-            __a,
-            __lu,
-        }
+        EstmPrintedPrepared { p: *p, __h, __f }
     }
 }
 #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
@@ -2900,9 +3018,7 @@ impl EstmPrintedPrepared {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 8> {
         let __r = -self.residual(x, u);
-        ::ctc_runtime::solve_mass_factored::<8, 5, 1>(
-            &self.__a,
-            self.__lu.as_ref(),
+        self.__f.solve::<1>(
             &__r,
             &EstmPrinted::UNIT_ROWS,
             &EstmPrinted::OTHER_ROWS,
@@ -2954,142 +3070,26 @@ impl EstmPrintedPrepared {
         ) = (*p, <[f64; 8]>::from(*x));
         let __t0 = _w1 * _dphi1;
         let __t1 = _w1 * _d1r_B * _dphi1;
-        let __t2 = __t1.atan();
-        let __t3 = __t1 - __t2;
-        let __t4 = __t1 - _d1r_R * __t3 + _d1r_K * __t2;
-        let __t5 = ::ctc_runtime::sign(__t3);
-        let __t6 = _w1 * _d1c_B * _dphi1;
-        let __t7 = __t6.atan();
-        let __t8 = __t6 - __t7;
-        let __t9 = __t6 - _d1c_R * __t8 + _d1c_K * __t7;
-        let __t10 = ::ctc_runtime::sign(__t8);
-        let __t11 = -_w1 * _dphi1;
-        let __t12 = -_w1 * _d1r_B * _dphi1;
-        let __t13 = __t12.atan();
-        let __t14 = __t12 - __t13;
-        let __t15 = __t12 + _d1r_R * (__t1 + __t13) + _d1r_K * __t13;
-        let __t16 = ::ctc_runtime::sign(__t14);
-        let __t17 = -_w1 * _d1c_B * _dphi1;
-        let __t18 = __t17.atan();
-        let __t19 = __t17 - __t18;
-        let __t20 = __t17 + _d1c_R * (__t6 + __t18) + _d1c_K * __t18;
-        let __t21 = ::ctc_runtime::sign(__t19);
-        let __t22 = _w2 * _dphi2;
-        let __t23 = _w2 * _d2r_B * _dphi2;
-        let __t24 = __t23.atan();
-        let __t25 = __t23 - __t24;
-        let __t26 = __t23 - _d2r_R * __t25 + _d2r_K * __t24;
-        let __t27 = ::ctc_runtime::sign(__t25);
-        let __t28 = _w2 * _d2c_B * _dphi2;
-        let __t29 = __t28.atan();
-        let __t30 = __t28 - __t29;
-        let __t31 = __t28 - _d2c_R * __t30 + _d2c_K * __t29;
-        let __t32 = ::ctc_runtime::sign(__t30);
-        let __t33 = -_w2 * _dphi2;
-        let __t34 = -_w2 * _d2r_B * _dphi2;
-        let __t35 = __t34.atan();
-        let __t36 = __t34 - __t35;
-        let __t37 = __t34 + _d2r_R * (__t23 + __t35) + _d2r_K * __t35;
-        let __t38 = ::ctc_runtime::sign(__t36);
-        let __t39 = -_w2 * _d2c_B * _dphi2;
-        let __t40 = __t39.atan();
-        let __t41 = __t39 - __t40;
-        let __t42 = __t39 + _d2c_R * (__t28 + __t40) + _d2c_K * __t40;
-        let __t43 = ::ctc_runtime::sign(__t41);
-        let __t44 = __t3.abs().powf(__h[24]);
-        let __t45 = if __t3 > 0.0 {
-            __t44
-        } else if __t3 < 0.0 {
-            -__t44
-        } else {
-            0.0
-        };
-        let __t46 = __t8.abs().powf(__h[25]);
-        let __t47 = if __t8 > 0.0 {
-            __t46
-        } else if __t8 < 0.0 {
-            -__t46
-        } else {
-            0.0
-        };
-        let __t48 = __t14.abs().powf(__h[24]);
-        let __t49 = if __t14 > 0.0 {
-            __t48
-        } else if __t14 < 0.0 {
-            -__t48
-        } else {
-            0.0
-        };
-        let __t50 = __t19.abs().powf(__h[25]);
-        let __t51 = if __t19 > 0.0 {
-            __t50
-        } else if __t19 < 0.0 {
-            -__t50
-        } else {
-            0.0
-        };
-        let __t52 = __t25.abs().powf(__h[26]);
-        let __t53 = if __t25 > 0.0 {
-            __t52
-        } else if __t25 < 0.0 {
-            -__t52
-        } else {
-            0.0
-        };
-        let __t54 = __t30.abs().powf(__h[27]);
-        let __t55 = if __t30 > 0.0 {
-            __t54
-        } else if __t30 < 0.0 {
-            -__t54
-        } else {
-            0.0
-        };
-        let __t56 = __t36.abs().powf(__h[26]);
-        let __t57 = if __t36 > 0.0 {
-            __t56
-        } else if __t36 < 0.0 {
-            -__t56
-        } else {
-            0.0
-        };
-        let __t58 = __t41.abs().powf(__h[27]);
-        let __t59 = if __t41 > 0.0 {
-            __t58
-        } else if __t41 < 0.0 {
-            -__t58
-        } else {
-            0.0
-        };
-        let __t60 = _dphi1.powi(2);
-        let __t61 = 1.0 / (1.0 + __h[3] * __t60 * __h[29]);
-        let __t62 = __h[28] - _w1 * _d1r_B * __t61;
-        let __t63 = __h[28] - _d1r_R * __t62 + _w1 * _d1r_B * _d1r_K * __t61;
-        let __t64 = 1.0 / (1.0 + __t4.powi(2));
-        let __t65 = (_d1r_C * __t4.atan()).cos();
-        let __t66 = 1.0 / (1.0 + __h[3] * __t60 * __h[31]);
-        let __t67 = __h[30] - _w1 * _d1c_B * __t66;
-        let __t68 = __h[30] - _d1c_R * __t67 + _w1 * _d1c_B * _d1c_K * __t66;
-        let __t69 = 1.0 / (1.0 + __t9.powi(2));
-        let __t70 = (_d1c_C * __t9.atan()).cos();
-        let __t71 = 1.0 / (1.0 + __t15.powi(2));
-        let __t72 = (_d1r_C * __t15.atan()).cos();
-        let __t73 = 1.0 / (1.0 + __t20.powi(2));
-        let __t74 = (_d1c_C * __t20.atan()).cos();
-        let __t75 = _dphi2.powi(2);
-        let __t76 = 1.0 / (1.0 + __h[4] * __t75 * __h[33]);
-        let __t77 = __h[32] - _w2 * _d2r_B * __t76;
-        let __t78 = __h[32] - _d2r_R * __t77 + _w2 * _d2r_B * _d2r_K * __t76;
-        let __t79 = 1.0 / (1.0 + __t26.powi(2));
-        let __t80 = (_d2r_C * __t26.atan()).cos();
-        let __t81 = 1.0 / (1.0 + __h[4] * __t75 * __h[35]);
-        let __t82 = __h[34] - _w2 * _d2c_B * __t81;
-        let __t83 = __h[34] - _d2c_R * __t82 + _w2 * _d2c_B * _d2c_K * __t81;
-        let __t84 = 1.0 / (1.0 + __t31.powi(2));
-        let __t85 = (_d2c_C * __t31.atan()).cos();
-        let __t86 = 1.0 / (1.0 + __t37.powi(2));
-        let __t87 = (_d2r_C * __t37.atan()).cos();
-        let __t88 = 1.0 / (1.0 + __t42.powi(2));
-        let __t89 = (_d2c_C * __t42.atan()).cos();
+        let __t2 = _w1 * _d1c_B * _dphi1;
+        let __t3 = -_w1 * _dphi1;
+        let __t4 = _w2 * _dphi2;
+        let __t5 = _w2 * _d2r_B * _dphi2;
+        let __t6 = _w2 * _d2c_B * _dphi2;
+        let __t7 = -_w2 * _dphi2;
+        let __t8 = _dphi1.powi(2);
+        let __t9 = 1.0 / (1.0 + __h[3] * __t8 * __h[29]);
+        let __t10 = __h[28] - _w1 * _d1r_B * __t9;
+        let __t11 = __h[28] - _d1r_R * __t10 + _w1 * _d1r_B * _d1r_K * __t9;
+        let __t12 = 1.0 / (1.0 + __h[3] * __t8 * __h[31]);
+        let __t13 = __h[30] - _w1 * _d1c_B * __t12;
+        let __t14 = __h[30] - _d1c_R * __t13 + _w1 * _d1c_B * _d1c_K * __t12;
+        let __t15 = _dphi2.powi(2);
+        let __t16 = 1.0 / (1.0 + __h[4] * __t15 * __h[33]);
+        let __t17 = __h[32] - _w2 * _d2r_B * __t16;
+        let __t18 = __h[32] - _d2r_R * __t17 + _w2 * _d2r_B * _d2r_K * __t16;
+        let __t19 = 1.0 / (1.0 + __h[4] * __t15 * __h[35]);
+        let __t20 = __h[34] - _w2 * _d2c_B * __t19;
+        let __t21 = __h[34] - _d2c_R * __t20 + _w2 * _d2c_B * _d2c_K * __t19;
         let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 8>::zeros();
         __m[(0, 3)] = -1.0;
         __m[(1, 5)] = -1.0;
@@ -3101,27 +3101,151 @@ impl EstmPrintedPrepared {
         __m[(4, 4)] = __h[9];
         __m[(4, 5)] = _w1
             * ((if __t0 > 0.0 {
-                _d1r_C * _d1r_D * __t63 * __t65 * __t64
-                    + _d1r_D * _d1r_G * _d1r_H * __t5 * __t45 * __t62
+                let __t22 = __t1.atan();
+                let __t23 = __t1 - __t22;
+                let __t24 = __t1 - _d1r_R * __t23 + _d1r_K * __t22;
+                let __t25 = ::ctc_runtime::sign(__t23);
+                let __t28 = if __t23 > 0.0 {
+                    let __t26 = __t23.abs().powf(__h[24]);
+                    __t26
+                } else if __t23 < 0.0 {
+                    let __t27 = __t23.abs().powf(__h[24]);
+                    -__t27
+                } else {
+                    0.0
+                };
+                let __t29 = 1.0 / (1.0 + __t24.powi(2));
+                let __t30 = (_d1r_C * __t24.atan()).cos();
+                _d1r_C * _d1r_D * __t11 * __t30 * __t29
+                    + _d1r_D * _d1r_G * _d1r_H * __t25 * __t28 * __t10
             } else if __t0 < 0.0 {
-                _d1c_C * _d1c_D * __t68 * __t70 * __t69
-                    + _d1c_D * _d1c_G * _d1c_H * __t10 * __t47 * __t67
+                let __t31 = __t2.atan();
+                let __t32 = __t2 - __t31;
+                let __t33 = __t2 - _d1c_R * __t32 + _d1c_K * __t31;
+                let __t34 = ::ctc_runtime::sign(__t32);
+                let __t37 = if __t32 > 0.0 {
+                    let __t35 = __t32.abs().powf(__h[25]);
+                    __t35
+                } else if __t32 < 0.0 {
+                    let __t36 = __t32.abs().powf(__h[25]);
+                    -__t36
+                } else {
+                    0.0
+                };
+                let __t38 = 1.0 / (1.0 + __t33.powi(2));
+                let __t39 = (_d1c_C * __t33.atan()).cos();
+                _d1c_C * _d1c_D * __t14 * __t39 * __t38
+                    + _d1c_D * _d1c_G * _d1c_H * __t34 * __t37 * __t13
             } else {
-                0.5 * _d1r_C * _d1r_D * __t63 * __t65 * __t64
-                    + 0.5 * _d1r_D * _d1r_G * _d1r_H * __t5 * __t45 * __t62
-                    + 0.5 * _d1c_C * _d1c_D * __t68 * __t70 * __t69
-                    + 0.5 * _d1c_D * _d1c_G * _d1c_H * __t10 * __t47 * __t67
-            }) - (if __t11 > 0.0 {
-                -_d1r_C * _d1r_D * __t63 * __t72 * __t71
-                    - _d1r_D * _d1r_G * _d1r_H * __t16 * __t49 * __t62
-            } else if __t11 < 0.0 {
-                -_d1c_C * _d1c_D * __t68 * __t74 * __t73
-                    - _d1c_D * _d1c_G * _d1c_H * __t21 * __t51 * __t67
+                let __t40 = __t1.atan();
+                let __t41 = __t1 - __t40;
+                let __t42 = __t1 - _d1r_R * __t41 + _d1r_K * __t40;
+                let __t43 = ::ctc_runtime::sign(__t41);
+                let __t44 = __t2.atan();
+                let __t45 = __t2 - __t44;
+                let __t46 = __t2 - _d1c_R * __t45 + _d1c_K * __t44;
+                let __t47 = ::ctc_runtime::sign(__t45);
+                let __t50 = if __t41 > 0.0 {
+                    let __t48 = __t41.abs().powf(__h[24]);
+                    __t48
+                } else if __t41 < 0.0 {
+                    let __t49 = __t41.abs().powf(__h[24]);
+                    -__t49
+                } else {
+                    0.0
+                };
+                let __t53 = if __t45 > 0.0 {
+                    let __t51 = __t45.abs().powf(__h[25]);
+                    __t51
+                } else if __t45 < 0.0 {
+                    let __t52 = __t45.abs().powf(__h[25]);
+                    -__t52
+                } else {
+                    0.0
+                };
+                let __t54 = 1.0 / (1.0 + __t42.powi(2));
+                let __t55 = (_d1r_C * __t42.atan()).cos();
+                let __t56 = 1.0 / (1.0 + __t46.powi(2));
+                let __t57 = (_d1c_C * __t46.atan()).cos();
+                0.5 * _d1r_C * _d1r_D * __t11 * __t55 * __t54
+                    + 0.5 * _d1r_D * _d1r_G * _d1r_H * __t43 * __t50 * __t10
+                    + 0.5 * _d1c_C * _d1c_D * __t14 * __t57 * __t56
+                    + 0.5 * _d1c_D * _d1c_G * _d1c_H * __t47 * __t53 * __t13
+            }) - (if __t3 > 0.0 {
+                let __t58 = -_w1 * _d1r_B * _dphi1;
+                let __t59 = __t58.atan();
+                let __t60 = __t58 - __t59;
+                let __t61 = __t58 + _d1r_R * (__t1 + __t59) + _d1r_K * __t59;
+                let __t62 = ::ctc_runtime::sign(__t60);
+                let __t65 = if __t60 > 0.0 {
+                    let __t63 = __t60.abs().powf(__h[24]);
+                    __t63
+                } else if __t60 < 0.0 {
+                    let __t64 = __t60.abs().powf(__h[24]);
+                    -__t64
+                } else {
+                    0.0
+                };
+                let __t66 = 1.0 / (1.0 + __t61.powi(2));
+                let __t67 = (_d1r_C * __t61.atan()).cos();
+                -_d1r_C * _d1r_D * __t11 * __t67 * __t66
+                    - _d1r_D * _d1r_G * _d1r_H * __t62 * __t65 * __t10
+            } else if __t3 < 0.0 {
+                let __t68 = -_w1 * _d1c_B * _dphi1;
+                let __t69 = __t68.atan();
+                let __t70 = __t68 - __t69;
+                let __t71 = __t68 + _d1c_R * (__t2 + __t69) + _d1c_K * __t69;
+                let __t72 = ::ctc_runtime::sign(__t70);
+                let __t75 = if __t70 > 0.0 {
+                    let __t73 = __t70.abs().powf(__h[25]);
+                    __t73
+                } else if __t70 < 0.0 {
+                    let __t74 = __t70.abs().powf(__h[25]);
+                    -__t74
+                } else {
+                    0.0
+                };
+                let __t76 = 1.0 / (1.0 + __t71.powi(2));
+                let __t77 = (_d1c_C * __t71.atan()).cos();
+                -_d1c_C * _d1c_D * __t14 * __t77 * __t76
+                    - _d1c_D * _d1c_G * _d1c_H * __t72 * __t75 * __t13
             } else {
-                -0.5 * _d1r_C * _d1r_D * __t63 * __t72 * __t71
-                    - 0.5 * _d1r_D * _d1r_G * _d1r_H * __t16 * __t49 * __t62
-                    - 0.5 * _d1c_C * _d1c_D * __t68 * __t74 * __t73
-                    - 0.5 * _d1c_D * _d1c_G * _d1c_H * __t21 * __t51 * __t67
+                let __t78 = -_w1 * _d1r_B * _dphi1;
+                let __t79 = __t78.atan();
+                let __t80 = __t78 - __t79;
+                let __t81 = __t78 + _d1r_R * (__t1 + __t79) + _d1r_K * __t79;
+                let __t82 = ::ctc_runtime::sign(__t80);
+                let __t83 = -_w1 * _d1c_B * _dphi1;
+                let __t84 = __t83.atan();
+                let __t85 = __t83 - __t84;
+                let __t86 = __t83 + _d1c_R * (__t2 + __t84) + _d1c_K * __t84;
+                let __t87 = ::ctc_runtime::sign(__t85);
+                let __t90 = if __t80 > 0.0 {
+                    let __t88 = __t80.abs().powf(__h[24]);
+                    __t88
+                } else if __t80 < 0.0 {
+                    let __t89 = __t80.abs().powf(__h[24]);
+                    -__t89
+                } else {
+                    0.0
+                };
+                let __t93 = if __t85 > 0.0 {
+                    let __t91 = __t85.abs().powf(__h[25]);
+                    __t91
+                } else if __t85 < 0.0 {
+                    let __t92 = __t85.abs().powf(__h[25]);
+                    -__t92
+                } else {
+                    0.0
+                };
+                let __t94 = 1.0 / (1.0 + __t81.powi(2));
+                let __t95 = (_d1r_C * __t81.atan()).cos();
+                let __t96 = 1.0 / (1.0 + __t86.powi(2));
+                let __t97 = (_d1c_C * __t86.atan()).cos();
+                -0.5 * _d1r_C * _d1r_D * __t11 * __t95 * __t94
+                    - 0.5 * _d1r_D * _d1r_G * _d1r_H * __t82 * __t90 * __t10
+                    - 0.5 * _d1c_C * _d1c_D * __t14 * __t97 * __t96
+                    - 0.5 * _d1c_D * _d1c_G * _d1c_H * __t87 * __t93 * __t13
             }));
         __m[(5, 0)] = __h[10];
         __m[(5, 1)] = __h[11];
@@ -3138,28 +3262,152 @@ impl EstmPrintedPrepared {
         __m[(7, 1)] = __h[22];
         __m[(7, 6)] = __h[23];
         __m[(7, 7)] = _w2
-            * ((if __t22 > 0.0 {
-                _d2r_C * _d2r_D * __t78 * __t80 * __t79
-                    + _d2r_D * _d2r_G * _d2r_H * __t27 * __t53 * __t77
-            } else if __t22 < 0.0 {
-                _d2c_C * _d2c_D * __t83 * __t85 * __t84
-                    + _d2c_D * _d2c_G * _d2c_H * __t32 * __t55 * __t82
+            * ((if __t4 > 0.0 {
+                let __t98 = __t5.atan();
+                let __t99 = __t5 - __t98;
+                let __t100 = __t5 - _d2r_R * __t99 + _d2r_K * __t98;
+                let __t101 = ::ctc_runtime::sign(__t99);
+                let __t104 = if __t99 > 0.0 {
+                    let __t102 = __t99.abs().powf(__h[26]);
+                    __t102
+                } else if __t99 < 0.0 {
+                    let __t103 = __t99.abs().powf(__h[26]);
+                    -__t103
+                } else {
+                    0.0
+                };
+                let __t105 = 1.0 / (1.0 + __t100.powi(2));
+                let __t106 = (_d2r_C * __t100.atan()).cos();
+                _d2r_C * _d2r_D * __t18 * __t106 * __t105
+                    + _d2r_D * _d2r_G * _d2r_H * __t101 * __t104 * __t17
+            } else if __t4 < 0.0 {
+                let __t107 = __t6.atan();
+                let __t108 = __t6 - __t107;
+                let __t109 = __t6 - _d2c_R * __t108 + _d2c_K * __t107;
+                let __t110 = ::ctc_runtime::sign(__t108);
+                let __t113 = if __t108 > 0.0 {
+                    let __t111 = __t108.abs().powf(__h[27]);
+                    __t111
+                } else if __t108 < 0.0 {
+                    let __t112 = __t108.abs().powf(__h[27]);
+                    -__t112
+                } else {
+                    0.0
+                };
+                let __t114 = 1.0 / (1.0 + __t109.powi(2));
+                let __t115 = (_d2c_C * __t109.atan()).cos();
+                _d2c_C * _d2c_D * __t21 * __t115 * __t114
+                    + _d2c_D * _d2c_G * _d2c_H * __t110 * __t113 * __t20
             } else {
-                0.5 * _d2r_C * _d2r_D * __t78 * __t80 * __t79
-                    + 0.5 * _d2r_D * _d2r_G * _d2r_H * __t27 * __t53 * __t77
-                    + 0.5 * _d2c_C * _d2c_D * __t83 * __t85 * __t84
-                    + 0.5 * _d2c_D * _d2c_G * _d2c_H * __t32 * __t55 * __t82
-            }) - (if __t33 > 0.0 {
-                -_d2r_C * _d2r_D * __t78 * __t87 * __t86
-                    - _d2r_D * _d2r_G * _d2r_H * __t38 * __t57 * __t77
-            } else if __t33 < 0.0 {
-                -_d2c_C * _d2c_D * __t83 * __t89 * __t88
-                    - _d2c_D * _d2c_G * _d2c_H * __t43 * __t59 * __t82
+                let __t116 = __t5.atan();
+                let __t117 = __t5 - __t116;
+                let __t118 = __t5 - _d2r_R * __t117 + _d2r_K * __t116;
+                let __t119 = ::ctc_runtime::sign(__t117);
+                let __t120 = __t6.atan();
+                let __t121 = __t6 - __t120;
+                let __t122 = __t6 - _d2c_R * __t121 + _d2c_K * __t120;
+                let __t123 = ::ctc_runtime::sign(__t121);
+                let __t126 = if __t117 > 0.0 {
+                    let __t124 = __t117.abs().powf(__h[26]);
+                    __t124
+                } else if __t117 < 0.0 {
+                    let __t125 = __t117.abs().powf(__h[26]);
+                    -__t125
+                } else {
+                    0.0
+                };
+                let __t129 = if __t121 > 0.0 {
+                    let __t127 = __t121.abs().powf(__h[27]);
+                    __t127
+                } else if __t121 < 0.0 {
+                    let __t128 = __t121.abs().powf(__h[27]);
+                    -__t128
+                } else {
+                    0.0
+                };
+                let __t130 = 1.0 / (1.0 + __t118.powi(2));
+                let __t131 = (_d2r_C * __t118.atan()).cos();
+                let __t132 = 1.0 / (1.0 + __t122.powi(2));
+                let __t133 = (_d2c_C * __t122.atan()).cos();
+                0.5 * _d2r_C * _d2r_D * __t18 * __t131 * __t130
+                    + 0.5 * _d2r_D * _d2r_G * _d2r_H * __t119 * __t126 * __t17
+                    + 0.5 * _d2c_C * _d2c_D * __t21 * __t133 * __t132
+                    + 0.5 * _d2c_D * _d2c_G * _d2c_H * __t123 * __t129 * __t20
+            }) - (if __t7 > 0.0 {
+                let __t134 = -_w2 * _d2r_B * _dphi2;
+                let __t135 = __t134.atan();
+                let __t136 = __t134 - __t135;
+                let __t137 = __t134 + _d2r_R * (__t5 + __t135) + _d2r_K * __t135;
+                let __t138 = ::ctc_runtime::sign(__t136);
+                let __t141 = if __t136 > 0.0 {
+                    let __t139 = __t136.abs().powf(__h[26]);
+                    __t139
+                } else if __t136 < 0.0 {
+                    let __t140 = __t136.abs().powf(__h[26]);
+                    -__t140
+                } else {
+                    0.0
+                };
+                let __t142 = 1.0 / (1.0 + __t137.powi(2));
+                let __t143 = (_d2r_C * __t137.atan()).cos();
+                -_d2r_C * _d2r_D * __t18 * __t143 * __t142
+                    - _d2r_D * _d2r_G * _d2r_H * __t138 * __t141 * __t17
+            } else if __t7 < 0.0 {
+                let __t144 = -_w2 * _d2c_B * _dphi2;
+                let __t145 = __t144.atan();
+                let __t146 = __t144 - __t145;
+                let __t147 = __t144 + _d2c_R * (__t6 + __t145) + _d2c_K * __t145;
+                let __t148 = ::ctc_runtime::sign(__t146);
+                let __t151 = if __t146 > 0.0 {
+                    let __t149 = __t146.abs().powf(__h[27]);
+                    __t149
+                } else if __t146 < 0.0 {
+                    let __t150 = __t146.abs().powf(__h[27]);
+                    -__t150
+                } else {
+                    0.0
+                };
+                let __t152 = 1.0 / (1.0 + __t147.powi(2));
+                let __t153 = (_d2c_C * __t147.atan()).cos();
+                -_d2c_C * _d2c_D * __t21 * __t153 * __t152
+                    - _d2c_D * _d2c_G * _d2c_H * __t148 * __t151 * __t20
             } else {
-                -0.5 * _d2r_C * _d2r_D * __t78 * __t87 * __t86
-                    - 0.5 * _d2r_D * _d2r_G * _d2r_H * __t38 * __t57 * __t77
-                    - 0.5 * _d2c_C * _d2c_D * __t83 * __t89 * __t88
-                    - 0.5 * _d2c_D * _d2c_G * _d2c_H * __t43 * __t59 * __t82
+                let __t154 = -_w2 * _d2r_B * _dphi2;
+                let __t155 = __t154.atan();
+                let __t156 = __t154 - __t155;
+                let __t157 = __t154 + _d2r_R * (__t5 + __t155) + _d2r_K * __t155;
+                let __t158 = ::ctc_runtime::sign(__t156);
+                let __t159 = -_w2 * _d2c_B * _dphi2;
+                let __t160 = __t159.atan();
+                let __t161 = __t159 - __t160;
+                let __t162 = __t159 + _d2c_R * (__t6 + __t160) + _d2c_K * __t160;
+                let __t163 = ::ctc_runtime::sign(__t161);
+                let __t166 = if __t156 > 0.0 {
+                    let __t164 = __t156.abs().powf(__h[26]);
+                    __t164
+                } else if __t156 < 0.0 {
+                    let __t165 = __t156.abs().powf(__h[26]);
+                    -__t165
+                } else {
+                    0.0
+                };
+                let __t169 = if __t161 > 0.0 {
+                    let __t167 = __t161.abs().powf(__h[27]);
+                    __t167
+                } else if __t161 < 0.0 {
+                    let __t168 = __t161.abs().powf(__h[27]);
+                    -__t168
+                } else {
+                    0.0
+                };
+                let __t170 = 1.0 / (1.0 + __t157.powi(2));
+                let __t171 = (_d2r_C * __t157.atan()).cos();
+                let __t172 = 1.0 / (1.0 + __t162.powi(2));
+                let __t173 = (_d2c_C * __t162.atan()).cos();
+                -0.5 * _d2r_C * _d2r_D * __t18 * __t171 * __t170
+                    - 0.5 * _d2r_D * _d2r_G * _d2r_H * __t158 * __t166 * __t17
+                    - 0.5 * _d2c_C * _d2c_D * __t21 * __t173 * __t172
+                    - 0.5 * _d2c_D * _d2c_G * _d2c_H * __t163 * __t169 * __t20
             }));
         __m
     }
@@ -3183,9 +3431,7 @@ impl EstmPrintedPrepared {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8> {
         let __dr = -self.residual_jacobian(x, u);
-        ::ctc_runtime::solve_mass_factored::<8, 5, 8>(
-            &self.__a,
-            self.__lu.as_ref(),
+        self.__f.solve::<8>(
             &__dr,
             &EstmPrinted::UNIT_ROWS,
             &EstmPrinted::OTHER_ROWS,
@@ -3199,9 +3445,7 @@ impl EstmPrintedPrepared {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 1> {
         let __dr = -self.residual_input_jacobian(x, u);
-        ::ctc_runtime::solve_mass_factored::<8, 5, 1>(
-            &self.__a,
-            self.__lu.as_ref(),
+        self.__f.solve::<1>(
             &__dr,
             &EstmPrinted::UNIT_ROWS,
             &EstmPrinted::OTHER_ROWS,

@@ -802,16 +802,8 @@ pub struct PacejkaLagrangePrepared {
     p: PacejkaLagrangeParams,
     /// The parameter-only subexpressions of the functions' bodies.
     __h: [f64; 13],
-    /// The mass matrix `A(p)`.
-    __a: ::ctc_runtime::nalgebra::SMatrix<f64, 5, 5>,
-    /// The LU factorisation of its non-kinematic block (`None`: there is none).
-    __lu: ::core::option::Option<
-        ::ctc_runtime::nalgebra::linalg::LU<
-            f64,
-            ::ctc_runtime::nalgebra::Const<3>,
-            ::ctc_runtime::nalgebra::Const<3>,
-        >,
-    >,
+    /// The mass matrix `A(p)` with its non-kinematic block factorised.
+    __f: ::ctc_runtime::MassFactor<5, 3>,
 }
 #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
 impl PacejkaLagrange {
@@ -858,18 +850,12 @@ impl PacejkaLagrange {
             __h[11] = -_g * _C3;
             __h[12] = _C3 * __t0 * _g.powi(2);
         }
-        let __a = PacejkaLagrange::mass_matrix(p);
-        let __lu = ::ctc_runtime::factor_mass::<5, 3>(
-            &__a,
+        let __f = ::ctc_runtime::MassFactor::<5, 3>::new(
+            &PacejkaLagrange::mass_matrix(p),
             &PacejkaLagrange::OTHER_ROWS,
             &PacejkaLagrange::OTHER_COLS,
         );
-        PacejkaLagrangePrepared {
-            p: *p,
-            __h,
-            __a,
-            __lu,
-        }
+        PacejkaLagrangePrepared { p: *p, __h, __f }
     }
 }
 #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
@@ -918,9 +904,7 @@ impl PacejkaLagrangePrepared {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 5> {
         let __r = -self.residual(x, u);
-        ::ctc_runtime::solve_mass_factored::<5, 3, 1>(
-            &self.__a,
-            self.__lu.as_ref(),
+        self.__f.solve::<1>(
             &__r,
             &PacejkaLagrange::UNIT_ROWS,
             &PacejkaLagrange::OTHER_ROWS,
@@ -972,9 +956,7 @@ impl PacejkaLagrangePrepared {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 5, 5> {
         let __dr = -self.residual_jacobian(x, u);
-        ::ctc_runtime::solve_mass_factored::<5, 3, 5>(
-            &self.__a,
-            self.__lu.as_ref(),
+        self.__f.solve::<5>(
             &__dr,
             &PacejkaLagrange::UNIT_ROWS,
             &PacejkaLagrange::OTHER_ROWS,
@@ -988,9 +970,7 @@ impl PacejkaLagrangePrepared {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 5, 0> {
         let __dr = -self.residual_input_jacobian(x, u);
-        ::ctc_runtime::solve_mass_factored::<5, 3, 0>(
-            &self.__a,
-            self.__lu.as_ref(),
+        self.__f.solve::<0>(
             &__dr,
             &PacejkaLagrange::UNIT_ROWS,
             &PacejkaLagrange::OTHER_ROWS,

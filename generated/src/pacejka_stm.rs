@@ -844,16 +844,8 @@ pub struct PacejkaStmPrepared {
     p: PacejkaStmParams,
     /// The parameter-only subexpressions of the functions' bodies.
     __h: [f64; 13],
-    /// The mass matrix `A(p)`.
-    __a: ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4>,
-    /// The LU factorisation of its non-kinematic block (`None`: there is none).
-    __lu: ::core::option::Option<
-        ::ctc_runtime::nalgebra::linalg::LU<
-            f64,
-            ::ctc_runtime::nalgebra::Const<3>,
-            ::ctc_runtime::nalgebra::Const<3>,
-        >,
-    >,
+    /// The mass matrix `A(p)` with its non-kinematic block factorised.
+    __f: ::ctc_runtime::MassFactor<4, 3>,
 }
 #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
 impl PacejkaStm {
@@ -907,18 +899,12 @@ impl PacejkaStm {
             let PacejkaStmParams { h: _h, f: _f, .. } = *p;
             __h[12] = _h + _f;
         }
-        let __a = PacejkaStm::mass_matrix(p);
-        let __lu = ::ctc_runtime::factor_mass::<4, 3>(
-            &__a,
+        let __f = ::ctc_runtime::MassFactor::<4, 3>::new(
+            &PacejkaStm::mass_matrix(p),
             &PacejkaStm::OTHER_ROWS,
             &PacejkaStm::OTHER_COLS,
         );
-        PacejkaStmPrepared {
-            p: *p,
-            __h,
-            __a,
-            __lu,
-        }
+        PacejkaStmPrepared { p: *p, __h, __f }
     }
 }
 #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
@@ -969,9 +955,7 @@ impl PacejkaStmPrepared {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
         let __r = -self.residual(x, u);
-        ::ctc_runtime::solve_mass_factored::<4, 3, 1>(
-            &self.__a,
-            self.__lu.as_ref(),
+        self.__f.solve::<1>(
             &__r,
             &PacejkaStm::UNIT_ROWS,
             &PacejkaStm::OTHER_ROWS,
@@ -1019,9 +1003,7 @@ impl PacejkaStmPrepared {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
         let __dr = -self.residual_jacobian(x, u);
-        ::ctc_runtime::solve_mass_factored::<4, 3, 4>(
-            &self.__a,
-            self.__lu.as_ref(),
+        self.__f.solve::<4>(
             &__dr,
             &PacejkaStm::UNIT_ROWS,
             &PacejkaStm::OTHER_ROWS,
@@ -1035,9 +1017,7 @@ impl PacejkaStmPrepared {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 0> {
         let __dr = -self.residual_input_jacobian(x, u);
-        ::ctc_runtime::solve_mass_factored::<4, 3, 0>(
-            &self.__a,
-            self.__lu.as_ref(),
+        self.__f.solve::<0>(
             &__dr,
             &PacejkaStm::UNIT_ROWS,
             &PacejkaStm::OTHER_ROWS,

@@ -1188,16 +1188,8 @@ pub struct RoadTrainPrepared {
     p: RoadTrainParams,
     /// The parameter-only subexpressions of the functions' bodies.
     __h: [f64; 21],
-    /// The mass matrix `A(p)`.
-    __a: ::ctc_runtime::nalgebra::SMatrix<f64, 6, 6>,
-    /// The LU factorisation of its non-kinematic block (`None`: there is none).
-    __lu: ::core::option::Option<
-        ::ctc_runtime::nalgebra::linalg::LU<
-            f64,
-            ::ctc_runtime::nalgebra::Const<4>,
-            ::ctc_runtime::nalgebra::Const<4>,
-        >,
-    >,
+    /// The mass matrix `A(p)` with its non-kinematic block factorised.
+    __f: ::ctc_runtime::MassFactor<6, 4>,
 }
 #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
 impl RoadTrain {
@@ -1282,18 +1274,12 @@ impl RoadTrain {
             let __t0 = 1.0 / _V;
             __h[20] = __t0;
         }
-        let __a = RoadTrain::mass_matrix(p);
-        let __lu = ::ctc_runtime::factor_mass::<6, 4>(
-            &__a,
+        let __f = ::ctc_runtime::MassFactor::<6, 4>::new(
+            &RoadTrain::mass_matrix(p),
             &RoadTrain::OTHER_ROWS,
             &RoadTrain::OTHER_COLS,
         );
-        RoadTrainPrepared {
-            p: *p,
-            __h,
-            __a,
-            __lu,
-        }
+        RoadTrainPrepared { p: *p, __h, __f }
     }
 }
 #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
@@ -1361,9 +1347,7 @@ impl RoadTrainPrepared {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 6> {
         let __r = -self.residual(x, u);
-        ::ctc_runtime::solve_mass_factored::<6, 4, 1>(
-            &self.__a,
-            self.__lu.as_ref(),
+        self.__f.solve::<1>(
             &__r,
             &RoadTrain::UNIT_ROWS,
             &RoadTrain::OTHER_ROWS,
@@ -1420,9 +1404,7 @@ impl RoadTrainPrepared {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 6, 6> {
         let __dr = -self.residual_jacobian(x, u);
-        ::ctc_runtime::solve_mass_factored::<6, 4, 6>(
-            &self.__a,
-            self.__lu.as_ref(),
+        self.__f.solve::<6>(
             &__dr,
             &RoadTrain::UNIT_ROWS,
             &RoadTrain::OTHER_ROWS,
@@ -1436,9 +1418,7 @@ impl RoadTrainPrepared {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 6, 0> {
         let __dr = -self.residual_input_jacobian(x, u);
-        ::ctc_runtime::solve_mass_factored::<6, 4, 0>(
-            &self.__a,
-            self.__lu.as_ref(),
+        self.__f.solve::<0>(
             &__dr,
             &RoadTrain::UNIT_ROWS,
             &RoadTrain::OTHER_ROWS,

@@ -581,16 +581,8 @@ pub struct TrailerEx14LagrangePrepared {
     p: TrailerEx14LagrangeParams,
     /// The parameter-only subexpressions of the functions' bodies.
     __h: [f64; 4],
-    /// The mass matrix `A(p)`.
-    __a: ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4>,
-    /// The LU factorisation of its non-kinematic block (`None`: there is none).
-    __lu: ::core::option::Option<
-        ::ctc_runtime::nalgebra::linalg::LU<
-            f64,
-            ::ctc_runtime::nalgebra::Const<2>,
-            ::ctc_runtime::nalgebra::Const<2>,
-        >,
-    >,
+    /// The mass matrix `A(p)` with its non-kinematic block factorised.
+    __f: ::ctc_runtime::MassFactor<4, 2>,
 }
 #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
 impl TrailerEx14Lagrange {
@@ -613,18 +605,12 @@ impl TrailerEx14Lagrange {
             __h[2] = _cpsi + _g * _C;
             __h[3] = _kpsi + _C * __t0 * _g.powi(2);
         }
-        let __a = TrailerEx14Lagrange::mass_matrix(p);
-        let __lu = ::ctc_runtime::factor_mass::<4, 2>(
-            &__a,
+        let __f = ::ctc_runtime::MassFactor::<4, 2>::new(
+            &TrailerEx14Lagrange::mass_matrix(p),
             &TrailerEx14Lagrange::OTHER_ROWS,
             &TrailerEx14Lagrange::OTHER_COLS,
         );
-        TrailerEx14LagrangePrepared {
-            p: *p,
-            __h,
-            __a,
-            __lu,
-        }
+        TrailerEx14LagrangePrepared { p: *p, __h, __f }
     }
 }
 #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
@@ -667,9 +653,7 @@ impl TrailerEx14LagrangePrepared {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
         let __r = -self.residual(x, u);
-        ::ctc_runtime::solve_mass_factored::<4, 2, 1>(
-            &self.__a,
-            self.__lu.as_ref(),
+        self.__f.solve::<1>(
             &__r,
             &TrailerEx14Lagrange::UNIT_ROWS,
             &TrailerEx14Lagrange::OTHER_ROWS,
@@ -713,9 +697,7 @@ impl TrailerEx14LagrangePrepared {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
         let __dr = -self.residual_jacobian(x, u);
-        ::ctc_runtime::solve_mass_factored::<4, 2, 4>(
-            &self.__a,
-            self.__lu.as_ref(),
+        self.__f.solve::<4>(
             &__dr,
             &TrailerEx14Lagrange::UNIT_ROWS,
             &TrailerEx14Lagrange::OTHER_ROWS,
@@ -729,9 +711,7 @@ impl TrailerEx14LagrangePrepared {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 0> {
         let __dr = -self.residual_input_jacobian(x, u);
-        ::ctc_runtime::solve_mass_factored::<4, 2, 0>(
-            &self.__a,
-            self.__lu.as_ref(),
+        self.__f.solve::<0>(
             &__dr,
             &TrailerEx14Lagrange::UNIT_ROWS,
             &TrailerEx14Lagrange::OTHER_ROWS,

@@ -16,6 +16,9 @@
 
 pub use nalgebra;
 
+mod mass;
+pub use mass::{MassFactor, solve_mass};
+
 use std::fmt;
 
 /// One named parameter of a model, with the doc text the model source gave it.
@@ -237,102 +240,6 @@ impl<M: Model + ?Sized> Prepared for Unprepared<'_, M> {
     }
     fn outputs(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
         self.model.outputs(x, u, &self.p, out);
-    }
-}
-
-/// The LU factorisation (partial pivoting, nalgebra) of the `ND × ND` block `A_DE` of a mass
-/// matrix (rows `other_rows`, columns `other_cols`), the one factorisation [`solve_mass`]
-/// needs; `None` when there is no block (`ND = 0`). A model prepared at a parameter set with a
-/// constant `A(p)` computes it once and solves with [`solve_mass_factored`], which performs
-/// exactly the operations of [`solve_mass`] after the factorisation, so the results agree
-/// bitwise.
-pub fn factor_mass<const N: usize, const ND: usize>(
-    a: &nalgebra::SMatrix<f64, N, N>,
-    other_rows: &[usize; ND],
-    other_cols: &[usize; ND],
-) -> Option<nalgebra::linalg::LU<f64, nalgebra::Const<ND>, nalgebra::Const<ND>>>
-where
-    nalgebra::Const<ND>: nalgebra::DimMin<nalgebra::Const<ND>, Output = nalgebra::Const<ND>>,
-{
-    // Every row a unit row (`ND = 0`, e.g. `der(x) == -k * x`): nothing is left to factorise,
-    // and nalgebra's LU of a 0 × 0 matrix would panic.
-    if ND == 0 {
-        return None;
-    }
-    let ade = nalgebra::SMatrix::<f64, ND, ND>::from_fn(|i, j| a[(other_rows[i], other_cols[j])]);
-    Some(ade.lu())
-}
-
-/// Solves `A X = R` for the `n × m` matrix `X`, exploiting the kinematic rows of a mass matrix.
-/// Each `(i, c)` of `unit` says that row `i` of `A` is the unit row `e_cᵀ` (an equation
-/// `ẋ_c = …`, as the code generator proves from the symbolic `A`; the `c` are distinct), so
-/// `X_c = R_i`. With `U` those rows, `C` their columns, and `D`, `E` the other rows and columns
-/// (`other_rows`, `other_cols`, `ND = n − |U|` of each), what is left is the `ND × ND` system
-///
-/// `A_DE X_E = R_D − Σ_{(i, c) ∈ unit} A_Dc R_i`,
-///
-/// solved by LU factorisation with partial pivoting (nalgebra): an `ND × ND` factorisation
-/// instead of an `n × n` one (for the shipped ESTM, 5 × 5 instead of 8 × 8), and none at all
-/// when every row is a unit row (`ND = 0`). Returns all NaN if `A_DE`, hence `A`, is singular.
-pub fn solve_mass<const N: usize, const ND: usize, const M: usize>(
-    a: &nalgebra::SMatrix<f64, N, N>,
-    r: &nalgebra::SMatrix<f64, N, M>,
-    unit: &[(usize, usize)],
-    other_rows: &[usize; ND],
-    other_cols: &[usize; ND],
-) -> nalgebra::SMatrix<f64, N, M>
-where
-    nalgebra::Const<ND>: nalgebra::DimMin<nalgebra::Const<ND>, Output = nalgebra::Const<ND>>,
-{
-    let lu = factor_mass(a, other_rows, other_cols);
-    solve_mass_factored(a, lu.as_ref(), r, unit, other_rows, other_cols)
-}
-
-/// [`solve_mass`] with the factorisation of `A_DE` given (`lu`, from [`factor_mass`] of the same
-/// `a`; `None` only when `ND = 0`): the reduction `R_D − Σ A_Dc R_i`, the solve with `lu` and
-/// the placement of `X`, the same operations in the same order, so the result equals
-/// [`solve_mass`]'s bitwise. All NaN if `A_DE` is singular.
-///
-/// # Panics
-/// If `lu` is `None` while `ND > 0`.
-pub fn solve_mass_factored<const N: usize, const ND: usize, const M: usize>(
-    a: &nalgebra::SMatrix<f64, N, N>,
-    lu: Option<&nalgebra::linalg::LU<f64, nalgebra::Const<ND>, nalgebra::Const<ND>>>,
-    r: &nalgebra::SMatrix<f64, N, M>,
-    unit: &[(usize, usize)],
-    other_rows: &[usize; ND],
-    other_cols: &[usize; ND],
-) -> nalgebra::SMatrix<f64, N, M>
-where
-    nalgebra::Const<ND>: nalgebra::DimMin<nalgebra::Const<ND>, Output = nalgebra::Const<ND>>,
-{
-    debug_assert_eq!(unit.len() + ND, N);
-    let rd = nalgebra::SMatrix::<f64, ND, M>::from_fn(|i, k| {
-        let row = other_rows[i];
-        unit.iter()
-            .fold(r[(row, k)], |acc, &(t, c)| acc - a[(row, c)] * r[(t, k)])
-    });
-    let mut x = nalgebra::SMatrix::<f64, N, M>::zeros();
-    let xe = if ND == 0 {
-        Some(nalgebra::SMatrix::<f64, ND, M>::zeros())
-    } else {
-        lu.expect("the factorisation of A_DE (ND > 0)").solve(&rd)
-    };
-    match xe {
-        Some(xe) => {
-            for &(t, c) in unit {
-                for k in 0..M {
-                    x[(c, k)] = r[(t, k)];
-                }
-            }
-            for (j, &col) in other_cols.iter().enumerate() {
-                for k in 0..M {
-                    x[(col, k)] = xe[(j, k)];
-                }
-            }
-            x
-        }
-        None => nalgebra::SMatrix::repeat(f64::NAN),
     }
 }
 

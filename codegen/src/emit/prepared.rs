@@ -5,11 +5,11 @@
 //! `residual_jacobian`, `residual_input_jacobian` and `outputs` ([`super::walk::parameter_only`],
 //! e.g. `1 / vx`, `w1 · B`, a whole entry of `∂R/∂x` that is an entry of `B(p)`) into an array
 //! `__h`, and, when `A` depends on the parameters only, the mass matrix and the LU factorisation
-//! of its non-kinematic block ([`ctc_runtime::factor_mass`]). The prepared type's `rhs`,
+//! of its non-kinematic block ([`ctc_runtime::MassFactor`]). The prepared type's `rhs`,
 //! `jacobian`, `input_jacobian` and `outputs` then perform the unprepared functions' remaining
 //! operations, in the same order on the same operands (each staged body is keyed to the plan of
 //! the unprepared one, see [`super::walk::Stage`]), and solve with the stored factorisation
-//! ([`ctc_runtime::solve_mass_factored`]): the results are the unprepared ones bitwise. A model
+//! ([`ctc_runtime::MassFactor::solve`]): the results are the unprepared ones bitwise. A model
 //! whose `A` depends on the state keeps the unprepared solve (`A(x, u)` is factorised at each
 //! call).
 
@@ -46,22 +46,13 @@ pub(super) fn items(cx: &Ctx<'_>) -> TokenStream {
     let (mass_fields, mass_init, mass_vals) = if constant_mass {
         (
             quote! {
-                /// The mass matrix `A(p)`.
-                __a: ::ctc_runtime::nalgebra::SMatrix<f64, #n, #n>,
-                /// The LU factorisation of its non-kinematic block (`None`: there is none).
-                __lu: ::core::option::Option<
-                    ::ctc_runtime::nalgebra::linalg::LU<
-                        f64,
-                        ::ctc_runtime::nalgebra::Const<#nd>,
-                        ::ctc_runtime::nalgebra::Const<#nd>,
-                    >,
-                >,
+                /// The mass matrix `A(p)` with its non-kinematic block factorised.
+                __f: ::ctc_runtime::MassFactor<#n, #nd>,
             },
             quote! {
-                let __a = #name::mass_matrix(p);
-                let __lu = ::ctc_runtime::factor_mass::<#n, #nd>(&__a, &#name::OTHER_ROWS, &#name::OTHER_COLS);
+                let __f = ::ctc_runtime::MassFactor::<#n, #nd>::new(&#name::mass_matrix(p), &#name::OTHER_ROWS, &#name::OTHER_COLS);
             },
-            quote!(__a, __lu,),
+            quote!(__f,),
         )
     } else {
         (quote!(), quote!(), quote!())
@@ -70,9 +61,7 @@ pub(super) fn items(cx: &Ctx<'_>) -> TokenStream {
         let r = Ident::new(r, proc_macro2::Span::call_site());
         if constant_mass {
             quote! {
-                ::ctc_runtime::solve_mass_factored::<#n, #nd, #m>(
-                    &self.__a, self.__lu.as_ref(), &#r, &#name::UNIT_ROWS, &#name::OTHER_ROWS, &#name::OTHER_COLS,
-                )
+                self.__f.solve::<#m>(&#r, &#name::UNIT_ROWS, &#name::OTHER_ROWS, &#name::OTHER_COLS)
             }
         } else {
             quote! {
