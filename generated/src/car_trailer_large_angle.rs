@@ -696,14 +696,13 @@ impl CarTrailerLargeAngle {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &CarTrailerLargeAngleParams,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 5> {
-        let __r = -Self::residual(x, u, p);
-        ::ctc_runtime::solve_mass::<5, 3, 1>(
+        let __r = Self::residual(x, u, p);
+        ::ctc_runtime::MassFactor::<5, 3>::new(
             &Self::mass_matrix_at(x, u, p),
-            &__r,
-            &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
         )
+        .solve_negated::<1>(&__r, &Self::UNIT_ROWS, &Self::OTHER_ROWS, &Self::OTHER_COLS)
     }
     /// `∂F/∂x` for `F = A ẋ + R` with `ẋ` held at `f(x, u)`; `∂R/∂x` when `A` is constant.
     pub fn residual_jacobian(
@@ -907,9 +906,13 @@ impl CarTrailerLargeAngle {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &CarTrailerLargeAngleParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 5, 5> {
-        let __dr = -Self::residual_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<5, 3, 5>(
+        let __dr = Self::residual_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<5, 3>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<5>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -922,9 +925,13 @@ impl CarTrailerLargeAngle {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &CarTrailerLargeAngleParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 5, 0> {
-        let __dr = -Self::residual_input_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<5, 3, 0>(
+        let __dr = Self::residual_input_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<5, 3>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<0>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -1257,9 +1264,13 @@ impl CarTrailerLargeAnglePrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 5>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 5> {
-        let __r = -self.residual(x, u);
-        ::ctc_runtime::solve_mass::<5, 3, 1>(
+        let __r = self.residual(x, u);
+        ::ctc_runtime::MassFactor::<5, 3>::new(
             &CarTrailerLargeAngle::mass_matrix_at(x, u, &self.p),
+            &CarTrailerLargeAngle::OTHER_ROWS,
+            &CarTrailerLargeAngle::OTHER_COLS,
+        )
+        .solve_negated::<1>(
             &__r,
             &CarTrailerLargeAngle::UNIT_ROWS,
             &CarTrailerLargeAngle::OTHER_ROWS,
@@ -1470,9 +1481,13 @@ impl CarTrailerLargeAnglePrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 5>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 5, 5> {
-        let __dr = -self.residual_jacobian(x, u);
-        ::ctc_runtime::solve_mass::<5, 3, 5>(
+        let __dr = self.residual_jacobian(x, u);
+        ::ctc_runtime::MassFactor::<5, 3>::new(
             &CarTrailerLargeAngle::mass_matrix_at(x, u, &self.p),
+            &CarTrailerLargeAngle::OTHER_ROWS,
+            &CarTrailerLargeAngle::OTHER_COLS,
+        )
+        .solve_negated::<5>(
             &__dr,
             &CarTrailerLargeAngle::UNIT_ROWS,
             &CarTrailerLargeAngle::OTHER_ROWS,
@@ -1485,9 +1500,13 @@ impl CarTrailerLargeAnglePrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 5>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 5, 0> {
-        let __dr = -self.residual_input_jacobian(x, u);
-        ::ctc_runtime::solve_mass::<5, 3, 0>(
+        let __dr = self.residual_input_jacobian(x, u);
+        ::ctc_runtime::MassFactor::<5, 3>::new(
             &CarTrailerLargeAngle::mass_matrix_at(x, u, &self.p),
+            &CarTrailerLargeAngle::OTHER_ROWS,
+            &CarTrailerLargeAngle::OTHER_COLS,
+        )
+        .solve_negated::<0>(
             &__dr,
             &CarTrailerLargeAngle::UNIT_ROWS,
             &CarTrailerLargeAngle::OTHER_ROWS,

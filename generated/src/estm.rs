@@ -1715,14 +1715,13 @@ impl Estm {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmParams,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 8> {
-        let __r = -Self::residual(x, u, p);
-        ::ctc_runtime::solve_mass::<8, 5, 1>(
+        let __r = Self::residual(x, u, p);
+        ::ctc_runtime::MassFactor::<8, 5>::new(
             &Self::mass_matrix_at(x, u, p),
-            &__r,
-            &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
         )
+        .solve_negated::<1>(&__r, &Self::UNIT_ROWS, &Self::OTHER_ROWS, &Self::OTHER_COLS)
     }
     /// `∂F/∂x` for `F = A ẋ + R` with `ẋ` held at `f(x, u)`; `∂R/∂x` when `A` is constant.
     pub fn residual_jacobian(
@@ -2185,9 +2184,13 @@ impl Estm {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8> {
-        let __dr = -Self::residual_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<8, 5, 8>(
+        let __dr = Self::residual_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<8, 5>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<8>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -2200,9 +2203,13 @@ impl Estm {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 1> {
-        let __dr = -Self::residual_input_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<8, 5, 1>(
+        let __dr = Self::residual_input_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<8, 5>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<1>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -3007,9 +3014,9 @@ impl EstmPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 8> {
-        let __r = -self.residual(x, u);
+        let __r = self.residual(x, u);
         self.__f
-            .solve::<1>(&__r, &Estm::UNIT_ROWS, &Estm::OTHER_ROWS, &Estm::OTHER_COLS)
+            .solve_negated::<1>(&__r, &Estm::UNIT_ROWS, &Estm::OTHER_ROWS, &Estm::OTHER_COLS)
     }
     /// `∂F/∂x` for `F = A ẋ + R` (bitwise the unprepared `residual_jacobian`).
     pub fn residual_jacobian(
@@ -3416,8 +3423,8 @@ impl EstmPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8> {
-        let __dr = -self.residual_jacobian(x, u);
-        self.__f.solve::<8>(
+        let __dr = self.residual_jacobian(x, u);
+        self.__f.solve_negated::<8>(
             &__dr,
             &Estm::UNIT_ROWS,
             &Estm::OTHER_ROWS,
@@ -3430,8 +3437,8 @@ impl EstmPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 1> {
-        let __dr = -self.residual_input_jacobian(x, u);
-        self.__f.solve::<1>(
+        let __dr = self.residual_input_jacobian(x, u);
+        self.__f.solve_negated::<1>(
             &__dr,
             &Estm::UNIT_ROWS,
             &Estm::OTHER_ROWS,

@@ -1782,14 +1782,13 @@ impl EstmLagrange {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmLagrangeParams,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 9> {
-        let __r = -Self::residual(x, u, p);
-        ::ctc_runtime::solve_mass::<9, 5, 1>(
+        let __r = Self::residual(x, u, p);
+        ::ctc_runtime::MassFactor::<9, 5>::new(
             &Self::mass_matrix_at(x, u, p),
-            &__r,
-            &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
         )
+        .solve_negated::<1>(&__r, &Self::UNIT_ROWS, &Self::OTHER_ROWS, &Self::OTHER_COLS)
     }
     /// `∂F/∂x` for `F = A ẋ + R` with `ẋ` held at `f(x, u)`; `∂R/∂x` when `A` is constant.
     pub fn residual_jacobian(
@@ -2304,9 +2303,13 @@ impl EstmLagrange {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmLagrangeParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 9, 9> {
-        let __dr = -Self::residual_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<9, 5, 9>(
+        let __dr = Self::residual_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<9, 5>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<9>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -2319,9 +2322,13 @@ impl EstmLagrange {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmLagrangeParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 9, 1> {
-        let __dr = -Self::residual_input_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<9, 5, 1>(
+        let __dr = Self::residual_input_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<9, 5>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<1>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -3090,9 +3097,13 @@ impl EstmLagrangePrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 9>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 9> {
-        let __r = -self.residual(x, u);
-        ::ctc_runtime::solve_mass::<9, 5, 1>(
+        let __r = self.residual(x, u);
+        ::ctc_runtime::MassFactor::<9, 5>::new(
             &EstmLagrange::mass_matrix_at(x, u, &self.p),
+            &EstmLagrange::OTHER_ROWS,
+            &EstmLagrange::OTHER_COLS,
+        )
+        .solve_negated::<1>(
             &__r,
             &EstmLagrange::UNIT_ROWS,
             &EstmLagrange::OTHER_ROWS,
@@ -3562,9 +3573,13 @@ impl EstmLagrangePrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 9>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 9, 9> {
-        let __dr = -self.residual_jacobian(x, u);
-        ::ctc_runtime::solve_mass::<9, 5, 9>(
+        let __dr = self.residual_jacobian(x, u);
+        ::ctc_runtime::MassFactor::<9, 5>::new(
             &EstmLagrange::mass_matrix_at(x, u, &self.p),
+            &EstmLagrange::OTHER_ROWS,
+            &EstmLagrange::OTHER_COLS,
+        )
+        .solve_negated::<9>(
             &__dr,
             &EstmLagrange::UNIT_ROWS,
             &EstmLagrange::OTHER_ROWS,
@@ -3577,9 +3592,13 @@ impl EstmLagrangePrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 9>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 9, 1> {
-        let __dr = -self.residual_input_jacobian(x, u);
-        ::ctc_runtime::solve_mass::<9, 5, 1>(
+        let __dr = self.residual_input_jacobian(x, u);
+        ::ctc_runtime::MassFactor::<9, 5>::new(
             &EstmLagrange::mass_matrix_at(x, u, &self.p),
+            &EstmLagrange::OTHER_ROWS,
+            &EstmLagrange::OTHER_COLS,
+        )
+        .solve_negated::<1>(
             &__dr,
             &EstmLagrange::UNIT_ROWS,
             &EstmLagrange::OTHER_ROWS,

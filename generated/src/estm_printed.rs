@@ -1714,14 +1714,13 @@ impl EstmPrinted {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmPrintedParams,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 8> {
-        let __r = -Self::residual(x, u, p);
-        ::ctc_runtime::solve_mass::<8, 5, 1>(
+        let __r = Self::residual(x, u, p);
+        ::ctc_runtime::MassFactor::<8, 5>::new(
             &Self::mass_matrix_at(x, u, p),
-            &__r,
-            &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
         )
+        .solve_negated::<1>(&__r, &Self::UNIT_ROWS, &Self::OTHER_ROWS, &Self::OTHER_COLS)
     }
     /// `∂F/∂x` for `F = A ẋ + R` with `ẋ` held at `f(x, u)`; `∂R/∂x` when `A` is constant.
     pub fn residual_jacobian(
@@ -2184,9 +2183,13 @@ impl EstmPrinted {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmPrintedParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8> {
-        let __dr = -Self::residual_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<8, 5, 8>(
+        let __dr = Self::residual_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<8, 5>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<8>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -2199,9 +2202,13 @@ impl EstmPrinted {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmPrintedParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 1> {
-        let __dr = -Self::residual_input_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<8, 5, 1>(
+        let __dr = Self::residual_input_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<8, 5>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<1>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -3017,8 +3024,8 @@ impl EstmPrintedPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 8> {
-        let __r = -self.residual(x, u);
-        self.__f.solve::<1>(
+        let __r = self.residual(x, u);
+        self.__f.solve_negated::<1>(
             &__r,
             &EstmPrinted::UNIT_ROWS,
             &EstmPrinted::OTHER_ROWS,
@@ -3430,8 +3437,8 @@ impl EstmPrintedPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8> {
-        let __dr = -self.residual_jacobian(x, u);
-        self.__f.solve::<8>(
+        let __dr = self.residual_jacobian(x, u);
+        self.__f.solve_negated::<8>(
             &__dr,
             &EstmPrinted::UNIT_ROWS,
             &EstmPrinted::OTHER_ROWS,
@@ -3444,8 +3451,8 @@ impl EstmPrintedPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 1> {
-        let __dr = -self.residual_input_jacobian(x, u);
-        self.__f.solve::<1>(
+        let __dr = self.residual_input_jacobian(x, u);
+        self.__f.solve_negated::<1>(
             &__dr,
             &EstmPrinted::UNIT_ROWS,
             &EstmPrinted::OTHER_ROWS,

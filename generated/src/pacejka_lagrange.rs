@@ -507,14 +507,13 @@ impl PacejkaLagrange {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &PacejkaLagrangeParams,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 5> {
-        let __r = -Self::residual(x, u, p);
-        ::ctc_runtime::solve_mass::<5, 3, 1>(
+        let __r = Self::residual(x, u, p);
+        ::ctc_runtime::MassFactor::<5, 3>::new(
             &Self::mass_matrix_at(x, u, p),
-            &__r,
-            &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
         )
+        .solve_negated::<1>(&__r, &Self::UNIT_ROWS, &Self::OTHER_ROWS, &Self::OTHER_COLS)
     }
     /// `∂F/∂x` for `F = A ẋ + R` with `ẋ` held at `f(x, u)`; `∂R/∂x` when `A` is constant.
     pub fn residual_jacobian(
@@ -573,9 +572,13 @@ impl PacejkaLagrange {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &PacejkaLagrangeParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 5, 5> {
-        let __dr = -Self::residual_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<5, 3, 5>(
+        let __dr = Self::residual_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<5, 3>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<5>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -588,9 +591,13 @@ impl PacejkaLagrange {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &PacejkaLagrangeParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 5, 0> {
-        let __dr = -Self::residual_input_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<5, 3, 0>(
+        let __dr = Self::residual_input_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<5, 3>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<0>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -903,8 +910,8 @@ impl PacejkaLagrangePrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 5>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 5> {
-        let __r = -self.residual(x, u);
-        self.__f.solve::<1>(
+        let __r = self.residual(x, u);
+        self.__f.solve_negated::<1>(
             &__r,
             &PacejkaLagrange::UNIT_ROWS,
             &PacejkaLagrange::OTHER_ROWS,
@@ -955,8 +962,8 @@ impl PacejkaLagrangePrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 5>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 5, 5> {
-        let __dr = -self.residual_jacobian(x, u);
-        self.__f.solve::<5>(
+        let __dr = self.residual_jacobian(x, u);
+        self.__f.solve_negated::<5>(
             &__dr,
             &PacejkaLagrange::UNIT_ROWS,
             &PacejkaLagrange::OTHER_ROWS,
@@ -969,8 +976,8 @@ impl PacejkaLagrangePrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 5>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 5, 0> {
-        let __dr = -self.residual_input_jacobian(x, u);
-        self.__f.solve::<0>(
+        let __dr = self.residual_input_jacobian(x, u);
+        self.__f.solve_negated::<0>(
             &__dr,
             &PacejkaLagrange::UNIT_ROWS,
             &PacejkaLagrange::OTHER_ROWS,

@@ -516,14 +516,13 @@ impl PacejkaStm {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &PacejkaStmParams,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
-        let __r = -Self::residual(x, u, p);
-        ::ctc_runtime::solve_mass::<4, 3, 1>(
+        let __r = Self::residual(x, u, p);
+        ::ctc_runtime::MassFactor::<4, 3>::new(
             &Self::mass_matrix_at(x, u, p),
-            &__r,
-            &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
         )
+        .solve_negated::<1>(&__r, &Self::UNIT_ROWS, &Self::OTHER_ROWS, &Self::OTHER_COLS)
     }
     /// `∂F/∂x` for `F = A ẋ + R` with `ẋ` held at `f(x, u)`; `∂R/∂x` when `A` is constant.
     pub fn residual_jacobian(
@@ -582,9 +581,13 @@ impl PacejkaStm {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &PacejkaStmParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
-        let __dr = -Self::residual_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<4, 3, 4>(
+        let __dr = Self::residual_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<4, 3>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<4>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -597,9 +600,13 @@ impl PacejkaStm {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &PacejkaStmParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 0> {
-        let __dr = -Self::residual_input_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<4, 3, 0>(
+        let __dr = Self::residual_input_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<4, 3>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<0>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -954,8 +961,8 @@ impl PacejkaStmPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
-        let __r = -self.residual(x, u);
-        self.__f.solve::<1>(
+        let __r = self.residual(x, u);
+        self.__f.solve_negated::<1>(
             &__r,
             &PacejkaStm::UNIT_ROWS,
             &PacejkaStm::OTHER_ROWS,
@@ -1002,8 +1009,8 @@ impl PacejkaStmPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
-        let __dr = -self.residual_jacobian(x, u);
-        self.__f.solve::<4>(
+        let __dr = self.residual_jacobian(x, u);
+        self.__f.solve_negated::<4>(
             &__dr,
             &PacejkaStm::UNIT_ROWS,
             &PacejkaStm::OTHER_ROWS,
@@ -1016,8 +1023,8 @@ impl PacejkaStmPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 0> {
-        let __dr = -self.residual_input_jacobian(x, u);
-        self.__f.solve::<0>(
+        let __dr = self.residual_input_jacobian(x, u);
+        self.__f.solve_negated::<0>(
             &__dr,
             &PacejkaStm::UNIT_ROWS,
             &PacejkaStm::OTHER_ROWS,

@@ -671,14 +671,13 @@ impl RoadTrain {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &RoadTrainParams,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 6> {
-        let __r = -Self::residual(x, u, p);
-        ::ctc_runtime::solve_mass::<6, 4, 1>(
+        let __r = Self::residual(x, u, p);
+        ::ctc_runtime::MassFactor::<6, 4>::new(
             &Self::mass_matrix_at(x, u, p),
-            &__r,
-            &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
         )
+        .solve_negated::<1>(&__r, &Self::UNIT_ROWS, &Self::OTHER_ROWS, &Self::OTHER_COLS)
     }
     /// `∂F/∂x` for `F = A ẋ + R` with `ẋ` held at `f(x, u)`; `∂R/∂x` when `A` is constant.
     pub fn residual_jacobian(
@@ -764,9 +763,13 @@ impl RoadTrain {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &RoadTrainParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 6, 6> {
-        let __dr = -Self::residual_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<6, 4, 6>(
+        let __dr = Self::residual_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<6, 4>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<6>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -779,9 +782,13 @@ impl RoadTrain {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &RoadTrainParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 6, 0> {
-        let __dr = -Self::residual_input_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<6, 4, 0>(
+        let __dr = Self::residual_input_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<6, 4>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<0>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -1346,8 +1353,8 @@ impl RoadTrainPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 6>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 6> {
-        let __r = -self.residual(x, u);
-        self.__f.solve::<1>(
+        let __r = self.residual(x, u);
+        self.__f.solve_negated::<1>(
             &__r,
             &RoadTrain::UNIT_ROWS,
             &RoadTrain::OTHER_ROWS,
@@ -1403,8 +1410,8 @@ impl RoadTrainPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 6>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 6, 6> {
-        let __dr = -self.residual_jacobian(x, u);
-        self.__f.solve::<6>(
+        let __dr = self.residual_jacobian(x, u);
+        self.__f.solve_negated::<6>(
             &__dr,
             &RoadTrain::UNIT_ROWS,
             &RoadTrain::OTHER_ROWS,
@@ -1417,8 +1424,8 @@ impl RoadTrainPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 6>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 6, 0> {
-        let __dr = -self.residual_input_jacobian(x, u);
-        self.__f.solve::<0>(
+        let __dr = self.residual_input_jacobian(x, u);
+        self.__f.solve_negated::<0>(
             &__dr,
             &RoadTrain::UNIT_ROWS,
             &RoadTrain::OTHER_ROWS,

@@ -390,14 +390,13 @@ impl TrailerEx14 {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &TrailerEx14Params,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
-        let __r = -Self::residual(x, u, p);
-        ::ctc_runtime::solve_mass::<4, 2, 1>(
+        let __r = Self::residual(x, u, p);
+        ::ctc_runtime::MassFactor::<4, 2>::new(
             &Self::mass_matrix_at(x, u, p),
-            &__r,
-            &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
         )
+        .solve_negated::<1>(&__r, &Self::UNIT_ROWS, &Self::OTHER_ROWS, &Self::OTHER_COLS)
     }
     /// `∂F/∂x` for `F = A ẋ + R` with `ẋ` held at `f(x, u)`; `∂R/∂x` when `A` is constant.
     pub fn residual_jacobian(
@@ -443,9 +442,13 @@ impl TrailerEx14 {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &TrailerEx14Params,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
-        let __dr = -Self::residual_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<4, 2, 4>(
+        let __dr = Self::residual_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<4, 2>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<4>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -458,9 +461,13 @@ impl TrailerEx14 {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &TrailerEx14Params,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 0> {
-        let __dr = -Self::residual_input_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<4, 2, 0>(
+        let __dr = Self::residual_input_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<4, 2>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<0>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -683,8 +690,8 @@ impl TrailerEx14Prepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
-        let __r = -self.residual(x, u);
-        self.__f.solve::<1>(
+        let __r = self.residual(x, u);
+        self.__f.solve_negated::<1>(
             &__r,
             &TrailerEx14::UNIT_ROWS,
             &TrailerEx14::OTHER_ROWS,
@@ -727,8 +734,8 @@ impl TrailerEx14Prepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
-        let __dr = -self.residual_jacobian(x, u);
-        self.__f.solve::<4>(
+        let __dr = self.residual_jacobian(x, u);
+        self.__f.solve_negated::<4>(
             &__dr,
             &TrailerEx14::UNIT_ROWS,
             &TrailerEx14::OTHER_ROWS,
@@ -741,8 +748,8 @@ impl TrailerEx14Prepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 0> {
-        let __dr = -self.residual_input_jacobian(x, u);
-        self.__f.solve::<0>(
+        let __dr = self.residual_input_jacobian(x, u);
+        self.__f.solve_negated::<0>(
             &__dr,
             &TrailerEx14::UNIT_ROWS,
             &TrailerEx14::OTHER_ROWS,

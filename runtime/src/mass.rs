@@ -89,7 +89,34 @@ where
         other_rows: &[usize; ND],
         other_cols: &[usize; ND],
     ) -> SMatrix<f64, N, M> {
+        self.solve_signed::<M, false>(r, unit, other_rows, other_cols)
+    }
+
+    /// [`MassFactor::solve`] of `−R`, bitwise (the negation is applied as `R` is read, which is
+    /// exact): `X = −A⁻¹ R`, the form of `ẋ = −A⁻¹ R(x)` and `∂f/∂x = −A⁻¹ ∂R/∂x`, without a
+    /// pass negating `R` first.
+    #[inline]
+    pub fn solve_negated<const M: usize>(
+        &self,
+        r: &SMatrix<f64, N, M>,
+        unit: &[(usize, usize)],
+        other_rows: &[usize; ND],
+        other_cols: &[usize; ND],
+    ) -> SMatrix<f64, N, M> {
+        self.solve_signed::<M, true>(r, unit, other_rows, other_cols)
+    }
+
+    /// The solve of `R` (`NEG = false`) or of `−R` (`NEG = true`).
+    #[inline]
+    fn solve_signed<const M: usize, const NEG: bool>(
+        &self,
+        r: &SMatrix<f64, N, M>,
+        unit: &[(usize, usize)],
+        other_rows: &[usize; ND],
+        other_cols: &[usize; ND],
+    ) -> SMatrix<f64, N, M> {
         debug_assert_eq!(unit.len() + ND, N);
+        let rv = |i: usize, k: usize| if NEG { -r[(i, k)] } else { r[(i, k)] };
         if self.singular {
             return SMatrix::repeat(f64::NAN);
         }
@@ -98,9 +125,9 @@ where
         for (bi, &pi) in b.iter_mut().zip(&self.perm) {
             let row = other_rows[pi];
             for (k, bik) in bi.iter_mut().enumerate() {
-                *bik = unit.iter().fold(r[(row, k)], |acc, &(t, c)| {
-                    acc - self.a[(row, c)] * r[(t, k)]
-                });
+                *bik = unit
+                    .iter()
+                    .fold(rv(row, k), |acc, &(t, c)| acc - self.a[(row, c)] * rv(t, k));
             }
         }
         // L y = b (unit diagonal): b_j ← b_j − b_i L_ji.
@@ -130,7 +157,7 @@ where
         let mut x = SMatrix::<f64, N, M>::zeros();
         for &(t, c) in unit {
             for k in 0..M {
-                x[(c, k)] = r[(t, k)];
+                x[(c, k)] = rv(t, k);
             }
         }
         for (bj, &col) in b.iter().zip(other_cols) {
@@ -182,6 +209,36 @@ mod tests {
             let theirs = a.lu().solve(&r).expect("a random matrix is regular");
             for (x, y) in ours.iter().zip(theirs.iter()) {
                 assert_eq!(x.to_bits(), y.to_bits(), "{ours} vs {theirs}");
+            }
+        }
+    }
+
+    /// `solve_negated(R)` is `solve(−R)` bit for bit, with kinematic rows (signed zeros
+    /// included: the ESTM's Jacobian has −0 entries).
+    #[test]
+    fn solve_negated_is_the_solve_of_the_negation_bitwise() {
+        let mut state = 0x5851_f42d_4c95_7f2d_u64;
+        let (unit, rows, cols) = ([(0, 2), (3, 0)], [1, 2, 4], [1, 3, 4]);
+        for _ in 0..200 {
+            let mut a = SMatrix::<f64, 5, 5>::from_fn(|_, _| uniform(&mut state));
+            a.set_row(
+                0,
+                &SMatrix::<f64, 1, 5>::from_row_slice(&[0.0, 0.0, 1.0, 0.0, 0.0]),
+            );
+            a.set_row(
+                3,
+                &SMatrix::<f64, 1, 5>::from_row_slice(&[1.0, 0.0, 0.0, 0.0, 0.0]),
+            );
+            let mut r = SMatrix::<f64, 5, 4>::from_fn(|_, _| uniform(&mut state));
+            r[(0, 1)] = 0.0;
+            r[(3, 2)] = -0.0;
+            let f = MassFactor::<5, 3>::new(&a, &rows, &cols);
+            let (neg, of_neg) = (
+                f.solve_negated(&r, &unit, &rows, &cols),
+                f.solve(&-r, &unit, &rows, &cols),
+            );
+            for (x, y) in neg.iter().zip(of_neg.iter()) {
+                assert_eq!(x.to_bits(), y.to_bits(), "{neg} vs {of_neg}");
             }
         }
     }

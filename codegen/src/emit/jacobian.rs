@@ -38,7 +38,7 @@ pub(super) fn items(cx: &Ctx<'_>) -> TokenStream {
             pub fn jacobian(
                 #xup
             ) -> ::ctc_runtime::nalgebra::SMatrix<f64, #n, #n> {
-                let __dr = -Self::residual_jacobian(x, u, p);
+                let __dr = Self::residual_jacobian(x, u, p);
                 #solve_jac
             }
 
@@ -46,7 +46,7 @@ pub(super) fn items(cx: &Ctx<'_>) -> TokenStream {
             pub fn input_jacobian(
                 #xup
             ) -> ::ctc_runtime::nalgebra::SMatrix<f64, #n, #nu> {
-                let __dr = -Self::residual_input_jacobian(x, u, p);
+                let __dr = Self::residual_input_jacobian(x, u, p);
                 #solve_ju
             }
 

@@ -562,16 +562,28 @@ impl<'a> Ctx<'a> {
         }
     }
 
-    /// `A X = R` for the `R` bound to `r`, with `m` columns (rhs and the Jacobians), by the
+    /// `X = −A⁻¹ R` for the `R` bound to `r`, with `m` columns (rhs and the Jacobians), by the
     /// mass matrix's block structure.
     fn solve(&self, r: &str, m: &dyn quote::ToTokens) -> TokenStream {
+        self.solve_with(r, m, &quote!(Self::mass_matrix_at(x, u, p)), &quote!(Self))
+    }
+
+    /// `X = −A⁻¹ R` for the `R` bound to `r`, with `m` columns, the mass matrix `a` factorised
+    /// here ([`ctc_runtime::MassFactor`], its constants read from `model`); the negation is the
+    /// solve's, applied as `R` is read (bitwise the solve of `−R`).
+    fn solve_with(
+        &self,
+        r: &str,
+        m: &dyn quote::ToTokens,
+        a: &TokenStream,
+        model: &TokenStream,
+    ) -> TokenStream {
         let r = Ident::new(r, Span::call_site());
         let n = &self.n;
         let nd = Literal::usize_unsuffixed(self.sys.mass.other_rows.len());
         quote! {
-            ::ctc_runtime::solve_mass::<#n, #nd, #m>(
-                &Self::mass_matrix_at(x, u, p), &#r, &Self::UNIT_ROWS, &Self::OTHER_ROWS, &Self::OTHER_COLS,
-            )
+            ::ctc_runtime::MassFactor::<#n, #nd>::new(&#a, &#model::OTHER_ROWS, &#model::OTHER_COLS)
+                .solve_negated::<#m>(&#r, &#model::UNIT_ROWS, &#model::OTHER_ROWS, &#model::OTHER_COLS)
         }
     }
 }

@@ -57,18 +57,20 @@ pub(super) fn items(cx: &Ctx<'_>) -> TokenStream {
     } else {
         (quote!(), quote!(), quote!())
     };
+    // `−A⁻¹ R`: the factor negates `R` as it reads it (bitwise the solve of `−R`).
     let solve = |r: &str, m: &dyn quote::ToTokens| {
-        let r = Ident::new(r, proc_macro2::Span::call_site());
         if constant_mass {
+            let r = Ident::new(r, proc_macro2::Span::call_site());
             quote! {
-                self.__f.solve::<#m>(&#r, &#name::UNIT_ROWS, &#name::OTHER_ROWS, &#name::OTHER_COLS)
+                self.__f.solve_negated::<#m>(&#r, &#name::UNIT_ROWS, &#name::OTHER_ROWS, &#name::OTHER_COLS)
             }
         } else {
-            quote! {
-                ::ctc_runtime::solve_mass::<#n, #nd, #m>(
-                    &#name::mass_matrix_at(x, u, &self.p), &#r, &#name::UNIT_ROWS, &#name::OTHER_ROWS, &#name::OTHER_COLS,
-                )
-            }
+            cx.solve_with(
+                r,
+                m,
+                &quote!(#name::mass_matrix_at(x, u, &self.p)),
+                &quote!(#name),
+            )
         }
     };
     let one = Literal::usize_unsuffixed(1);
@@ -132,7 +134,7 @@ pub(super) fn items(cx: &Ctx<'_>) -> TokenStream {
 
             /// The right-hand side `ẋ = f(x, u; p) = −A⁻¹ R(x, u; p)`; NaN if `A` is singular.
             pub fn rhs(&self, #xu) -> ::ctc_runtime::nalgebra::SVector<f64, #n> {
-                let __r = -self.residual(x, u);
+                let __r = self.residual(x, u);
                 #solve_rhs
             }
 
@@ -152,13 +154,13 @@ pub(super) fn items(cx: &Ctx<'_>) -> TokenStream {
 
             /// The Jacobian `∂f/∂x = −A⁻¹ ∂F/∂x`; NaN if `A` is singular.
             pub fn jacobian(&self, #xu) -> ::ctc_runtime::nalgebra::SMatrix<f64, #n, #n> {
-                let __dr = -self.residual_jacobian(x, u);
+                let __dr = self.residual_jacobian(x, u);
                 #solve_jac
             }
 
             /// The input Jacobian `∂f/∂u = −A⁻¹ ∂F/∂u`; NaN if `A` is singular.
             pub fn input_jacobian(&self, #xu) -> ::ctc_runtime::nalgebra::SMatrix<f64, #n, #nu> {
-                let __dr = -self.residual_input_jacobian(x, u);
+                let __dr = self.residual_input_jacobian(x, u);
                 #solve_ju
             }
 

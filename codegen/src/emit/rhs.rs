@@ -17,7 +17,7 @@ pub(super) fn items(cx: &Ctx<'_>) -> TokenStream {
             pub fn rhs(
                 #xup
             ) -> ::ctc_runtime::nalgebra::SVector<f64, #n> {
-                let __r = -Self::residual(x, u, p);
+                let __r = Self::residual(x, u, p);
                 #solve_rhs
             }
 
