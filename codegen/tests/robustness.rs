@@ -584,3 +584,24 @@ fn doubling_fn_chain_is_inlined_once_per_argument() {
     let src = format!("model T {{ {fns} states {{ x }} der(x) == -f30(x); }}");
     rejected_with(&src, "overflow");
 }
+
+/// Guards the copies of a binding in several branches of one switch (`scopes` in
+/// codegen/src/emit/walk.rs): the derivative of nested `if`s uses each level's inner derivative
+/// in its `> 0` branch and in its zero branch (the mean of the one-sided derivatives), and
+/// writing it in both at every level wrote 2^depth copies (the expansion of 256 levels in
+/// `nesting_beyond_the_limit_is_one_diagnostic` did not finish). The emitted code must grow
+/// about linearly with the depth.
+#[test]
+fn nested_switch_bindings_are_not_copied_exponentially() {
+    let size = |k: usize| {
+        let mut e = String::from("x");
+        for _ in 0..k {
+            e = format!("if x > 0 {{ 2 * atan({e}) }} else {{ x }}");
+        }
+        let src = oscillator(&format!("der(v) == {e}"));
+        on_rustc_stack(move || expand_and_format(tokens(&src))).len()
+    };
+    let (a, b) = (size(8), size(16));
+    // Linear growth doubles the depth-dependent part; 2^depth copies would multiply it by 256.
+    assert!(b < 3 * a, "depth 8: {a} bytes, depth 16: {b} bytes");
+}

@@ -172,7 +172,8 @@ type Branch = (ExprId, u8);
 /// of one switch exclude each other, so such a node is still evaluated at most once per
 /// evaluation, and only when a branch that needs it is taken (the ESTM's `∂R/∂x` uses a
 /// damper side in its switch's `> 0` branch and in its zero branch, the mean of the one-sided
-/// derivatives). Nodes with `given` values have no uses of their own children.
+/// derivatives). A node that would be written in more than [`MAX_COPIES`] branches is written
+/// once, in the common prefix. Nodes with `given` values have no uses of their own children.
 fn scopes(
     g: &Graph,
     roots: &[ExprId],
@@ -201,7 +202,15 @@ fn scopes(
         }
         let id = ExprId::from_index(i);
         let here = if plan.is_bound(id) {
-            placement(&uses[i])
+            let mut here = placement(&uses[i]);
+            // Copies within copies multiply (a chain of switches each using its child in two
+            // branches, as the derivative of nested `if`s does at their zero branches, would
+            // be written 2^depth times): past a few, the node is written once, in the common
+            // prefix.
+            if here.len() > MAX_COPIES {
+                here = vec![common_prefix(&uses[i])];
+            }
+            here
         } else {
             // Written inline, inside each use.
             std::mem::take(&mut uses[i])
@@ -242,15 +251,23 @@ fn scopes(
     placed
 }
 
-/// Where a bound node with uses in the scopes `uses` is written (see [`scopes`]).
-fn placement(uses: &[Vec<Branch>]) -> Vec<Vec<Branch>> {
-    let prefix: Vec<Branch> = uses[1..].iter().fold(uses[0].clone(), |p, t| {
+/// The most copies of one binding [`scopes`] writes in the branches of switches.
+const MAX_COPIES: usize = 8;
+
+/// The longest common prefix of the scopes `uses` (not empty).
+fn common_prefix(uses: &[Vec<Branch>]) -> Vec<Branch> {
+    uses[1..].iter().fold(uses[0].clone(), |p, t| {
         p.iter()
             .zip(t)
             .take_while(|(a, b)| a == b)
             .map(|(a, _)| *a)
             .collect()
-    });
+    })
+}
+
+/// Where a bound node with uses in the scopes `uses` is written (see [`scopes`]).
+fn placement(uses: &[Vec<Branch>]) -> Vec<Vec<Branch>> {
+    let prefix = common_prefix(uses);
     let k = prefix.len();
     // Below the prefix: the branch of the next switch each use lies in (`None`: a use at the
     // prefix itself, e.g. in the switch's condition or outside any branch).
