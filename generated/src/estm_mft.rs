@@ -2015,14 +2015,13 @@ impl EstmMft {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmMftParams,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 8> {
-        let __r = -Self::residual(x, u, p);
-        ::ctc_runtime::solve_mass::<8, 5, 1>(
+        let __r = Self::residual(x, u, p);
+        ::ctc_runtime::MassFactor::<8, 5>::new(
             &Self::mass_matrix_at(x, u, p),
-            &__r,
-            &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
         )
+        .solve_negated::<1>(&__r, &Self::UNIT_ROWS, &Self::OTHER_ROWS, &Self::OTHER_COLS)
     }
     /// `∂F/∂x` for `F = A ẋ + R` with `ẋ` held at `f(x, u)`; `∂R/∂x` when `A` is constant.
     pub fn residual_jacobian(
@@ -2117,365 +2116,494 @@ impl EstmMft {
         let __t17 = _w1.powi(2);
         let __t18 = _w1 * _dphi1;
         let __t19 = _w1 * _d1r_B * _dphi1;
-        let __t20 = __t19.atan();
-        let __t21 = __t19 - __t20;
-        let __t22 = __t19 - _d1r_R * __t21 + _d1r_K * __t20;
-        let __t23 = ::ctc_runtime::sign(__t21);
-        let __t24 = _w1 * _d1c_B * _dphi1;
-        let __t25 = __t24.atan();
-        let __t26 = __t24 - __t25;
-        let __t27 = __t24 - _d1c_R * __t26 + _d1c_K * __t25;
-        let __t28 = ::ctc_runtime::sign(__t26);
-        let __t29 = -_w1 * _dphi1;
-        let __t30 = -_w1 * _d1r_B * _dphi1;
-        let __t31 = __t30.atan();
-        let __t32 = __t30 - __t31;
-        let __t33 = __t30 + _d1r_R * (__t19 + __t31) + _d1r_K * __t31;
-        let __t34 = ::ctc_runtime::sign(__t32);
-        let __t35 = -_w1 * _d1c_B * _dphi1;
-        let __t36 = __t35.atan();
-        let __t37 = __t35 - __t36;
-        let __t38 = __t35 + _d1c_R * (__t24 + __t36) + _d1c_K * __t36;
-        let __t39 = ::ctc_runtime::sign(__t37);
-        let __t40 = _dtheta_h - _r1;
-        let __t41 = __t0 * (_vy1 - _lh1 * _r1 + _lh2 * __t40);
-        let __t42 = 1.0 / _m2;
-        let __t43 = 1.0 / _lh2;
-        let __t44 = _lh2 - 0.5 * _lf2 + 0.5 * _lr2;
-        let __t45 = _theta_h + __t41 - _lf2 * __t0 * __t40 - _ef2 * _phi2;
-        let __t46 = -0.2038735983690112 * __t42 * __t43 * _Cf2 * __t8 * __t10 * __t44 * __t45;
-        let __t47 = __t46
+        let __t20 = _w1 * _d1c_B * _dphi1;
+        let __t21 = -_w1 * _dphi1;
+        let __t22 = _dtheta_h - _r1;
+        let __t23 = __t0 * (_vy1 - _lh1 * _r1 + _lh2 * __t22);
+        let __t24 = 1.0 / _m2;
+        let __t25 = 1.0 / _lh2;
+        let __t26 = _lh2 - 0.5 * _lf2 + 0.5 * _lr2;
+        let __t27 = _theta_h + __t23 - _lf2 * __t0 * __t22 - _ef2 * _phi2;
+        let __t28 = -0.2038735983690112 * __t24 * __t25 * _Cf2 * __t8 * __t10 * __t26 * __t27;
+        let __t29 = __t28
             + _tyre_E
-                * (__t46.atan()
-                    + 0.2038735983690112 * __t42 * __t43 * _Cf2 * __t8 * __t10 * __t44 * __t45);
-        let __t48 = _theta_h + __t41 + _lr2 * __t0 * __t40 - _er2 * _phi2;
-        let __t49 = -0.2038735983690112 * __t42 * __t43 * _Cr2 * __t8 * __t10 * __t44 * __t48;
-        let __t50 = __t49
+                * (__t28.atan()
+                    + 0.2038735983690112 * __t24 * __t25 * _Cf2 * __t8 * __t10 * __t26 * __t27);
+        let __t30 = _theta_h + __t23 + _lr2 * __t0 * __t22 - _er2 * _phi2;
+        let __t31 = -0.2038735983690112 * __t24 * __t25 * _Cr2 * __t8 * __t10 * __t26 * __t30;
+        let __t32 = __t31
             + _tyre_E
-                * (__t49.atan()
-                    + 0.2038735983690112 * __t42 * __t43 * _Cr2 * __t8 * __t10 * __t44 * __t48);
-        let __t51 = _w2.powi(2);
-        let __t52 = _w2 * _dphi2;
-        let __t53 = _w2 * _d2r_B * _dphi2;
-        let __t54 = __t53.atan();
-        let __t55 = __t53 - __t54;
-        let __t56 = __t53 - _d2r_R * __t55 + _d2r_K * __t54;
-        let __t57 = ::ctc_runtime::sign(__t55);
-        let __t58 = _w2 * _d2c_B * _dphi2;
-        let __t59 = __t58.atan();
-        let __t60 = __t58 - __t59;
-        let __t61 = __t58 - _d2c_R * __t60 + _d2c_K * __t59;
-        let __t62 = ::ctc_runtime::sign(__t60);
-        let __t63 = -_w2 * _dphi2;
-        let __t64 = -_w2 * _d2r_B * _dphi2;
-        let __t65 = __t64.atan();
-        let __t66 = __t64 - __t65;
-        let __t67 = __t64 + _d2r_R * (__t53 + __t65) + _d2r_K * __t65;
-        let __t68 = ::ctc_runtime::sign(__t66);
-        let __t69 = -_w2 * _d2c_B * _dphi2;
-        let __t70 = __t69.atan();
-        let __t71 = __t69 - __t70;
-        let __t72 = __t69 + _d2c_R * (__t58 + __t70) + _d2c_K * __t70;
-        let __t73 = ::ctc_runtime::sign(__t71);
-        let __t74 = _m1 * _vx;
-        let __t75 = 1.0 / _mu.powi(2);
-        let __t76 = 1.0 / _tyre_C.powi(2);
-        let __t77 = _Cr1 * __t0 * __t8 * __t10 * __t4 * __t13;
-        let __t78 = 1.0
+                * (__t31.atan()
+                    + 0.2038735983690112 * __t24 * __t25 * _Cr2 * __t8 * __t10 * __t26 * __t30);
+        let __t33 = _w2.powi(2);
+        let __t34 = _w2 * _dphi2;
+        let __t35 = _w2 * _d2r_B * _dphi2;
+        let __t36 = _w2 * _d2c_B * _dphi2;
+        let __t37 = -_w2 * _dphi2;
+        let __t38 = _m1 * _vx;
+        let __t39 = 1.0 / _mu.powi(2);
+        let __t40 = 1.0 / _tyre_C.powi(2);
+        let __t41 = _Cr1 * __t0 * __t8 * __t10 * __t4 * __t13;
+        let __t42 = 1.0
             / (1.0
                 + 0.010391111027982222
-                    * __t75
-                    * __t76
+                    * __t39
+                    * __t40
                     * __t4.powi(2)
                     * _Cr1.powi(2)
                     * __t14.powi(2)
                     / __t6.powi(2));
-        let __t79 = 1.0 / (1.0 + __t16.powi(2));
-        let __t80 = __t77 - _tyre_E * (__t77 - _Cr1 * __t0 * __t8 * __t10 * __t4 * __t13 * __t78);
-        let __t81 = (_tyre_C * __t16.atan()).cos();
-        let __t82 = _Cf1 * __t0 * __t8 * __t10 * __t9;
-        let __t83 = 1.0
+        let __t43 = 1.0 / (1.0 + __t16.powi(2));
+        let __t44 = __t41 - _tyre_E * (__t41 - _Cr1 * __t0 * __t8 * __t10 * __t4 * __t13 * __t42);
+        let __t45 = (_tyre_C * __t16.atan()).cos();
+        let __t46 = _Cf1 * __t0 * __t8 * __t10 * __t9;
+        let __t47 = 1.0
             / (1.0
-                + 0.010391111027982222 * __t75 * __t76 * __t1.powi(2) * _Cf1.powi(2)
+                + 0.010391111027982222 * __t39 * __t40 * __t1.powi(2) * _Cf1.powi(2)
                     / __t7.powi(2));
-        let __t84 = 1.0 / (1.0 + __t12.powi(2));
-        let __t85 = __t82 - _tyre_E * (__t82 - _Cf1 * __t0 * __t8 * __t10 * __t9 * __t83);
-        let __t86 = (_tyre_C * __t12.atan()).cos();
-        let __t87 = _mu * _tyre_C * __t7 * __t85 * __t86 * __t84;
-        let __t88 = _mu * _tyre_C * __t5 * __t6 * __t80 * __t81 * __t79;
-        let __t89 = __t87 + __t88;
-        let __t90 = -1.0 + _d1r_H;
-        let __t91 = __t21.abs().powf(__t90);
-        let __t92 = if __t21 > 0.0 {
-            __t91
-        } else if __t21 < 0.0 {
-            -__t91
-        } else {
-            0.0
-        };
-        let __t93 = -1.0 + _d1c_H;
-        let __t94 = __t26.abs().powf(__t93);
-        let __t95 = if __t26 > 0.0 {
-            __t94
-        } else if __t26 < 0.0 {
-            -__t94
-        } else {
-            0.0
-        };
-        let __t96 = __t32.abs().powf(__t90);
-        let __t97 = if __t32 > 0.0 {
-            __t96
-        } else if __t32 < 0.0 {
-            -__t96
-        } else {
-            0.0
-        };
-        let __t98 = __t37.abs().powf(__t93);
-        let __t99 = if __t37 > 0.0 {
-            __t98
-        } else if __t37 < 0.0 {
-            -__t98
-        } else {
-            0.0
-        };
-        let __t100 = 1.0 / _m2.powi(2);
-        let __t101 = 1.0 / _lh2.powi(2);
-        let __t102 = __t42 * __t43 * _Cf2 * __t0 * __t8 * __t10 * __t44;
-        let __t103 = __t44.powi(2);
-        let __t104 = 1.0
+        let __t48 = 1.0 / (1.0 + __t12.powi(2));
+        let __t49 = __t46 - _tyre_E * (__t46 - _Cf1 * __t0 * __t8 * __t10 * __t9 * __t47);
+        let __t50 = (_tyre_C * __t12.atan()).cos();
+        let __t51 = _mu * _tyre_C * __t7 * __t49 * __t50 * __t48;
+        let __t52 = _mu * _tyre_C * __t5 * __t6 * __t44 * __t45 * __t43;
+        let __t53 = __t51 + __t52;
+        let __t54 = -1.0 + _d1r_H;
+        let __t55 = -1.0 + _d1c_H;
+        let __t56 = 1.0 / _m2.powi(2);
+        let __t57 = 1.0 / _lh2.powi(2);
+        let __t58 = __t24 * __t25 * _Cf2 * __t0 * __t8 * __t10 * __t26;
+        let __t59 = __t26.powi(2);
+        let __t60 = 1.0
             / (1.0
                 + 0.04156444411192889
-                    * __t100
-                    * __t101
-                    * __t75
-                    * __t76
-                    * __t103
+                    * __t56
+                    * __t57
+                    * __t39
+                    * __t40
+                    * __t59
                     * _Cf2.powi(2)
-                    * __t45.powi(2));
-        let __t105 = 1.0 / (1.0 + __t47.powi(2));
-        let __t106 = __t102
-            - _tyre_E * (__t102 - __t42 * __t43 * _Cf2 * __t0 * __t8 * __t10 * __t44 * __t104);
-        let __t107 = (_tyre_C * __t47.atan()).cos();
-        let __t108 = __t42 * __t43 * _Cr2 * __t0 * __t8 * __t10 * __t44;
-        let __t109 = 1.0
+                    * __t27.powi(2));
+        let __t61 = 1.0 / (1.0 + __t29.powi(2));
+        let __t62 =
+            __t58 - _tyre_E * (__t58 - __t24 * __t25 * _Cf2 * __t0 * __t8 * __t10 * __t26 * __t60);
+        let __t63 = (_tyre_C * __t29.atan()).cos();
+        let __t64 = __t24 * __t25 * _Cr2 * __t0 * __t8 * __t10 * __t26;
+        let __t65 = 1.0
             / (1.0
                 + 0.04156444411192889
-                    * __t100
-                    * __t101
-                    * __t75
-                    * __t76
-                    * __t103
+                    * __t56
+                    * __t57
+                    * __t39
+                    * __t40
+                    * __t59
                     * _Cr2.powi(2)
-                    * __t48.powi(2));
-        let __t110 = 1.0 / (1.0 + __t50.powi(2));
-        let __t111 = __t108
-            - _tyre_E * (__t108 - __t42 * __t43 * _Cr2 * __t0 * __t8 * __t10 * __t44 * __t109);
-        let __t112 = (_tyre_C * __t50.atan()).cos();
-        let __t113 = -1.0 + _d2r_H;
-        let __t114 = __t55.abs().powf(__t113);
-        let __t115 = if __t55 > 0.0 {
-            __t114
-        } else if __t55 < 0.0 {
-            -__t114
-        } else {
-            0.0
-        };
-        let __t116 = -1.0 + _d2c_H;
-        let __t117 = __t60.abs().powf(__t116);
-        let __t118 = if __t60 > 0.0 {
-            __t117
-        } else if __t60 < 0.0 {
-            -__t117
-        } else {
-            0.0
-        };
-        let __t119 = __t66.abs().powf(__t113);
-        let __t120 = if __t66 > 0.0 {
-            __t119
-        } else if __t66 < 0.0 {
-            -__t119
-        } else {
-            0.0
-        };
-        let __t121 = __t71.abs().powf(__t116);
-        let __t122 = if __t71 > 0.0 {
-            __t121
-        } else if __t71 < 0.0 {
-            -__t121
-        } else {
-            0.0
-        };
-        let __t123 = _lr1 * _Cr1 * __t0 * __t8 * __t10 * __t4 * __t13;
-        let __t124 =
-            __t123 - _tyre_E * (__t123 - _lr1 * _Cr1 * __t0 * __t8 * __t10 * __t4 * __t13 * __t78);
-        let __t125 = _lf1 * _Cf1 * __t0 * __t8 * __t10 * __t9;
-        let __t126 = __t125 - _tyre_E * (__t125 - _lf1 * _Cf1 * __t0 * __t8 * __t10 * __t9 * __t83);
-        let __t127 = _mu * _tyre_C * __t7 * __t86 * __t126 * __t84;
-        let __t128 = -_mu * _tyre_C * __t5 * __t6 * __t81 * __t124 * __t79;
-        let __t129 = __t74 + __t127 + __t128;
-        let __t130 = __t0 * (_lh2 + _lh1);
-        let __t131 = __t130 - _lf2 * __t0;
-        let __t132 = __t42 * __t43 * _Cf2 * __t8 * __t10 * __t44 * __t131;
-        let __t133 = __t132
-            - _tyre_E * (__t132 - __t42 * __t43 * _Cf2 * __t8 * __t10 * __t44 * __t131 * __t104);
-        let __t134 = _lr2 * __t0;
-        let __t135 = __t130 + __t134;
-        let __t136 = __t42 * __t43 * _Cr2 * __t8 * __t10 * __t44 * __t135;
-        let __t137 = __t136
-            - _tyre_E * (__t136 - __t42 * __t43 * _Cr2 * __t8 * __t10 * __t44 * __t135 * __t109);
-        let __t138 = __t42 * __t43 * _Cf2 * __t8 * __t10 * __t44;
-        let __t139 =
-            __t138 - _tyre_E * (__t138 - __t42 * __t43 * _Cf2 * __t8 * __t10 * __t44 * __t104);
-        let __t140 = __t42 * __t43 * _Cr2 * __t8 * __t10 * __t44;
-        let __t141 =
-            __t140 - _tyre_E * (__t140 - __t42 * __t43 * _Cr2 * __t8 * __t10 * __t44 * __t109);
-        let __t142 = _lf2 * __t0 - _lh2 * __t0;
-        let __t143 = __t42 * __t43 * _Cf2 * __t8 * __t10 * __t44 * __t142;
-        let __t144 = __t143
-            - _tyre_E * (__t143 - __t42 * __t43 * _Cf2 * __t8 * __t10 * __t44 * __t142 * __t104);
-        let __t145 = __t134 + _lh2 * __t0;
-        let __t146 = __t42 * __t43 * _Cr2 * __t8 * __t10 * __t44 * __t145;
-        let __t147 = __t146
-            - _tyre_E * (__t146 - __t42 * __t43 * _Cr2 * __t8 * __t10 * __t44 * __t145 * __t109);
-        let __t148 = _Cr1 * _er1 * __t8 * __t10 * __t4 * __t13;
-        let __t149 =
-            __t148 - _tyre_E * (__t148 - _Cr1 * _er1 * __t8 * __t10 * __t4 * __t13 * __t78);
-        let __t150 = _Cf1 * _ef1 * __t8 * __t10 * __t9;
-        let __t151 = __t150 - _tyre_E * (__t150 - _Cf1 * _ef1 * __t8 * __t10 * __t9 * __t83);
-        let __t152 = _mu * _tyre_C * __t7 * __t86 * __t151 * __t84
-            + _mu * _tyre_C * __t5 * __t6 * __t81 * __t149 * __t79;
-        let __t153 = _w1 * _d1r_B;
-        let __t154 = _dphi1.powi(2);
-        let __t155 = 1.0 / (1.0 + __t17 * __t154 * _d1r_B.powi(2));
-        let __t156 = __t153 - _w1 * _d1r_B * __t155;
-        let __t157 = __t153 - _d1r_R * __t156 + _w1 * _d1r_B * _d1r_K * __t155;
-        let __t158 = 1.0 / (1.0 + __t22.powi(2));
-        let __t159 = (_d1r_C * __t22.atan()).cos();
-        let __t160 = _w1 * _d1c_B;
-        let __t161 = 1.0 / (1.0 + __t17 * __t154 * _d1c_B.powi(2));
-        let __t162 = __t160 - _w1 * _d1c_B * __t161;
-        let __t163 = __t160 - _d1c_R * __t162 + _w1 * _d1c_B * _d1c_K * __t161;
-        let __t164 = 1.0 / (1.0 + __t27.powi(2));
-        let __t165 = (_d1c_C * __t27.atan()).cos();
-        let __t166 = 1.0 / (1.0 + __t33.powi(2));
-        let __t167 = (_d1r_C * __t33.atan()).cos();
-        let __t168 = 1.0 / (1.0 + __t38.powi(2));
-        let __t169 = (_d1c_C * __t38.atan()).cos();
-        let __t170 = __t42 * __t43 * _Cf2 * _ef2 * __t8 * __t10 * __t44;
-        let __t171 = __t170
-            - _tyre_E * (__t170 - __t42 * __t43 * _Cf2 * _ef2 * __t8 * __t10 * __t44 * __t104);
-        let __t172 = __t42 * __t43 * _Cr2 * _er2 * __t8 * __t10 * __t44;
-        let __t173 = __t172
-            - _tyre_E * (__t172 - __t42 * __t43 * _Cr2 * _er2 * __t8 * __t10 * __t44 * __t109);
-        let __t174 = _w2 * _d2r_B;
-        let __t175 = _dphi2.powi(2);
-        let __t176 = 1.0 / (1.0 + __t51 * __t175 * _d2r_B.powi(2));
-        let __t177 = __t174 - _w2 * _d2r_B * __t176;
-        let __t178 = __t174 - _d2r_R * __t177 + _w2 * _d2r_B * _d2r_K * __t176;
-        let __t179 = 1.0 / (1.0 + __t56.powi(2));
-        let __t180 = (_d2r_C * __t56.atan()).cos();
-        let __t181 = _w2 * _d2c_B;
-        let __t182 = 1.0 / (1.0 + __t51 * __t175 * _d2c_B.powi(2));
-        let __t183 = __t181 - _w2 * _d2c_B * __t182;
-        let __t184 = __t181 - _d2c_R * __t183 + _w2 * _d2c_B * _d2c_K * __t182;
-        let __t185 = 1.0 / (1.0 + __t61.powi(2));
-        let __t186 = (_d2c_C * __t61.atan()).cos();
-        let __t187 = 1.0 / (1.0 + __t67.powi(2));
-        let __t188 = (_d2r_C * __t67.atan()).cos();
-        let __t189 = 1.0 / (1.0 + __t72.powi(2));
-        let __t190 = (_d2c_C * __t72.atan()).cos();
+                    * __t30.powi(2));
+        let __t66 = 1.0 / (1.0 + __t32.powi(2));
+        let __t67 =
+            __t64 - _tyre_E * (__t64 - __t24 * __t25 * _Cr2 * __t0 * __t8 * __t10 * __t26 * __t65);
+        let __t68 = (_tyre_C * __t32.atan()).cos();
+        let __t69 = -1.0 + _d2r_H;
+        let __t70 = -1.0 + _d2c_H;
+        let __t71 = _lr1 * _Cr1 * __t0 * __t8 * __t10 * __t4 * __t13;
+        let __t72 =
+            __t71 - _tyre_E * (__t71 - _lr1 * _Cr1 * __t0 * __t8 * __t10 * __t4 * __t13 * __t42);
+        let __t73 = _lf1 * _Cf1 * __t0 * __t8 * __t10 * __t9;
+        let __t74 = __t73 - _tyre_E * (__t73 - _lf1 * _Cf1 * __t0 * __t8 * __t10 * __t9 * __t47);
+        let __t75 = _mu * _tyre_C * __t7 * __t50 * __t74 * __t48;
+        let __t76 = -_mu * _tyre_C * __t5 * __t6 * __t45 * __t72 * __t43;
+        let __t77 = __t38 + __t75 + __t76;
+        let __t78 = __t0 * (_lh2 + _lh1);
+        let __t79 = __t78 - _lf2 * __t0;
+        let __t80 = __t24 * __t25 * _Cf2 * __t8 * __t10 * __t26 * __t79;
+        let __t81 =
+            __t80 - _tyre_E * (__t80 - __t24 * __t25 * _Cf2 * __t8 * __t10 * __t26 * __t79 * __t60);
+        let __t82 = _lr2 * __t0;
+        let __t83 = __t78 + __t82;
+        let __t84 = __t24 * __t25 * _Cr2 * __t8 * __t10 * __t26 * __t83;
+        let __t85 =
+            __t84 - _tyre_E * (__t84 - __t24 * __t25 * _Cr2 * __t8 * __t10 * __t26 * __t83 * __t65);
+        let __t86 = __t24 * __t25 * _Cf2 * __t8 * __t10 * __t26;
+        let __t87 = __t86 - _tyre_E * (__t86 - __t24 * __t25 * _Cf2 * __t8 * __t10 * __t26 * __t60);
+        let __t88 = __t24 * __t25 * _Cr2 * __t8 * __t10 * __t26;
+        let __t89 = __t88 - _tyre_E * (__t88 - __t24 * __t25 * _Cr2 * __t8 * __t10 * __t26 * __t65);
+        let __t90 = _lf2 * __t0 - _lh2 * __t0;
+        let __t91 = __t24 * __t25 * _Cf2 * __t8 * __t10 * __t26 * __t90;
+        let __t92 =
+            __t91 - _tyre_E * (__t91 - __t24 * __t25 * _Cf2 * __t8 * __t10 * __t26 * __t90 * __t60);
+        let __t93 = __t82 + _lh2 * __t0;
+        let __t94 = __t24 * __t25 * _Cr2 * __t8 * __t10 * __t26 * __t93;
+        let __t95 =
+            __t94 - _tyre_E * (__t94 - __t24 * __t25 * _Cr2 * __t8 * __t10 * __t26 * __t93 * __t65);
+        let __t96 = _Cr1 * _er1 * __t8 * __t10 * __t4 * __t13;
+        let __t97 = __t96 - _tyre_E * (__t96 - _Cr1 * _er1 * __t8 * __t10 * __t4 * __t13 * __t42);
+        let __t98 = _Cf1 * _ef1 * __t8 * __t10 * __t9;
+        let __t99 = __t98 - _tyre_E * (__t98 - _Cf1 * _ef1 * __t8 * __t10 * __t9 * __t47);
+        let __t100 = _mu * _tyre_C * __t7 * __t50 * __t99 * __t48
+            + _mu * _tyre_C * __t5 * __t6 * __t45 * __t97 * __t43;
+        let __t101 = _w1 * _d1r_B;
+        let __t102 = _dphi1.powi(2);
+        let __t103 = 1.0 / (1.0 + __t17 * __t102 * _d1r_B.powi(2));
+        let __t104 = __t101 - _w1 * _d1r_B * __t103;
+        let __t105 = __t101 - _d1r_R * __t104 + _w1 * _d1r_B * _d1r_K * __t103;
+        let __t106 = _w1 * _d1c_B;
+        let __t107 = 1.0 / (1.0 + __t17 * __t102 * _d1c_B.powi(2));
+        let __t108 = __t106 - _w1 * _d1c_B * __t107;
+        let __t109 = __t106 - _d1c_R * __t108 + _w1 * _d1c_B * _d1c_K * __t107;
+        let __t110 = __t24 * __t25 * _Cf2 * _ef2 * __t8 * __t10 * __t26;
+        let __t111 = __t110
+            - _tyre_E * (__t110 - __t24 * __t25 * _Cf2 * _ef2 * __t8 * __t10 * __t26 * __t60);
+        let __t112 = __t24 * __t25 * _Cr2 * _er2 * __t8 * __t10 * __t26;
+        let __t113 = __t112
+            - _tyre_E * (__t112 - __t24 * __t25 * _Cr2 * _er2 * __t8 * __t10 * __t26 * __t65);
+        let __t114 = _w2 * _d2r_B;
+        let __t115 = _dphi2.powi(2);
+        let __t116 = 1.0 / (1.0 + __t33 * __t115 * _d2r_B.powi(2));
+        let __t117 = __t114 - _w2 * _d2r_B * __t116;
+        let __t118 = __t114 - _d2r_R * __t117 + _w2 * _d2r_B * _d2r_K * __t116;
+        let __t119 = _w2 * _d2c_B;
+        let __t120 = 1.0 / (1.0 + __t33 * __t115 * _d2c_B.powi(2));
+        let __t121 = __t119 - _w2 * _d2c_B * __t120;
+        let __t122 = __t119 - _d2c_R * __t121 + _w2 * _d2c_B * _d2c_K * __t120;
         let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 8>::zeros();
         __m[(0, 3)] = -1.0;
         __m[(1, 5)] = -1.0;
         __m[(2, 7)] = -1.0;
-        __m[(3, 0)] = -_lr1 * _mu * _tyre_C * __t5 * __t6 * __t80 * __t81 * __t79
-            + _lf1 * _mu * _tyre_C * __t7 * __t85 * __t86 * __t84
-            + _lh1 * __t89;
-        __m[(3, 1)] = _lr1 * _mu * _tyre_C * __t5 * __t6 * __t81 * __t124 * __t79
-            + _lf1 * _mu * _tyre_C * __t7 * __t86 * __t126 * __t84
-            + _lh1 * __t129;
-        __m[(3, 4)] = _lr1 * _mu * _tyre_C * __t5 * __t6 * __t81 * __t149 * __t79
-            - _lf1 * _mu * _tyre_C * __t7 * __t86 * __t151 * __t84
-            - _lh1 * __t152;
+        __m[(3, 0)] = -_lr1 * _mu * _tyre_C * __t5 * __t6 * __t44 * __t45 * __t43
+            + _lf1 * _mu * _tyre_C * __t7 * __t49 * __t50 * __t48
+            + _lh1 * __t53;
+        __m[(3, 1)] = _lr1 * _mu * _tyre_C * __t5 * __t6 * __t45 * __t72 * __t43
+            + _lf1 * _mu * _tyre_C * __t7 * __t50 * __t74 * __t48
+            + _lh1 * __t77;
+        __m[(3, 4)] = _lr1 * _mu * _tyre_C * __t5 * __t6 * __t45 * __t97 * __t43
+            - _lf1 * _mu * _tyre_C * __t7 * __t50 * __t99 * __t48
+            - _lh1 * __t100;
         __m[(4, 1)] = -_ms1 * _h1 * _vx;
         __m[(4, 4)] = _c1 * __t17 - 9.81 * _ms1 * _h1;
         __m[(4, 5)] = _w1
             * ((if __t18 > 0.0 {
-                _d1r_C * _d1r_D * __t157 * __t159 * __t158
-                    + _d1r_D * _d1r_G * _d1r_H * __t23 * __t92 * __t156
+                let __t123 = __t19.atan();
+                let __t124 = __t19 - __t123;
+                let __t125 = __t19 - _d1r_R * __t124 + _d1r_K * __t123;
+                let __t126 = ::ctc_runtime::sign(__t124);
+                let __t129 = if __t124 > 0.0 {
+                    let __t127 = __t124.abs().powf(__t54);
+                    __t127
+                } else if __t124 < 0.0 {
+                    let __t128 = __t124.abs().powf(__t54);
+                    -__t128
+                } else {
+                    0.0
+                };
+                let __t130 = 1.0 / (1.0 + __t125.powi(2));
+                let __t131 = (_d1r_C * __t125.atan()).cos();
+                _d1r_C * _d1r_D * __t105 * __t131 * __t130
+                    + _d1r_D * _d1r_G * _d1r_H * __t126 * __t129 * __t104
             } else if __t18 < 0.0 {
-                _d1c_C * _d1c_D * __t163 * __t165 * __t164
-                    + _d1c_D * _d1c_G * _d1c_H * __t28 * __t95 * __t162
+                let __t132 = __t20.atan();
+                let __t133 = __t20 - __t132;
+                let __t134 = __t20 - _d1c_R * __t133 + _d1c_K * __t132;
+                let __t135 = ::ctc_runtime::sign(__t133);
+                let __t138 = if __t133 > 0.0 {
+                    let __t136 = __t133.abs().powf(__t55);
+                    __t136
+                } else if __t133 < 0.0 {
+                    let __t137 = __t133.abs().powf(__t55);
+                    -__t137
+                } else {
+                    0.0
+                };
+                let __t139 = 1.0 / (1.0 + __t134.powi(2));
+                let __t140 = (_d1c_C * __t134.atan()).cos();
+                _d1c_C * _d1c_D * __t109 * __t140 * __t139
+                    + _d1c_D * _d1c_G * _d1c_H * __t135 * __t138 * __t108
             } else {
-                0.5 * _d1r_C * _d1r_D * __t157 * __t159 * __t158
-                    + 0.5 * _d1r_D * _d1r_G * _d1r_H * __t23 * __t92 * __t156
-                    + 0.5 * _d1c_C * _d1c_D * __t163 * __t165 * __t164
-                    + 0.5 * _d1c_D * _d1c_G * _d1c_H * __t28 * __t95 * __t162
-            }) - (if __t29 > 0.0 {
-                -_d1r_C * _d1r_D * __t157 * __t167 * __t166
-                    - _d1r_D * _d1r_G * _d1r_H * __t34 * __t97 * __t156
-            } else if __t29 < 0.0 {
-                -_d1c_C * _d1c_D * __t163 * __t169 * __t168
-                    - _d1c_D * _d1c_G * _d1c_H * __t39 * __t99 * __t162
+                let __t141 = __t19.atan();
+                let __t142 = __t19 - __t141;
+                let __t143 = __t19 - _d1r_R * __t142 + _d1r_K * __t141;
+                let __t144 = ::ctc_runtime::sign(__t142);
+                let __t145 = __t20.atan();
+                let __t146 = __t20 - __t145;
+                let __t147 = __t20 - _d1c_R * __t146 + _d1c_K * __t145;
+                let __t148 = ::ctc_runtime::sign(__t146);
+                let __t151 = if __t142 > 0.0 {
+                    let __t149 = __t142.abs().powf(__t54);
+                    __t149
+                } else if __t142 < 0.0 {
+                    let __t150 = __t142.abs().powf(__t54);
+                    -__t150
+                } else {
+                    0.0
+                };
+                let __t154 = if __t146 > 0.0 {
+                    let __t152 = __t146.abs().powf(__t55);
+                    __t152
+                } else if __t146 < 0.0 {
+                    let __t153 = __t146.abs().powf(__t55);
+                    -__t153
+                } else {
+                    0.0
+                };
+                let __t155 = 1.0 / (1.0 + __t143.powi(2));
+                let __t156 = (_d1r_C * __t143.atan()).cos();
+                let __t157 = 1.0 / (1.0 + __t147.powi(2));
+                let __t158 = (_d1c_C * __t147.atan()).cos();
+                0.5 * _d1r_C * _d1r_D * __t105 * __t156 * __t155
+                    + 0.5 * _d1r_D * _d1r_G * _d1r_H * __t144 * __t151 * __t104
+                    + 0.5 * _d1c_C * _d1c_D * __t109 * __t158 * __t157
+                    + 0.5 * _d1c_D * _d1c_G * _d1c_H * __t148 * __t154 * __t108
+            }) - (if __t21 > 0.0 {
+                let __t159 = -_w1 * _d1r_B * _dphi1;
+                let __t160 = __t159.atan();
+                let __t161 = __t159 - __t160;
+                let __t162 = __t159 + _d1r_R * (__t19 + __t160) + _d1r_K * __t160;
+                let __t163 = ::ctc_runtime::sign(__t161);
+                let __t166 = if __t161 > 0.0 {
+                    let __t164 = __t161.abs().powf(__t54);
+                    __t164
+                } else if __t161 < 0.0 {
+                    let __t165 = __t161.abs().powf(__t54);
+                    -__t165
+                } else {
+                    0.0
+                };
+                let __t167 = 1.0 / (1.0 + __t162.powi(2));
+                let __t168 = (_d1r_C * __t162.atan()).cos();
+                -_d1r_C * _d1r_D * __t105 * __t168 * __t167
+                    - _d1r_D * _d1r_G * _d1r_H * __t163 * __t166 * __t104
+            } else if __t21 < 0.0 {
+                let __t169 = -_w1 * _d1c_B * _dphi1;
+                let __t170 = __t169.atan();
+                let __t171 = __t169 - __t170;
+                let __t172 = __t169 + _d1c_R * (__t20 + __t170) + _d1c_K * __t170;
+                let __t173 = ::ctc_runtime::sign(__t171);
+                let __t176 = if __t171 > 0.0 {
+                    let __t174 = __t171.abs().powf(__t55);
+                    __t174
+                } else if __t171 < 0.0 {
+                    let __t175 = __t171.abs().powf(__t55);
+                    -__t175
+                } else {
+                    0.0
+                };
+                let __t177 = 1.0 / (1.0 + __t172.powi(2));
+                let __t178 = (_d1c_C * __t172.atan()).cos();
+                -_d1c_C * _d1c_D * __t109 * __t178 * __t177
+                    - _d1c_D * _d1c_G * _d1c_H * __t173 * __t176 * __t108
             } else {
-                -0.5 * _d1r_C * _d1r_D * __t157 * __t167 * __t166
-                    - 0.5 * _d1r_D * _d1r_G * _d1r_H * __t34 * __t97 * __t156
-                    - 0.5 * _d1c_C * _d1c_D * __t163 * __t169 * __t168
-                    - 0.5 * _d1c_D * _d1c_G * _d1c_H * __t39 * __t99 * __t162
+                let __t179 = -_w1 * _d1r_B * _dphi1;
+                let __t180 = __t179.atan();
+                let __t181 = __t179 - __t180;
+                let __t182 = __t179 + _d1r_R * (__t19 + __t180) + _d1r_K * __t180;
+                let __t183 = ::ctc_runtime::sign(__t181);
+                let __t184 = -_w1 * _d1c_B * _dphi1;
+                let __t185 = __t184.atan();
+                let __t186 = __t184 - __t185;
+                let __t187 = __t184 + _d1c_R * (__t20 + __t185) + _d1c_K * __t185;
+                let __t188 = ::ctc_runtime::sign(__t186);
+                let __t191 = if __t181 > 0.0 {
+                    let __t189 = __t181.abs().powf(__t54);
+                    __t189
+                } else if __t181 < 0.0 {
+                    let __t190 = __t181.abs().powf(__t54);
+                    -__t190
+                } else {
+                    0.0
+                };
+                let __t194 = if __t186 > 0.0 {
+                    let __t192 = __t186.abs().powf(__t55);
+                    __t192
+                } else if __t186 < 0.0 {
+                    let __t193 = __t186.abs().powf(__t55);
+                    -__t193
+                } else {
+                    0.0
+                };
+                let __t195 = 1.0 / (1.0 + __t182.powi(2));
+                let __t196 = (_d1r_C * __t182.atan()).cos();
+                let __t197 = 1.0 / (1.0 + __t187.powi(2));
+                let __t198 = (_d1c_C * __t187.atan()).cos();
+                -0.5 * _d1r_C * _d1r_D * __t105 * __t196 * __t195
+                    - 0.5 * _d1r_D * _d1r_G * _d1r_H * __t183 * __t191 * __t104
+                    - 0.5 * _d1c_C * _d1c_D * __t109 * __t198 * __t197
+                    - 0.5 * _d1c_D * _d1c_G * _d1c_H * __t188 * __t194 * __t108
             }));
-        __m[(5, 0)] = __t87
-            + __t88
-            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t106 * __t107 * __t2 * __t105
-            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t111 * __t112 * __t2 * __t110;
-        __m[(5, 1)] = __t74 + _m2 * _vx + __t127 + __t128
-            - 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t107 * __t133 * __t2 * __t105
-            - 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t112 * __t137 * __t2 * __t110;
-        __m[(5, 2)] = 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t107 * __t139 * __t2 * __t105
-            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t112 * __t141 * __t2 * __t110;
-        __m[(5, 3)] = -2.0 * _m2 * _lh2 * _mu * _tyre_C * __t107 * __t144 * __t2 * __t105
-            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t112 * __t147 * __t2 * __t110;
-        __m[(5, 4)] = -_mu * _tyre_C * __t7 * __t86 * __t151 * __t84
-            - _mu * _tyre_C * __t5 * __t6 * __t81 * __t149 * __t79;
-        __m[(5, 6)] = -2.0 * _m2 * _lh2 * _mu * _tyre_C * __t107 * __t171 * __t2 * __t105
-            - 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t112 * __t173 * __t2 * __t110;
-        __m[(6, 0)] = -2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t111 * __t112 * __t2 * __t110
-            + 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t106 * __t107 * __t2 * __t105
-            + _lh2 * __t89;
-        __m[(6, 1)] = 2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t112 * __t137 * __t2 * __t110
-            - 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t107 * __t133 * __t2 * __t105
-            + _lh2 * __t129;
-        __m[(6, 2)] = -2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t112 * __t141 * __t2 * __t110
-            + 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t107 * __t139 * __t2 * __t105;
-        __m[(6, 3)] = -2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t112 * __t147 * __t2 * __t110
-            - 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t107 * __t144 * __t2 * __t105;
-        __m[(6, 4)] = -_lh2 * __t152;
-        __m[(6, 6)] = 2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t112 * __t173 * __t2 * __t110
-            - 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t107 * __t171 * __t2 * __t105;
+        __m[(5, 0)] = __t51
+            + __t52
+            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t62 * __t63 * __t2 * __t61
+            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t67 * __t68 * __t2 * __t66;
+        __m[(5, 1)] = __t38 + _m2 * _vx + __t75 + __t76
+            - 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t63 * __t81 * __t2 * __t61
+            - 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t68 * __t85 * __t2 * __t66;
+        __m[(5, 2)] = 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t63 * __t87 * __t2 * __t61
+            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t68 * __t89 * __t2 * __t66;
+        __m[(5, 3)] = -2.0 * _m2 * _lh2 * _mu * _tyre_C * __t63 * __t92 * __t2 * __t61
+            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t68 * __t95 * __t2 * __t66;
+        __m[(5, 4)] = -_mu * _tyre_C * __t7 * __t50 * __t99 * __t48
+            - _mu * _tyre_C * __t5 * __t6 * __t45 * __t97 * __t43;
+        __m[(5, 6)] = -2.0 * _m2 * _lh2 * _mu * _tyre_C * __t63 * __t111 * __t2 * __t61
+            - 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t68 * __t113 * __t2 * __t66;
+        __m[(6, 0)] = -2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t67 * __t68 * __t2 * __t66
+            + 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t62 * __t63 * __t2 * __t61
+            + _lh2 * __t53;
+        __m[(6, 1)] = 2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t68 * __t85 * __t2 * __t66
+            - 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t63 * __t81 * __t2 * __t61
+            + _lh2 * __t77;
+        __m[(6, 2)] = -2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t68 * __t89 * __t2 * __t66
+            + 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t63 * __t87 * __t2 * __t61;
+        __m[(6, 3)] = -2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t68 * __t95 * __t2 * __t66
+            - 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t63 * __t92 * __t2 * __t61;
+        __m[(6, 4)] = -_lh2 * __t100;
+        __m[(6, 6)] = 2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t68 * __t113 * __t2 * __t66
+            - 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t63 * __t111 * __t2 * __t61;
         __m[(7, 1)] = -_ms2 * _h2 * _vx;
-        __m[(7, 6)] = _c2 * __t51 - 9.81 * _ms2 * _h2;
+        __m[(7, 6)] = _c2 * __t33 - 9.81 * _ms2 * _h2;
         __m[(7, 7)] = _w2
-            * ((if __t52 > 0.0 {
-                _d2r_C * _d2r_D * __t178 * __t180 * __t179
-                    + _d2r_D * _d2r_G * _d2r_H * __t57 * __t115 * __t177
-            } else if __t52 < 0.0 {
-                _d2c_C * _d2c_D * __t184 * __t186 * __t185
-                    + _d2c_D * _d2c_G * _d2c_H * __t62 * __t118 * __t183
+            * ((if __t34 > 0.0 {
+                let __t199 = __t35.atan();
+                let __t200 = __t35 - __t199;
+                let __t201 = __t35 - _d2r_R * __t200 + _d2r_K * __t199;
+                let __t202 = ::ctc_runtime::sign(__t200);
+                let __t205 = if __t200 > 0.0 {
+                    let __t203 = __t200.abs().powf(__t69);
+                    __t203
+                } else if __t200 < 0.0 {
+                    let __t204 = __t200.abs().powf(__t69);
+                    -__t204
+                } else {
+                    0.0
+                };
+                let __t206 = 1.0 / (1.0 + __t201.powi(2));
+                let __t207 = (_d2r_C * __t201.atan()).cos();
+                _d2r_C * _d2r_D * __t118 * __t207 * __t206
+                    + _d2r_D * _d2r_G * _d2r_H * __t202 * __t205 * __t117
+            } else if __t34 < 0.0 {
+                let __t208 = __t36.atan();
+                let __t209 = __t36 - __t208;
+                let __t210 = __t36 - _d2c_R * __t209 + _d2c_K * __t208;
+                let __t211 = ::ctc_runtime::sign(__t209);
+                let __t214 = if __t209 > 0.0 {
+                    let __t212 = __t209.abs().powf(__t70);
+                    __t212
+                } else if __t209 < 0.0 {
+                    let __t213 = __t209.abs().powf(__t70);
+                    -__t213
+                } else {
+                    0.0
+                };
+                let __t215 = 1.0 / (1.0 + __t210.powi(2));
+                let __t216 = (_d2c_C * __t210.atan()).cos();
+                _d2c_C * _d2c_D * __t122 * __t216 * __t215
+                    + _d2c_D * _d2c_G * _d2c_H * __t211 * __t214 * __t121
             } else {
-                0.5 * _d2r_C * _d2r_D * __t178 * __t180 * __t179
-                    + 0.5 * _d2r_D * _d2r_G * _d2r_H * __t57 * __t115 * __t177
-                    + 0.5 * _d2c_C * _d2c_D * __t184 * __t186 * __t185
-                    + 0.5 * _d2c_D * _d2c_G * _d2c_H * __t62 * __t118 * __t183
-            }) - (if __t63 > 0.0 {
-                -_d2r_C * _d2r_D * __t178 * __t188 * __t187
-                    - _d2r_D * _d2r_G * _d2r_H * __t68 * __t120 * __t177
-            } else if __t63 < 0.0 {
-                -_d2c_C * _d2c_D * __t184 * __t190 * __t189
-                    - _d2c_D * _d2c_G * _d2c_H * __t73 * __t122 * __t183
+                let __t217 = __t35.atan();
+                let __t218 = __t35 - __t217;
+                let __t219 = __t35 - _d2r_R * __t218 + _d2r_K * __t217;
+                let __t220 = ::ctc_runtime::sign(__t218);
+                let __t221 = __t36.atan();
+                let __t222 = __t36 - __t221;
+                let __t223 = __t36 - _d2c_R * __t222 + _d2c_K * __t221;
+                let __t224 = ::ctc_runtime::sign(__t222);
+                let __t227 = if __t218 > 0.0 {
+                    let __t225 = __t218.abs().powf(__t69);
+                    __t225
+                } else if __t218 < 0.0 {
+                    let __t226 = __t218.abs().powf(__t69);
+                    -__t226
+                } else {
+                    0.0
+                };
+                let __t230 = if __t222 > 0.0 {
+                    let __t228 = __t222.abs().powf(__t70);
+                    __t228
+                } else if __t222 < 0.0 {
+                    let __t229 = __t222.abs().powf(__t70);
+                    -__t229
+                } else {
+                    0.0
+                };
+                let __t231 = 1.0 / (1.0 + __t219.powi(2));
+                let __t232 = (_d2r_C * __t219.atan()).cos();
+                let __t233 = 1.0 / (1.0 + __t223.powi(2));
+                let __t234 = (_d2c_C * __t223.atan()).cos();
+                0.5 * _d2r_C * _d2r_D * __t118 * __t232 * __t231
+                    + 0.5 * _d2r_D * _d2r_G * _d2r_H * __t220 * __t227 * __t117
+                    + 0.5 * _d2c_C * _d2c_D * __t122 * __t234 * __t233
+                    + 0.5 * _d2c_D * _d2c_G * _d2c_H * __t224 * __t230 * __t121
+            }) - (if __t37 > 0.0 {
+                let __t235 = -_w2 * _d2r_B * _dphi2;
+                let __t236 = __t235.atan();
+                let __t237 = __t235 - __t236;
+                let __t238 = __t235 + _d2r_R * (__t35 + __t236) + _d2r_K * __t236;
+                let __t239 = ::ctc_runtime::sign(__t237);
+                let __t242 = if __t237 > 0.0 {
+                    let __t240 = __t237.abs().powf(__t69);
+                    __t240
+                } else if __t237 < 0.0 {
+                    let __t241 = __t237.abs().powf(__t69);
+                    -__t241
+                } else {
+                    0.0
+                };
+                let __t243 = 1.0 / (1.0 + __t238.powi(2));
+                let __t244 = (_d2r_C * __t238.atan()).cos();
+                -_d2r_C * _d2r_D * __t118 * __t244 * __t243
+                    - _d2r_D * _d2r_G * _d2r_H * __t239 * __t242 * __t117
+            } else if __t37 < 0.0 {
+                let __t245 = -_w2 * _d2c_B * _dphi2;
+                let __t246 = __t245.atan();
+                let __t247 = __t245 - __t246;
+                let __t248 = __t245 + _d2c_R * (__t36 + __t246) + _d2c_K * __t246;
+                let __t249 = ::ctc_runtime::sign(__t247);
+                let __t252 = if __t247 > 0.0 {
+                    let __t250 = __t247.abs().powf(__t70);
+                    __t250
+                } else if __t247 < 0.0 {
+                    let __t251 = __t247.abs().powf(__t70);
+                    -__t251
+                } else {
+                    0.0
+                };
+                let __t253 = 1.0 / (1.0 + __t248.powi(2));
+                let __t254 = (_d2c_C * __t248.atan()).cos();
+                -_d2c_C * _d2c_D * __t122 * __t254 * __t253
+                    - _d2c_D * _d2c_G * _d2c_H * __t249 * __t252 * __t121
             } else {
-                -0.5 * _d2r_C * _d2r_D * __t178 * __t188 * __t187
-                    - 0.5 * _d2r_D * _d2r_G * _d2r_H * __t68 * __t120 * __t177
-                    - 0.5 * _d2c_C * _d2c_D * __t184 * __t190 * __t189
-                    - 0.5 * _d2c_D * _d2c_G * _d2c_H * __t73 * __t122 * __t183
+                let __t255 = -_w2 * _d2r_B * _dphi2;
+                let __t256 = __t255.atan();
+                let __t257 = __t255 - __t256;
+                let __t258 = __t255 + _d2r_R * (__t35 + __t256) + _d2r_K * __t256;
+                let __t259 = ::ctc_runtime::sign(__t257);
+                let __t260 = -_w2 * _d2c_B * _dphi2;
+                let __t261 = __t260.atan();
+                let __t262 = __t260 - __t261;
+                let __t263 = __t260 + _d2c_R * (__t36 + __t261) + _d2c_K * __t261;
+                let __t264 = ::ctc_runtime::sign(__t262);
+                let __t267 = if __t257 > 0.0 {
+                    let __t265 = __t257.abs().powf(__t69);
+                    __t265
+                } else if __t257 < 0.0 {
+                    let __t266 = __t257.abs().powf(__t69);
+                    -__t266
+                } else {
+                    0.0
+                };
+                let __t270 = if __t262 > 0.0 {
+                    let __t268 = __t262.abs().powf(__t70);
+                    __t268
+                } else if __t262 < 0.0 {
+                    let __t269 = __t262.abs().powf(__t70);
+                    -__t269
+                } else {
+                    0.0
+                };
+                let __t271 = 1.0 / (1.0 + __t258.powi(2));
+                let __t272 = (_d2r_C * __t258.atan()).cos();
+                let __t273 = 1.0 / (1.0 + __t263.powi(2));
+                let __t274 = (_d2c_C * __t263.atan()).cos();
+                -0.5 * _d2r_C * _d2r_D * __t118 * __t272 * __t271
+                    - 0.5 * _d2r_D * _d2r_G * _d2r_H * __t259 * __t267 * __t117
+                    - 0.5 * _d2c_C * _d2c_D * __t122 * __t274 * __t273
+                    - 0.5 * _d2c_D * _d2c_G * _d2c_H * __t264 * __t270 * __t121
             }));
         __m
     }
@@ -2541,9 +2669,13 @@ impl EstmMft {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmMftParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8> {
-        let __dr = -Self::residual_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<8, 5, 8>(
+        let __dr = Self::residual_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<8, 5>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<8>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -2556,9 +2688,13 @@ impl EstmMft {
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
         p: &EstmMftParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 1> {
-        let __dr = -Self::residual_input_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<8, 5, 1>(
+        let __dr = Self::residual_input_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<8, 5>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<1>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -3291,16 +3427,8 @@ pub struct EstmMftPrepared {
     p: EstmMftParams,
     /// The parameter-only subexpressions of the functions' bodies.
     __h: [f64; 96],
-    /// The mass matrix `A(p)`.
-    __a: ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8>,
-    /// The LU factorisation of its non-kinematic block (`None`: there is none).
-    __lu: ::core::option::Option<
-        ::ctc_runtime::nalgebra::linalg::LU<
-            f64,
-            ::ctc_runtime::nalgebra::Const<5>,
-            ::ctc_runtime::nalgebra::Const<5>,
-        >,
-    >,
+    /// The mass matrix `A(p)` with its non-kinematic block factorised.
+    __f: ::ctc_runtime::MassFactor<8, 5>,
 }
 #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
 impl EstmMft {
@@ -3587,15 +3715,12 @@ impl EstmMft {
             } = *p;
             __h[95] = _lh2 + _lh1;
         }
-        let __a = EstmMft::mass_matrix(p);
-        let __lu =
-            ::ctc_runtime::factor_mass::<8, 5>(&__a, &EstmMft::OTHER_ROWS, &EstmMft::OTHER_COLS);
-        EstmMftPrepared {
-            p: *p,
-            __h,
-            __a,
-            __lu,
-        }
+        let __f = ::ctc_runtime::MassFactor::<8, 5>::new(
+            &EstmMft::mass_matrix(p),
+            &EstmMft::OTHER_ROWS,
+            &EstmMft::OTHER_COLS,
+        );
+        EstmMftPrepared { p: *p, __h, __f }
     }
 }
 #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
@@ -3854,10 +3979,8 @@ impl EstmMftPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 8> {
-        let __r = -self.residual(x, u);
-        ::ctc_runtime::solve_mass_factored::<8, 5, 1>(
-            &self.__a,
-            self.__lu.as_ref(),
+        let __r = self.residual(x, u);
+        self.__f.solve_negated::<1>(
             &__r,
             &EstmMft::UNIT_ROWS,
             &EstmMft::OTHER_ROWS,
@@ -3940,34 +4063,16 @@ impl EstmMftPrepared {
                     + 0.1019367991845056 * _Cr1 * __h[21] * __h[23] * __h[17] * __h[24] * __t3);
         let __t6 = _w1 * _dphi1;
         let __t7 = _w1 * _d1r_B * _dphi1;
-        let __t8 = __t7.atan();
-        let __t9 = __t7 - __t8;
-        let __t10 = __t7 - _d1r_R * __t9 + _d1r_K * __t8;
-        let __t11 = ::ctc_runtime::sign(__t9);
-        let __t12 = _w1 * _d1c_B * _dphi1;
-        let __t13 = __t12.atan();
-        let __t14 = __t12 - __t13;
-        let __t15 = __t12 - _d1c_R * __t14 + _d1c_K * __t13;
-        let __t16 = ::ctc_runtime::sign(__t14);
-        let __t17 = -_w1 * _dphi1;
-        let __t18 = -_w1 * _d1r_B * _dphi1;
-        let __t19 = __t18.atan();
-        let __t20 = __t18 - __t19;
-        let __t21 = __t18 + _d1r_R * (__t7 + __t19) + _d1r_K * __t19;
-        let __t22 = ::ctc_runtime::sign(__t20);
-        let __t23 = -_w1 * _d1c_B * _dphi1;
-        let __t24 = __t23.atan();
-        let __t25 = __t23 - __t24;
-        let __t26 = __t23 + _d1c_R * (__t12 + __t24) + _d1c_K * __t24;
-        let __t27 = ::ctc_runtime::sign(__t25);
-        let __t28 = _dtheta_h - _r1;
-        let __t29 = __h[15] * (_vy1 - _lh1 * _r1 + _lh2 * __t28);
-        let __t30 = _theta_h + __t29 - _lf2 * __h[15] * __t28 - _ef2 * _phi2;
-        let __t31 =
-            -0.2038735983690112 * __h[26] * __h[27] * _Cf2 * __h[21] * __h[23] * __h[28] * __t30;
-        let __t32 = __t31
+        let __t8 = _w1 * _d1c_B * _dphi1;
+        let __t9 = -_w1 * _dphi1;
+        let __t10 = _dtheta_h - _r1;
+        let __t11 = __h[15] * (_vy1 - _lh1 * _r1 + _lh2 * __t10);
+        let __t12 = _theta_h + __t11 - _lf2 * __h[15] * __t10 - _ef2 * _phi2;
+        let __t13 =
+            -0.2038735983690112 * __h[26] * __h[27] * _Cf2 * __h[21] * __h[23] * __h[28] * __t12;
+        let __t14 = __t13
             + _tyre_E
-                * (__t31.atan()
+                * (__t13.atan()
                     + 0.2038735983690112
                         * __h[26]
                         * __h[27]
@@ -3975,13 +4080,13 @@ impl EstmMftPrepared {
                         * __h[21]
                         * __h[23]
                         * __h[28]
-                        * __t30);
-        let __t33 = _theta_h + __t29 + _lr2 * __h[15] * __t28 - _er2 * _phi2;
-        let __t34 =
-            -0.2038735983690112 * __h[26] * __h[27] * _Cr2 * __h[21] * __h[23] * __h[28] * __t33;
-        let __t35 = __t34
+                        * __t12);
+        let __t15 = _theta_h + __t11 + _lr2 * __h[15] * __t10 - _er2 * _phi2;
+        let __t16 =
+            -0.2038735983690112 * __h[26] * __h[27] * _Cr2 * __h[21] * __h[23] * __h[28] * __t15;
+        let __t17 = __t16
             + _tyre_E
-                * (__t34.atan()
+                * (__t16.atan()
                     + 0.2038735983690112
                         * __h[26]
                         * __h[27]
@@ -3989,81 +4094,31 @@ impl EstmMftPrepared {
                         * __h[21]
                         * __h[23]
                         * __h[28]
-                        * __t33);
-        let __t36 = _w2 * _dphi2;
-        let __t37 = _w2 * _d2r_B * _dphi2;
-        let __t38 = __t37.atan();
-        let __t39 = __t37 - __t38;
-        let __t40 = __t37 - _d2r_R * __t39 + _d2r_K * __t38;
-        let __t41 = ::ctc_runtime::sign(__t39);
-        let __t42 = _w2 * _d2c_B * _dphi2;
-        let __t43 = __t42.atan();
-        let __t44 = __t42 - __t43;
-        let __t45 = __t42 - _d2c_R * __t44 + _d2c_K * __t43;
-        let __t46 = ::ctc_runtime::sign(__t44);
-        let __t47 = -_w2 * _dphi2;
-        let __t48 = -_w2 * _d2r_B * _dphi2;
-        let __t49 = __t48.atan();
-        let __t50 = __t48 - __t49;
-        let __t51 = __t48 + _d2r_R * (__t37 + __t49) + _d2r_K * __t49;
-        let __t52 = ::ctc_runtime::sign(__t50);
-        let __t53 = -_w2 * _d2c_B * _dphi2;
-        let __t54 = __t53.atan();
-        let __t55 = __t53 - __t54;
-        let __t56 = __t53 + _d2c_R * (__t42 + __t54) + _d2c_K * __t54;
-        let __t57 = ::ctc_runtime::sign(__t55);
-        let __t58 = 1.0
+                        * __t15);
+        let __t18 = _w2 * _dphi2;
+        let __t19 = _w2 * _d2r_B * _dphi2;
+        let __t20 = _w2 * _d2c_B * _dphi2;
+        let __t21 = -_w2 * _dphi2;
+        let __t22 = 1.0
             / (1.0
                 + 0.010391111027982222 * __h[36] * __h[37] * __h[39] * __h[40] * __t3.powi(2)
                     / __h[19].powi(2));
-        let __t59 = 1.0 / (1.0 + __t5.powi(2));
-        let __t60 = __h[38]
-            - _tyre_E * (__h[38] - _Cr1 * __h[15] * __h[21] * __h[23] * __h[17] * __h[24] * __t58);
-        let __t61 = (_tyre_C * __t5.atan()).cos();
-        let __t62 = 1.0
+        let __t23 = 1.0 / (1.0 + __t5.powi(2));
+        let __t24 = __h[38]
+            - _tyre_E * (__h[38] - _Cr1 * __h[15] * __h[21] * __h[23] * __h[17] * __h[24] * __t22);
+        let __t25 = (_tyre_C * __t5.atan()).cos();
+        let __t26 = 1.0
             / (1.0
                 + 0.010391111027982222 * __h[36] * __h[37] * __t0.powi(2) * __h[42]
                     / __h[20].powi(2));
-        let __t63 = 1.0 / (1.0 + __t2.powi(2));
-        let __t64 =
-            __h[41] - _tyre_E * (__h[41] - _Cf1 * __h[15] * __h[21] * __h[23] * __h[22] * __t62);
-        let __t65 = (_tyre_C * __t2.atan()).cos();
-        let __t66 = _mu * _tyre_C * __h[20] * __t64 * __t65 * __t63;
-        let __t67 = _mu * _tyre_C * __h[18] * __h[19] * __t60 * __t61 * __t59;
-        let __t68 = __t66 + __t67;
-        let __t69 = __t9.abs().powf(__h[43]);
-        let __t70 = if __t9 > 0.0 {
-            __t69
-        } else if __t9 < 0.0 {
-            -__t69
-        } else {
-            0.0
-        };
-        let __t71 = __t14.abs().powf(__h[44]);
-        let __t72 = if __t14 > 0.0 {
-            __t71
-        } else if __t14 < 0.0 {
-            -__t71
-        } else {
-            0.0
-        };
-        let __t73 = __t20.abs().powf(__h[43]);
-        let __t74 = if __t20 > 0.0 {
-            __t73
-        } else if __t20 < 0.0 {
-            -__t73
-        } else {
-            0.0
-        };
-        let __t75 = __t25.abs().powf(__h[44]);
-        let __t76 = if __t25 > 0.0 {
-            __t75
-        } else if __t25 < 0.0 {
-            -__t75
-        } else {
-            0.0
-        };
-        let __t77 = 1.0
+        let __t27 = 1.0 / (1.0 + __t2.powi(2));
+        let __t28 =
+            __h[41] - _tyre_E * (__h[41] - _Cf1 * __h[15] * __h[21] * __h[23] * __h[22] * __t26);
+        let __t29 = (_tyre_C * __t2.atan()).cos();
+        let __t30 = _mu * _tyre_C * __h[20] * __t28 * __t29 * __t27;
+        let __t31 = _mu * _tyre_C * __h[18] * __h[19] * __t24 * __t25 * __t23;
+        let __t32 = __t30 + __t31;
+        let __t33 = 1.0
             / (1.0
                 + 0.04156444411192889
                     * __h[45]
@@ -4072,14 +4127,14 @@ impl EstmMftPrepared {
                     * __h[37]
                     * __h[49]
                     * __h[48]
-                    * __t30.powi(2));
-        let __t78 = 1.0 / (1.0 + __t32.powi(2));
-        let __t79 = __h[47]
+                    * __t12.powi(2));
+        let __t34 = 1.0 / (1.0 + __t14.powi(2));
+        let __t35 = __h[47]
             - _tyre_E
                 * (__h[47]
-                    - __h[26] * __h[27] * _Cf2 * __h[15] * __h[21] * __h[23] * __h[28] * __t77);
-        let __t80 = (_tyre_C * __t32.atan()).cos();
-        let __t81 = 1.0
+                    - __h[26] * __h[27] * _Cf2 * __h[15] * __h[21] * __h[23] * __h[28] * __t33);
+        let __t36 = (_tyre_C * __t14.atan()).cos();
+        let __t37 = 1.0
             / (1.0
                 + 0.04156444411192889
                     * __h[45]
@@ -4088,207 +4143,407 @@ impl EstmMftPrepared {
                     * __h[37]
                     * __h[49]
                     * __h[51]
-                    * __t33.powi(2));
-        let __t82 = 1.0 / (1.0 + __t35.powi(2));
-        let __t83 = __h[50]
+                    * __t15.powi(2));
+        let __t38 = 1.0 / (1.0 + __t17.powi(2));
+        let __t39 = __h[50]
             - _tyre_E
                 * (__h[50]
-                    - __h[26] * __h[27] * _Cr2 * __h[15] * __h[21] * __h[23] * __h[28] * __t81);
-        let __t84 = (_tyre_C * __t35.atan()).cos();
-        let __t85 = __t39.abs().powf(__h[52]);
-        let __t86 = if __t39 > 0.0 {
-            __t85
-        } else if __t39 < 0.0 {
-            -__t85
-        } else {
-            0.0
-        };
-        let __t87 = __t44.abs().powf(__h[53]);
-        let __t88 = if __t44 > 0.0 {
-            __t87
-        } else if __t44 < 0.0 {
-            -__t87
-        } else {
-            0.0
-        };
-        let __t89 = __t50.abs().powf(__h[52]);
-        let __t90 = if __t50 > 0.0 {
-            __t89
-        } else if __t50 < 0.0 {
-            -__t89
-        } else {
-            0.0
-        };
-        let __t91 = __t55.abs().powf(__h[53]);
-        let __t92 = if __t55 > 0.0 {
-            __t91
-        } else if __t55 < 0.0 {
-            -__t91
-        } else {
-            0.0
-        };
-        let __t93 = __h[54]
+                    - __h[26] * __h[27] * _Cr2 * __h[15] * __h[21] * __h[23] * __h[28] * __t37);
+        let __t40 = (_tyre_C * __t17.atan()).cos();
+        let __t41 = __h[54]
             - _tyre_E
-                * (__h[54] - _lr1 * _Cr1 * __h[15] * __h[21] * __h[23] * __h[17] * __h[24] * __t58);
-        let __t94 = __h[55]
-            - _tyre_E * (__h[55] - _lf1 * _Cf1 * __h[15] * __h[21] * __h[23] * __h[22] * __t62);
-        let __t95 = _mu * _tyre_C * __h[20] * __t65 * __t94 * __t63;
-        let __t96 = -_mu * _tyre_C * __h[18] * __h[19] * __t61 * __t93 * __t59;
-        let __t97 = __h[30] + __t95 + __t96;
-        let __t98 = __h[57]
+                * (__h[54] - _lr1 * _Cr1 * __h[15] * __h[21] * __h[23] * __h[17] * __h[24] * __t22);
+        let __t42 = __h[55]
+            - _tyre_E * (__h[55] - _lf1 * _Cf1 * __h[15] * __h[21] * __h[23] * __h[22] * __t26);
+        let __t43 = _mu * _tyre_C * __h[20] * __t29 * __t42 * __t27;
+        let __t44 = -_mu * _tyre_C * __h[18] * __h[19] * __t25 * __t41 * __t23;
+        let __t45 = __h[30] + __t43 + __t44;
+        let __t46 = __h[57]
             - _tyre_E
                 * (__h[57]
-                    - __h[26] * __h[27] * _Cf2 * __h[21] * __h[23] * __h[28] * __h[56] * __t77);
-        let __t99 = __h[59]
+                    - __h[26] * __h[27] * _Cf2 * __h[21] * __h[23] * __h[28] * __h[56] * __t33);
+        let __t47 = __h[59]
             - _tyre_E
                 * (__h[59]
-                    - __h[26] * __h[27] * _Cr2 * __h[21] * __h[23] * __h[28] * __h[58] * __t81);
-        let __t100 = __h[60]
-            - _tyre_E * (__h[60] - __h[26] * __h[27] * _Cf2 * __h[21] * __h[23] * __h[28] * __t77);
-        let __t101 = __h[61]
-            - _tyre_E * (__h[61] - __h[26] * __h[27] * _Cr2 * __h[21] * __h[23] * __h[28] * __t81);
-        let __t102 = __h[63]
+                    - __h[26] * __h[27] * _Cr2 * __h[21] * __h[23] * __h[28] * __h[58] * __t37);
+        let __t48 = __h[60]
+            - _tyre_E * (__h[60] - __h[26] * __h[27] * _Cf2 * __h[21] * __h[23] * __h[28] * __t33);
+        let __t49 = __h[61]
+            - _tyre_E * (__h[61] - __h[26] * __h[27] * _Cr2 * __h[21] * __h[23] * __h[28] * __t37);
+        let __t50 = __h[63]
             - _tyre_E
                 * (__h[63]
-                    - __h[26] * __h[27] * _Cf2 * __h[21] * __h[23] * __h[28] * __h[62] * __t77);
-        let __t103 = __h[65]
+                    - __h[26] * __h[27] * _Cf2 * __h[21] * __h[23] * __h[28] * __h[62] * __t33);
+        let __t51 = __h[65]
             - _tyre_E
                 * (__h[65]
-                    - __h[26] * __h[27] * _Cr2 * __h[21] * __h[23] * __h[28] * __h[64] * __t81);
-        let __t104 = __h[66]
-            - _tyre_E * (__h[66] - _Cr1 * _er1 * __h[21] * __h[23] * __h[17] * __h[24] * __t58);
-        let __t105 =
-            __h[67] - _tyre_E * (__h[67] - _Cf1 * _ef1 * __h[21] * __h[23] * __h[22] * __t62);
-        let __t106 = _mu * _tyre_C * __h[20] * __t65 * __t105 * __t63
-            + _mu * _tyre_C * __h[18] * __h[19] * __t61 * __t104 * __t59;
-        let __t107 = _dphi1.powi(2);
-        let __t108 = 1.0 / (1.0 + __h[25] * __t107 * __h[69]);
-        let __t109 = __h[68] - _w1 * _d1r_B * __t108;
-        let __t110 = __h[68] - _d1r_R * __t109 + _w1 * _d1r_B * _d1r_K * __t108;
-        let __t111 = 1.0 / (1.0 + __t10.powi(2));
-        let __t112 = (_d1r_C * __t10.atan()).cos();
-        let __t113 = 1.0 / (1.0 + __h[25] * __t107 * __h[71]);
-        let __t114 = __h[70] - _w1 * _d1c_B * __t113;
-        let __t115 = __h[70] - _d1c_R * __t114 + _w1 * _d1c_B * _d1c_K * __t113;
-        let __t116 = 1.0 / (1.0 + __t15.powi(2));
-        let __t117 = (_d1c_C * __t15.atan()).cos();
-        let __t118 = 1.0 / (1.0 + __t21.powi(2));
-        let __t119 = (_d1r_C * __t21.atan()).cos();
-        let __t120 = 1.0 / (1.0 + __t26.powi(2));
-        let __t121 = (_d1c_C * __t26.atan()).cos();
-        let __t122 = __h[72]
+                    - __h[26] * __h[27] * _Cr2 * __h[21] * __h[23] * __h[28] * __h[64] * __t37);
+        let __t52 = __h[66]
+            - _tyre_E * (__h[66] - _Cr1 * _er1 * __h[21] * __h[23] * __h[17] * __h[24] * __t22);
+        let __t53 =
+            __h[67] - _tyre_E * (__h[67] - _Cf1 * _ef1 * __h[21] * __h[23] * __h[22] * __t26);
+        let __t54 = _mu * _tyre_C * __h[20] * __t29 * __t53 * __t27
+            + _mu * _tyre_C * __h[18] * __h[19] * __t25 * __t52 * __t23;
+        let __t55 = _dphi1.powi(2);
+        let __t56 = 1.0 / (1.0 + __h[25] * __t55 * __h[69]);
+        let __t57 = __h[68] - _w1 * _d1r_B * __t56;
+        let __t58 = __h[68] - _d1r_R * __t57 + _w1 * _d1r_B * _d1r_K * __t56;
+        let __t59 = 1.0 / (1.0 + __h[25] * __t55 * __h[71]);
+        let __t60 = __h[70] - _w1 * _d1c_B * __t59;
+        let __t61 = __h[70] - _d1c_R * __t60 + _w1 * _d1c_B * _d1c_K * __t59;
+        let __t62 = __h[72]
             - _tyre_E
-                * (__h[72] - __h[26] * __h[27] * _Cf2 * _ef2 * __h[21] * __h[23] * __h[28] * __t77);
-        let __t123 = __h[73]
+                * (__h[72] - __h[26] * __h[27] * _Cf2 * _ef2 * __h[21] * __h[23] * __h[28] * __t33);
+        let __t63 = __h[73]
             - _tyre_E
-                * (__h[73] - __h[26] * __h[27] * _Cr2 * _er2 * __h[21] * __h[23] * __h[28] * __t81);
-        let __t124 = _dphi2.powi(2);
-        let __t125 = 1.0 / (1.0 + __h[29] * __t124 * __h[75]);
-        let __t126 = __h[74] - _w2 * _d2r_B * __t125;
-        let __t127 = __h[74] - _d2r_R * __t126 + _w2 * _d2r_B * _d2r_K * __t125;
-        let __t128 = 1.0 / (1.0 + __t40.powi(2));
-        let __t129 = (_d2r_C * __t40.atan()).cos();
-        let __t130 = 1.0 / (1.0 + __h[29] * __t124 * __h[77]);
-        let __t131 = __h[76] - _w2 * _d2c_B * __t130;
-        let __t132 = __h[76] - _d2c_R * __t131 + _w2 * _d2c_B * _d2c_K * __t130;
-        let __t133 = 1.0 / (1.0 + __t45.powi(2));
-        let __t134 = (_d2c_C * __t45.atan()).cos();
-        let __t135 = 1.0 / (1.0 + __t51.powi(2));
-        let __t136 = (_d2r_C * __t51.atan()).cos();
-        let __t137 = 1.0 / (1.0 + __t56.powi(2));
-        let __t138 = (_d2c_C * __t56.atan()).cos();
+                * (__h[73] - __h[26] * __h[27] * _Cr2 * _er2 * __h[21] * __h[23] * __h[28] * __t37);
+        let __t64 = _dphi2.powi(2);
+        let __t65 = 1.0 / (1.0 + __h[29] * __t64 * __h[75]);
+        let __t66 = __h[74] - _w2 * _d2r_B * __t65;
+        let __t67 = __h[74] - _d2r_R * __t66 + _w2 * _d2r_B * _d2r_K * __t65;
+        let __t68 = 1.0 / (1.0 + __h[29] * __t64 * __h[77]);
+        let __t69 = __h[76] - _w2 * _d2c_B * __t68;
+        let __t70 = __h[76] - _d2c_R * __t69 + _w2 * _d2c_B * _d2c_K * __t68;
         let mut __m = ::ctc_runtime::nalgebra::SMatrix::<f64, 8, 8>::zeros();
         __m[(0, 3)] = -1.0;
         __m[(1, 5)] = -1.0;
         __m[(2, 7)] = -1.0;
-        __m[(3, 0)] = -_lr1 * _mu * _tyre_C * __h[18] * __h[19] * __t60 * __t61 * __t59
-            + _lf1 * _mu * _tyre_C * __h[20] * __t64 * __t65 * __t63
-            + _lh1 * __t68;
-        __m[(3, 1)] = _lr1 * _mu * _tyre_C * __h[18] * __h[19] * __t61 * __t93 * __t59
-            + _lf1 * _mu * _tyre_C * __h[20] * __t65 * __t94 * __t63
-            + _lh1 * __t97;
-        __m[(3, 4)] = _lr1 * _mu * _tyre_C * __h[18] * __h[19] * __t61 * __t104 * __t59
-            - _lf1 * _mu * _tyre_C * __h[20] * __t65 * __t105 * __t63
-            - _lh1 * __t106;
+        __m[(3, 0)] = -_lr1 * _mu * _tyre_C * __h[18] * __h[19] * __t24 * __t25 * __t23
+            + _lf1 * _mu * _tyre_C * __h[20] * __t28 * __t29 * __t27
+            + _lh1 * __t32;
+        __m[(3, 1)] = _lr1 * _mu * _tyre_C * __h[18] * __h[19] * __t25 * __t41 * __t23
+            + _lf1 * _mu * _tyre_C * __h[20] * __t29 * __t42 * __t27
+            + _lh1 * __t45;
+        __m[(3, 4)] = _lr1 * _mu * _tyre_C * __h[18] * __h[19] * __t25 * __t52 * __t23
+            - _lf1 * _mu * _tyre_C * __h[20] * __t29 * __t53 * __t27
+            - _lh1 * __t54;
         __m[(4, 1)] = __h[31];
         __m[(4, 4)] = __h[32];
         __m[(4, 5)] = _w1
             * ((if __t6 > 0.0 {
-                _d1r_C * _d1r_D * __t110 * __t112 * __t111
-                    + _d1r_D * _d1r_G * _d1r_H * __t11 * __t70 * __t109
+                let __t71 = __t7.atan();
+                let __t72 = __t7 - __t71;
+                let __t73 = __t7 - _d1r_R * __t72 + _d1r_K * __t71;
+                let __t74 = ::ctc_runtime::sign(__t72);
+                let __t77 = if __t72 > 0.0 {
+                    let __t75 = __t72.abs().powf(__h[43]);
+                    __t75
+                } else if __t72 < 0.0 {
+                    let __t76 = __t72.abs().powf(__h[43]);
+                    -__t76
+                } else {
+                    0.0
+                };
+                let __t78 = 1.0 / (1.0 + __t73.powi(2));
+                let __t79 = (_d1r_C * __t73.atan()).cos();
+                _d1r_C * _d1r_D * __t58 * __t79 * __t78
+                    + _d1r_D * _d1r_G * _d1r_H * __t74 * __t77 * __t57
             } else if __t6 < 0.0 {
-                _d1c_C * _d1c_D * __t115 * __t117 * __t116
-                    + _d1c_D * _d1c_G * _d1c_H * __t16 * __t72 * __t114
+                let __t80 = __t8.atan();
+                let __t81 = __t8 - __t80;
+                let __t82 = __t8 - _d1c_R * __t81 + _d1c_K * __t80;
+                let __t83 = ::ctc_runtime::sign(__t81);
+                let __t86 = if __t81 > 0.0 {
+                    let __t84 = __t81.abs().powf(__h[44]);
+                    __t84
+                } else if __t81 < 0.0 {
+                    let __t85 = __t81.abs().powf(__h[44]);
+                    -__t85
+                } else {
+                    0.0
+                };
+                let __t87 = 1.0 / (1.0 + __t82.powi(2));
+                let __t88 = (_d1c_C * __t82.atan()).cos();
+                _d1c_C * _d1c_D * __t61 * __t88 * __t87
+                    + _d1c_D * _d1c_G * _d1c_H * __t83 * __t86 * __t60
             } else {
-                0.5 * _d1r_C * _d1r_D * __t110 * __t112 * __t111
-                    + 0.5 * _d1r_D * _d1r_G * _d1r_H * __t11 * __t70 * __t109
-                    + 0.5 * _d1c_C * _d1c_D * __t115 * __t117 * __t116
-                    + 0.5 * _d1c_D * _d1c_G * _d1c_H * __t16 * __t72 * __t114
-            }) - (if __t17 > 0.0 {
-                -_d1r_C * _d1r_D * __t110 * __t119 * __t118
-                    - _d1r_D * _d1r_G * _d1r_H * __t22 * __t74 * __t109
-            } else if __t17 < 0.0 {
-                -_d1c_C * _d1c_D * __t115 * __t121 * __t120
-                    - _d1c_D * _d1c_G * _d1c_H * __t27 * __t76 * __t114
+                let __t89 = __t7.atan();
+                let __t90 = __t7 - __t89;
+                let __t91 = __t7 - _d1r_R * __t90 + _d1r_K * __t89;
+                let __t92 = ::ctc_runtime::sign(__t90);
+                let __t93 = __t8.atan();
+                let __t94 = __t8 - __t93;
+                let __t95 = __t8 - _d1c_R * __t94 + _d1c_K * __t93;
+                let __t96 = ::ctc_runtime::sign(__t94);
+                let __t99 = if __t90 > 0.0 {
+                    let __t97 = __t90.abs().powf(__h[43]);
+                    __t97
+                } else if __t90 < 0.0 {
+                    let __t98 = __t90.abs().powf(__h[43]);
+                    -__t98
+                } else {
+                    0.0
+                };
+                let __t102 = if __t94 > 0.0 {
+                    let __t100 = __t94.abs().powf(__h[44]);
+                    __t100
+                } else if __t94 < 0.0 {
+                    let __t101 = __t94.abs().powf(__h[44]);
+                    -__t101
+                } else {
+                    0.0
+                };
+                let __t103 = 1.0 / (1.0 + __t91.powi(2));
+                let __t104 = (_d1r_C * __t91.atan()).cos();
+                let __t105 = 1.0 / (1.0 + __t95.powi(2));
+                let __t106 = (_d1c_C * __t95.atan()).cos();
+                0.5 * _d1r_C * _d1r_D * __t58 * __t104 * __t103
+                    + 0.5 * _d1r_D * _d1r_G * _d1r_H * __t92 * __t99 * __t57
+                    + 0.5 * _d1c_C * _d1c_D * __t61 * __t106 * __t105
+                    + 0.5 * _d1c_D * _d1c_G * _d1c_H * __t96 * __t102 * __t60
+            }) - (if __t9 > 0.0 {
+                let __t107 = -_w1 * _d1r_B * _dphi1;
+                let __t108 = __t107.atan();
+                let __t109 = __t107 - __t108;
+                let __t110 = __t107 + _d1r_R * (__t7 + __t108) + _d1r_K * __t108;
+                let __t111 = ::ctc_runtime::sign(__t109);
+                let __t114 = if __t109 > 0.0 {
+                    let __t112 = __t109.abs().powf(__h[43]);
+                    __t112
+                } else if __t109 < 0.0 {
+                    let __t113 = __t109.abs().powf(__h[43]);
+                    -__t113
+                } else {
+                    0.0
+                };
+                let __t115 = 1.0 / (1.0 + __t110.powi(2));
+                let __t116 = (_d1r_C * __t110.atan()).cos();
+                -_d1r_C * _d1r_D * __t58 * __t116 * __t115
+                    - _d1r_D * _d1r_G * _d1r_H * __t111 * __t114 * __t57
+            } else if __t9 < 0.0 {
+                let __t117 = -_w1 * _d1c_B * _dphi1;
+                let __t118 = __t117.atan();
+                let __t119 = __t117 - __t118;
+                let __t120 = __t117 + _d1c_R * (__t8 + __t118) + _d1c_K * __t118;
+                let __t121 = ::ctc_runtime::sign(__t119);
+                let __t124 = if __t119 > 0.0 {
+                    let __t122 = __t119.abs().powf(__h[44]);
+                    __t122
+                } else if __t119 < 0.0 {
+                    let __t123 = __t119.abs().powf(__h[44]);
+                    -__t123
+                } else {
+                    0.0
+                };
+                let __t125 = 1.0 / (1.0 + __t120.powi(2));
+                let __t126 = (_d1c_C * __t120.atan()).cos();
+                -_d1c_C * _d1c_D * __t61 * __t126 * __t125
+                    - _d1c_D * _d1c_G * _d1c_H * __t121 * __t124 * __t60
             } else {
-                -0.5 * _d1r_C * _d1r_D * __t110 * __t119 * __t118
-                    - 0.5 * _d1r_D * _d1r_G * _d1r_H * __t22 * __t74 * __t109
-                    - 0.5 * _d1c_C * _d1c_D * __t115 * __t121 * __t120
-                    - 0.5 * _d1c_D * _d1c_G * _d1c_H * __t27 * __t76 * __t114
+                let __t127 = -_w1 * _d1r_B * _dphi1;
+                let __t128 = __t127.atan();
+                let __t129 = __t127 - __t128;
+                let __t130 = __t127 + _d1r_R * (__t7 + __t128) + _d1r_K * __t128;
+                let __t131 = ::ctc_runtime::sign(__t129);
+                let __t132 = -_w1 * _d1c_B * _dphi1;
+                let __t133 = __t132.atan();
+                let __t134 = __t132 - __t133;
+                let __t135 = __t132 + _d1c_R * (__t8 + __t133) + _d1c_K * __t133;
+                let __t136 = ::ctc_runtime::sign(__t134);
+                let __t139 = if __t129 > 0.0 {
+                    let __t137 = __t129.abs().powf(__h[43]);
+                    __t137
+                } else if __t129 < 0.0 {
+                    let __t138 = __t129.abs().powf(__h[43]);
+                    -__t138
+                } else {
+                    0.0
+                };
+                let __t142 = if __t134 > 0.0 {
+                    let __t140 = __t134.abs().powf(__h[44]);
+                    __t140
+                } else if __t134 < 0.0 {
+                    let __t141 = __t134.abs().powf(__h[44]);
+                    -__t141
+                } else {
+                    0.0
+                };
+                let __t143 = 1.0 / (1.0 + __t130.powi(2));
+                let __t144 = (_d1r_C * __t130.atan()).cos();
+                let __t145 = 1.0 / (1.0 + __t135.powi(2));
+                let __t146 = (_d1c_C * __t135.atan()).cos();
+                -0.5 * _d1r_C * _d1r_D * __t58 * __t144 * __t143
+                    - 0.5 * _d1r_D * _d1r_G * _d1r_H * __t131 * __t139 * __t57
+                    - 0.5 * _d1c_C * _d1c_D * __t61 * __t146 * __t145
+                    - 0.5 * _d1c_D * _d1c_G * _d1c_H * __t136 * __t142 * __t60
             }));
-        __m[(5, 0)] = __t66
-            + __t67
-            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t79 * __t80 * __h[16] * __t78
-            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t83 * __t84 * __h[16] * __t82;
-        __m[(5, 1)] = __h[30] + __h[33] + __t95 + __t96
-            - 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t80 * __t98 * __h[16] * __t78
-            - 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t84 * __t99 * __h[16] * __t82;
-        __m[(5, 2)] = 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t80 * __t100 * __h[16] * __t78
-            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t84 * __t101 * __h[16] * __t82;
-        __m[(5, 3)] = -2.0 * _m2 * _lh2 * _mu * _tyre_C * __t80 * __t102 * __h[16] * __t78
-            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t84 * __t103 * __h[16] * __t82;
-        __m[(5, 4)] = -_mu * _tyre_C * __h[20] * __t65 * __t105 * __t63
-            - _mu * _tyre_C * __h[18] * __h[19] * __t61 * __t104 * __t59;
-        __m[(5, 6)] = -2.0 * _m2 * _lh2 * _mu * _tyre_C * __t80 * __t122 * __h[16] * __t78
-            - 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t84 * __t123 * __h[16] * __t82;
-        __m[(6, 0)] = -2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t83 * __t84 * __h[16] * __t82
-            + 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t79 * __t80 * __h[16] * __t78
-            + _lh2 * __t68;
-        __m[(6, 1)] = 2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t84 * __t99 * __h[16] * __t82
-            - 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t80 * __t98 * __h[16] * __t78
-            + _lh2 * __t97;
-        __m[(6, 2)] = -2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t84 * __t101 * __h[16] * __t82
-            + 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t80 * __t100 * __h[16] * __t78;
-        __m[(6, 3)] = -2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t84 * __t103 * __h[16] * __t82
-            - 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t80 * __t102 * __h[16] * __t78;
-        __m[(6, 4)] = -_lh2 * __t106;
-        __m[(6, 6)] = 2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t84 * __t123 * __h[16] * __t82
-            - 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t80 * __t122 * __h[16] * __t78;
+        __m[(5, 0)] = __t30
+            + __t31
+            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t35 * __t36 * __h[16] * __t34
+            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t39 * __t40 * __h[16] * __t38;
+        __m[(5, 1)] = __h[30] + __h[33] + __t43 + __t44
+            - 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t36 * __t46 * __h[16] * __t34
+            - 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t40 * __t47 * __h[16] * __t38;
+        __m[(5, 2)] = 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t36 * __t48 * __h[16] * __t34
+            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t40 * __t49 * __h[16] * __t38;
+        __m[(5, 3)] = -2.0 * _m2 * _lh2 * _mu * _tyre_C * __t36 * __t50 * __h[16] * __t34
+            + 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t40 * __t51 * __h[16] * __t38;
+        __m[(5, 4)] = -_mu * _tyre_C * __h[20] * __t29 * __t53 * __t27
+            - _mu * _tyre_C * __h[18] * __h[19] * __t25 * __t52 * __t23;
+        __m[(5, 6)] = -2.0 * _m2 * _lh2 * _mu * _tyre_C * __t36 * __t62 * __h[16] * __t34
+            - 2.0 * _m2 * _lh2 * _mu * _tyre_C * __t40 * __t63 * __h[16] * __t38;
+        __m[(6, 0)] = -2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t39 * __t40 * __h[16] * __t38
+            + 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t35 * __t36 * __h[16] * __t34
+            + _lh2 * __t32;
+        __m[(6, 1)] = 2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t40 * __t47 * __h[16] * __t38
+            - 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t36 * __t46 * __h[16] * __t34
+            + _lh2 * __t45;
+        __m[(6, 2)] = -2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t40 * __t49 * __h[16] * __t38
+            + 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t36 * __t48 * __h[16] * __t34;
+        __m[(6, 3)] = -2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t40 * __t51 * __h[16] * __t38
+            - 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t36 * __t50 * __h[16] * __t34;
+        __m[(6, 4)] = -_lh2 * __t54;
+        __m[(6, 6)] = 2.0 * _m2 * _lr2 * _lh2 * _mu * _tyre_C * __t40 * __t63 * __h[16] * __t38
+            - 2.0 * _m2 * _lf2 * _lh2 * _mu * _tyre_C * __t36 * __t62 * __h[16] * __t34;
         __m[(7, 1)] = __h[34];
         __m[(7, 6)] = __h[35];
         __m[(7, 7)] = _w2
-            * ((if __t36 > 0.0 {
-                _d2r_C * _d2r_D * __t127 * __t129 * __t128
-                    + _d2r_D * _d2r_G * _d2r_H * __t41 * __t86 * __t126
-            } else if __t36 < 0.0 {
-                _d2c_C * _d2c_D * __t132 * __t134 * __t133
-                    + _d2c_D * _d2c_G * _d2c_H * __t46 * __t88 * __t131
+            * ((if __t18 > 0.0 {
+                let __t147 = __t19.atan();
+                let __t148 = __t19 - __t147;
+                let __t149 = __t19 - _d2r_R * __t148 + _d2r_K * __t147;
+                let __t150 = ::ctc_runtime::sign(__t148);
+                let __t153 = if __t148 > 0.0 {
+                    let __t151 = __t148.abs().powf(__h[52]);
+                    __t151
+                } else if __t148 < 0.0 {
+                    let __t152 = __t148.abs().powf(__h[52]);
+                    -__t152
+                } else {
+                    0.0
+                };
+                let __t154 = 1.0 / (1.0 + __t149.powi(2));
+                let __t155 = (_d2r_C * __t149.atan()).cos();
+                _d2r_C * _d2r_D * __t67 * __t155 * __t154
+                    + _d2r_D * _d2r_G * _d2r_H * __t150 * __t153 * __t66
+            } else if __t18 < 0.0 {
+                let __t156 = __t20.atan();
+                let __t157 = __t20 - __t156;
+                let __t158 = __t20 - _d2c_R * __t157 + _d2c_K * __t156;
+                let __t159 = ::ctc_runtime::sign(__t157);
+                let __t162 = if __t157 > 0.0 {
+                    let __t160 = __t157.abs().powf(__h[53]);
+                    __t160
+                } else if __t157 < 0.0 {
+                    let __t161 = __t157.abs().powf(__h[53]);
+                    -__t161
+                } else {
+                    0.0
+                };
+                let __t163 = 1.0 / (1.0 + __t158.powi(2));
+                let __t164 = (_d2c_C * __t158.atan()).cos();
+                _d2c_C * _d2c_D * __t70 * __t164 * __t163
+                    + _d2c_D * _d2c_G * _d2c_H * __t159 * __t162 * __t69
             } else {
-                0.5 * _d2r_C * _d2r_D * __t127 * __t129 * __t128
-                    + 0.5 * _d2r_D * _d2r_G * _d2r_H * __t41 * __t86 * __t126
-                    + 0.5 * _d2c_C * _d2c_D * __t132 * __t134 * __t133
-                    + 0.5 * _d2c_D * _d2c_G * _d2c_H * __t46 * __t88 * __t131
-            }) - (if __t47 > 0.0 {
-                -_d2r_C * _d2r_D * __t127 * __t136 * __t135
-                    - _d2r_D * _d2r_G * _d2r_H * __t52 * __t90 * __t126
-            } else if __t47 < 0.0 {
-                -_d2c_C * _d2c_D * __t132 * __t138 * __t137
-                    - _d2c_D * _d2c_G * _d2c_H * __t57 * __t92 * __t131
+                let __t165 = __t19.atan();
+                let __t166 = __t19 - __t165;
+                let __t167 = __t19 - _d2r_R * __t166 + _d2r_K * __t165;
+                let __t168 = ::ctc_runtime::sign(__t166);
+                let __t169 = __t20.atan();
+                let __t170 = __t20 - __t169;
+                let __t171 = __t20 - _d2c_R * __t170 + _d2c_K * __t169;
+                let __t172 = ::ctc_runtime::sign(__t170);
+                let __t175 = if __t166 > 0.0 {
+                    let __t173 = __t166.abs().powf(__h[52]);
+                    __t173
+                } else if __t166 < 0.0 {
+                    let __t174 = __t166.abs().powf(__h[52]);
+                    -__t174
+                } else {
+                    0.0
+                };
+                let __t178 = if __t170 > 0.0 {
+                    let __t176 = __t170.abs().powf(__h[53]);
+                    __t176
+                } else if __t170 < 0.0 {
+                    let __t177 = __t170.abs().powf(__h[53]);
+                    -__t177
+                } else {
+                    0.0
+                };
+                let __t179 = 1.0 / (1.0 + __t167.powi(2));
+                let __t180 = (_d2r_C * __t167.atan()).cos();
+                let __t181 = 1.0 / (1.0 + __t171.powi(2));
+                let __t182 = (_d2c_C * __t171.atan()).cos();
+                0.5 * _d2r_C * _d2r_D * __t67 * __t180 * __t179
+                    + 0.5 * _d2r_D * _d2r_G * _d2r_H * __t168 * __t175 * __t66
+                    + 0.5 * _d2c_C * _d2c_D * __t70 * __t182 * __t181
+                    + 0.5 * _d2c_D * _d2c_G * _d2c_H * __t172 * __t178 * __t69
+            }) - (if __t21 > 0.0 {
+                let __t183 = -_w2 * _d2r_B * _dphi2;
+                let __t184 = __t183.atan();
+                let __t185 = __t183 - __t184;
+                let __t186 = __t183 + _d2r_R * (__t19 + __t184) + _d2r_K * __t184;
+                let __t187 = ::ctc_runtime::sign(__t185);
+                let __t190 = if __t185 > 0.0 {
+                    let __t188 = __t185.abs().powf(__h[52]);
+                    __t188
+                } else if __t185 < 0.0 {
+                    let __t189 = __t185.abs().powf(__h[52]);
+                    -__t189
+                } else {
+                    0.0
+                };
+                let __t191 = 1.0 / (1.0 + __t186.powi(2));
+                let __t192 = (_d2r_C * __t186.atan()).cos();
+                -_d2r_C * _d2r_D * __t67 * __t192 * __t191
+                    - _d2r_D * _d2r_G * _d2r_H * __t187 * __t190 * __t66
+            } else if __t21 < 0.0 {
+                let __t193 = -_w2 * _d2c_B * _dphi2;
+                let __t194 = __t193.atan();
+                let __t195 = __t193 - __t194;
+                let __t196 = __t193 + _d2c_R * (__t20 + __t194) + _d2c_K * __t194;
+                let __t197 = ::ctc_runtime::sign(__t195);
+                let __t200 = if __t195 > 0.0 {
+                    let __t198 = __t195.abs().powf(__h[53]);
+                    __t198
+                } else if __t195 < 0.0 {
+                    let __t199 = __t195.abs().powf(__h[53]);
+                    -__t199
+                } else {
+                    0.0
+                };
+                let __t201 = 1.0 / (1.0 + __t196.powi(2));
+                let __t202 = (_d2c_C * __t196.atan()).cos();
+                -_d2c_C * _d2c_D * __t70 * __t202 * __t201
+                    - _d2c_D * _d2c_G * _d2c_H * __t197 * __t200 * __t69
             } else {
-                -0.5 * _d2r_C * _d2r_D * __t127 * __t136 * __t135
-                    - 0.5 * _d2r_D * _d2r_G * _d2r_H * __t52 * __t90 * __t126
-                    - 0.5 * _d2c_C * _d2c_D * __t132 * __t138 * __t137
-                    - 0.5 * _d2c_D * _d2c_G * _d2c_H * __t57 * __t92 * __t131
+                let __t203 = -_w2 * _d2r_B * _dphi2;
+                let __t204 = __t203.atan();
+                let __t205 = __t203 - __t204;
+                let __t206 = __t203 + _d2r_R * (__t19 + __t204) + _d2r_K * __t204;
+                let __t207 = ::ctc_runtime::sign(__t205);
+                let __t208 = -_w2 * _d2c_B * _dphi2;
+                let __t209 = __t208.atan();
+                let __t210 = __t208 - __t209;
+                let __t211 = __t208 + _d2c_R * (__t20 + __t209) + _d2c_K * __t209;
+                let __t212 = ::ctc_runtime::sign(__t210);
+                let __t215 = if __t205 > 0.0 {
+                    let __t213 = __t205.abs().powf(__h[52]);
+                    __t213
+                } else if __t205 < 0.0 {
+                    let __t214 = __t205.abs().powf(__h[52]);
+                    -__t214
+                } else {
+                    0.0
+                };
+                let __t218 = if __t210 > 0.0 {
+                    let __t216 = __t210.abs().powf(__h[53]);
+                    __t216
+                } else if __t210 < 0.0 {
+                    let __t217 = __t210.abs().powf(__h[53]);
+                    -__t217
+                } else {
+                    0.0
+                };
+                let __t219 = 1.0 / (1.0 + __t206.powi(2));
+                let __t220 = (_d2r_C * __t206.atan()).cos();
+                let __t221 = 1.0 / (1.0 + __t211.powi(2));
+                let __t222 = (_d2c_C * __t211.atan()).cos();
+                -0.5 * _d2r_C * _d2r_D * __t67 * __t220 * __t219
+                    - 0.5 * _d2r_D * _d2r_G * _d2r_H * __t207 * __t215 * __t66
+                    - 0.5 * _d2c_C * _d2c_D * __t70 * __t222 * __t221
+                    - 0.5 * _d2c_D * _d2c_G * _d2c_H * __t212 * __t218 * __t69
             }));
         __m
     }
@@ -4341,10 +4596,8 @@ impl EstmMftPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 8> {
-        let __dr = -self.residual_jacobian(x, u);
-        ::ctc_runtime::solve_mass_factored::<8, 5, 8>(
-            &self.__a,
-            self.__lu.as_ref(),
+        let __dr = self.residual_jacobian(x, u);
+        self.__f.solve_negated::<8>(
             &__dr,
             &EstmMft::UNIT_ROWS,
             &EstmMft::OTHER_ROWS,
@@ -4357,10 +4610,8 @@ impl EstmMftPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 8>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 1>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 8, 1> {
-        let __dr = -self.residual_input_jacobian(x, u);
-        ::ctc_runtime::solve_mass_factored::<8, 5, 1>(
-            &self.__a,
-            self.__lu.as_ref(),
+        let __dr = self.residual_input_jacobian(x, u);
+        self.__f.solve_negated::<1>(
             &__dr,
             &EstmMft::UNIT_ROWS,
             &EstmMft::OTHER_ROWS,

@@ -516,14 +516,13 @@ impl PacejkaStm {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &PacejkaStmParams,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
-        let __r = -Self::residual(x, u, p);
-        ::ctc_runtime::solve_mass::<4, 3, 1>(
+        let __r = Self::residual(x, u, p);
+        ::ctc_runtime::MassFactor::<4, 3>::new(
             &Self::mass_matrix_at(x, u, p),
-            &__r,
-            &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
         )
+        .solve_negated::<1>(&__r, &Self::UNIT_ROWS, &Self::OTHER_ROWS, &Self::OTHER_COLS)
     }
     /// `∂F/∂x` for `F = A ẋ + R` with `ẋ` held at `f(x, u)`; `∂R/∂x` when `A` is constant.
     pub fn residual_jacobian(
@@ -582,9 +581,13 @@ impl PacejkaStm {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &PacejkaStmParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
-        let __dr = -Self::residual_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<4, 3, 4>(
+        let __dr = Self::residual_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<4, 3>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<4>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -597,9 +600,13 @@ impl PacejkaStm {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &PacejkaStmParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 0> {
-        let __dr = -Self::residual_input_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<4, 3, 0>(
+        let __dr = Self::residual_input_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<4, 3>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<0>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -844,16 +851,8 @@ pub struct PacejkaStmPrepared {
     p: PacejkaStmParams,
     /// The parameter-only subexpressions of the functions' bodies.
     __h: [f64; 13],
-    /// The mass matrix `A(p)`.
-    __a: ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4>,
-    /// The LU factorisation of its non-kinematic block (`None`: there is none).
-    __lu: ::core::option::Option<
-        ::ctc_runtime::nalgebra::linalg::LU<
-            f64,
-            ::ctc_runtime::nalgebra::Const<3>,
-            ::ctc_runtime::nalgebra::Const<3>,
-        >,
-    >,
+    /// The mass matrix `A(p)` with its non-kinematic block factorised.
+    __f: ::ctc_runtime::MassFactor<4, 3>,
 }
 #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
 impl PacejkaStm {
@@ -907,18 +906,12 @@ impl PacejkaStm {
             let PacejkaStmParams { h: _h, f: _f, .. } = *p;
             __h[12] = _h + _f;
         }
-        let __a = PacejkaStm::mass_matrix(p);
-        let __lu = ::ctc_runtime::factor_mass::<4, 3>(
-            &__a,
+        let __f = ::ctc_runtime::MassFactor::<4, 3>::new(
+            &PacejkaStm::mass_matrix(p),
             &PacejkaStm::OTHER_ROWS,
             &PacejkaStm::OTHER_COLS,
         );
-        PacejkaStmPrepared {
-            p: *p,
-            __h,
-            __a,
-            __lu,
-        }
+        PacejkaStmPrepared { p: *p, __h, __f }
     }
 }
 #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
@@ -968,10 +961,8 @@ impl PacejkaStmPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 4> {
-        let __r = -self.residual(x, u);
-        ::ctc_runtime::solve_mass_factored::<4, 3, 1>(
-            &self.__a,
-            self.__lu.as_ref(),
+        let __r = self.residual(x, u);
+        self.__f.solve_negated::<1>(
             &__r,
             &PacejkaStm::UNIT_ROWS,
             &PacejkaStm::OTHER_ROWS,
@@ -1018,10 +1009,8 @@ impl PacejkaStmPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 4> {
-        let __dr = -self.residual_jacobian(x, u);
-        ::ctc_runtime::solve_mass_factored::<4, 3, 4>(
-            &self.__a,
-            self.__lu.as_ref(),
+        let __dr = self.residual_jacobian(x, u);
+        self.__f.solve_negated::<4>(
             &__dr,
             &PacejkaStm::UNIT_ROWS,
             &PacejkaStm::OTHER_ROWS,
@@ -1034,10 +1023,8 @@ impl PacejkaStmPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 4>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 4, 0> {
-        let __dr = -self.residual_input_jacobian(x, u);
-        ::ctc_runtime::solve_mass_factored::<4, 3, 0>(
-            &self.__a,
-            self.__lu.as_ref(),
+        let __dr = self.residual_input_jacobian(x, u);
+        self.__f.solve_negated::<0>(
             &__dr,
             &PacejkaStm::UNIT_ROWS,
             &PacejkaStm::OTHER_ROWS,

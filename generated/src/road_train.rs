@@ -671,14 +671,13 @@ impl RoadTrain {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &RoadTrainParams,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 6> {
-        let __r = -Self::residual(x, u, p);
-        ::ctc_runtime::solve_mass::<6, 4, 1>(
+        let __r = Self::residual(x, u, p);
+        ::ctc_runtime::MassFactor::<6, 4>::new(
             &Self::mass_matrix_at(x, u, p),
-            &__r,
-            &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
             &Self::OTHER_COLS,
         )
+        .solve_negated::<1>(&__r, &Self::UNIT_ROWS, &Self::OTHER_ROWS, &Self::OTHER_COLS)
     }
     /// `∂F/∂x` for `F = A ẋ + R` with `ẋ` held at `f(x, u)`; `∂R/∂x` when `A` is constant.
     pub fn residual_jacobian(
@@ -764,9 +763,13 @@ impl RoadTrain {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &RoadTrainParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 6, 6> {
-        let __dr = -Self::residual_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<6, 4, 6>(
+        let __dr = Self::residual_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<6, 4>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<6>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -779,9 +782,13 @@ impl RoadTrain {
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
         p: &RoadTrainParams,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 6, 0> {
-        let __dr = -Self::residual_input_jacobian(x, u, p);
-        ::ctc_runtime::solve_mass::<6, 4, 0>(
+        let __dr = Self::residual_input_jacobian(x, u, p);
+        ::ctc_runtime::MassFactor::<6, 4>::new(
             &Self::mass_matrix_at(x, u, p),
+            &Self::OTHER_ROWS,
+            &Self::OTHER_COLS,
+        )
+        .solve_negated::<0>(
             &__dr,
             &Self::UNIT_ROWS,
             &Self::OTHER_ROWS,
@@ -1188,16 +1195,8 @@ pub struct RoadTrainPrepared {
     p: RoadTrainParams,
     /// The parameter-only subexpressions of the functions' bodies.
     __h: [f64; 21],
-    /// The mass matrix `A(p)`.
-    __a: ::ctc_runtime::nalgebra::SMatrix<f64, 6, 6>,
-    /// The LU factorisation of its non-kinematic block (`None`: there is none).
-    __lu: ::core::option::Option<
-        ::ctc_runtime::nalgebra::linalg::LU<
-            f64,
-            ::ctc_runtime::nalgebra::Const<4>,
-            ::ctc_runtime::nalgebra::Const<4>,
-        >,
-    >,
+    /// The mass matrix `A(p)` with its non-kinematic block factorised.
+    __f: ::ctc_runtime::MassFactor<6, 4>,
 }
 #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
 impl RoadTrain {
@@ -1282,18 +1281,12 @@ impl RoadTrain {
             let __t0 = 1.0 / _V;
             __h[20] = __t0;
         }
-        let __a = RoadTrain::mass_matrix(p);
-        let __lu = ::ctc_runtime::factor_mass::<6, 4>(
-            &__a,
+        let __f = ::ctc_runtime::MassFactor::<6, 4>::new(
+            &RoadTrain::mass_matrix(p),
             &RoadTrain::OTHER_ROWS,
             &RoadTrain::OTHER_COLS,
         );
-        RoadTrainPrepared {
-            p: *p,
-            __h,
-            __a,
-            __lu,
-        }
+        RoadTrainPrepared { p: *p, __h, __f }
     }
 }
 #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
@@ -1360,10 +1353,8 @@ impl RoadTrainPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 6>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SVector<f64, 6> {
-        let __r = -self.residual(x, u);
-        ::ctc_runtime::solve_mass_factored::<6, 4, 1>(
-            &self.__a,
-            self.__lu.as_ref(),
+        let __r = self.residual(x, u);
+        self.__f.solve_negated::<1>(
             &__r,
             &RoadTrain::UNIT_ROWS,
             &RoadTrain::OTHER_ROWS,
@@ -1419,10 +1410,8 @@ impl RoadTrainPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 6>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 6, 6> {
-        let __dr = -self.residual_jacobian(x, u);
-        ::ctc_runtime::solve_mass_factored::<6, 4, 6>(
-            &self.__a,
-            self.__lu.as_ref(),
+        let __dr = self.residual_jacobian(x, u);
+        self.__f.solve_negated::<6>(
             &__dr,
             &RoadTrain::UNIT_ROWS,
             &RoadTrain::OTHER_ROWS,
@@ -1435,10 +1424,8 @@ impl RoadTrainPrepared {
         x: &::ctc_runtime::nalgebra::SVector<f64, 6>,
         u: &::ctc_runtime::nalgebra::SVector<f64, 0>,
     ) -> ::ctc_runtime::nalgebra::SMatrix<f64, 6, 0> {
-        let __dr = -self.residual_input_jacobian(x, u);
-        ::ctc_runtime::solve_mass_factored::<6, 4, 0>(
-            &self.__a,
-            self.__lu.as_ref(),
+        let __dr = self.residual_input_jacobian(x, u);
+        self.__f.solve_negated::<0>(
             &__dr,
             &RoadTrain::UNIT_ROWS,
             &RoadTrain::OTHER_ROWS,
