@@ -107,6 +107,8 @@ where
     }
 
     /// The solve of `R` (`NEG = false`) or of `−R` (`NEG = true`).
+    // Index loops: rows `i` and `j` of `b` are read and written in one step, as in the maths.
+    #[allow(clippy::needless_range_loop)]
     #[inline]
     fn solve_signed<const M: usize, const NEG: bool>(
         &self,

@@ -41,41 +41,13 @@ pub(super) fn items(cx: &Ctx<'_>) -> TokenStream {
     let y_body = outputs::outputs_body(cx, Some(&mut st));
     let k = Literal::usize_unsuffixed(st.count);
     let prep = &st.prep;
-    let nd = Literal::usize_unsuffixed(sys.mass.other_rows.len());
     let constant_mass = !sys.state_dependent_mass;
-    let (mass_fields, mass_init, mass_vals) = if constant_mass {
-        (
-            quote! {
-                /// The mass matrix `A(p)` with its non-kinematic block factorised.
-                __f: ::ctc_runtime::MassFactor<#n, #nd>,
-            },
-            quote! {
-                let __f = ::ctc_runtime::MassFactor::<#n, #nd>::new(&#name::mass_matrix(p), &#name::OTHER_ROWS, &#name::OTHER_COLS);
-            },
-            quote!(__f,),
-        )
-    } else {
-        (quote!(), quote!(), quote!())
-    };
-    // `−A⁻¹ R`: the factor negates `R` as it reads it (bitwise the solve of `−R`).
-    let solve = |r: &str, m: &dyn quote::ToTokens| {
-        if constant_mass {
-            let r = Ident::new(r, proc_macro2::Span::call_site());
-            quote! {
-                self.__f.solve_negated::<#m>(&#r, &#name::UNIT_ROWS, &#name::OTHER_ROWS, &#name::OTHER_COLS)
-            }
-        } else {
-            cx.solve_with(
-                r,
-                m,
-                &quote!(#name::mass_matrix_at(x, u, &self.p)),
-                &quote!(#name),
-            )
-        }
-    };
-    let one = Literal::usize_unsuffixed(1);
-    let (solve_rhs, solve_jac, solve_ju) =
-        (solve("__r", &one), solve("__dr", n), solve("__dr", nu));
+    let Mass {
+        fields: mass_fields,
+        init: mass_init,
+        vals: mass_vals,
+        solves: [solve_rhs, solve_jac, solve_ju],
+    } = mass(cx);
     let xu = quote! {
         x: &::ctc_runtime::nalgebra::SVector<f64, #n>,
         u: &::ctc_runtime::nalgebra::SVector<f64, #nu>,
@@ -172,6 +144,65 @@ pub(super) fn items(cx: &Ctx<'_>) -> TokenStream {
         }
 
         #trait_impl
+    }
+}
+
+/// The mass-matrix parts of a prepared model.
+struct Mass {
+    /// The struct's fields holding the factorised `A(p)` (none if `A` depends on the state).
+    fields: TokenStream,
+    /// `prepare`'s statements computing them.
+    init: TokenStream,
+    /// The field names, for the struct literal.
+    vals: TokenStream,
+    /// `−A⁻¹ R` of `rhs`, `jacobian` and `input_jacobian` (`R` bound to `__r`, `__dr`,
+    /// `__dr`).
+    solves: [TokenStream; 3],
+}
+
+/// [`Mass`]: a constant `A(p)` is factorised once ([`ctc_runtime::MassFactor`]), a
+/// state-dependent one at each call.
+fn mass(cx: &Ctx<'_>) -> Mass {
+    let Ctx { name, n, nu, .. } = cx;
+    let sys = cx.sys;
+    let nd = Literal::usize_unsuffixed(sys.mass.other_rows.len());
+    let constant_mass = !sys.state_dependent_mass;
+    let (fields, init, vals) = if constant_mass {
+        (
+            quote! {
+                /// The mass matrix `A(p)` with its non-kinematic block factorised.
+                __f: ::ctc_runtime::MassFactor<#n, #nd>,
+            },
+            quote! {
+                let __f = ::ctc_runtime::MassFactor::<#n, #nd>::new(&#name::mass_matrix(p), &#name::OTHER_ROWS, &#name::OTHER_COLS);
+            },
+            quote!(__f,),
+        )
+    } else {
+        (quote!(), quote!(), quote!())
+    };
+    // `−A⁻¹ R`: the factor negates `R` as it reads it (bitwise the solve of `−R`).
+    let solve = |r: &str, m: &dyn quote::ToTokens| {
+        if constant_mass {
+            let r = Ident::new(r, proc_macro2::Span::call_site());
+            quote! {
+                self.__f.solve_negated::<#m>(&#r, &#name::UNIT_ROWS, &#name::OTHER_ROWS, &#name::OTHER_COLS)
+            }
+        } else {
+            cx.solve_with(
+                r,
+                m,
+                &quote!(#name::mass_matrix_at(x, u, &self.p)),
+                &quote!(#name),
+            )
+        }
+    };
+    let one = Literal::usize_unsuffixed(1);
+    Mass {
+        fields,
+        init,
+        vals,
+        solves: [solve("__r", &one), solve("__dr", n), solve("__dr", nu)],
     }
 }
 
