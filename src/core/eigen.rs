@@ -314,15 +314,10 @@ fn normalise(v: &mut [Complex<f64>]) {
 mod tests {
     use super::*;
 
-    /// A seeded xorshift generator of uniform numbers in `[−1, 1)`.
+    /// Seeded uniform numbers in `[−1, 1)` (test-support's xorshift generator).
     fn uniform(seed: u64) -> impl FnMut() -> f64 {
-        let mut state = seed;
-        move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        }
+        let mut rng = ctc_test_support::Rng(seed);
+        move || rng.uniform(-1.0, 1.0)
     }
 
     /// Shift predictions change the iteration, not the result: with the eigenvalues of a

@@ -138,15 +138,10 @@ fn accumulate<const N: usize>(h: &[f64], ort: &mut [f64], v: &mut [f64], m: usiz
 mod tests {
     use super::*;
 
-    /// A seeded xorshift generator of uniform numbers in `[−1, 1)`.
+    /// Seeded uniform numbers in `[−1, 1)` (test-support's xorshift generator).
     fn uniform(seed: u64) -> impl FnMut() -> f64 {
-        let mut state = seed;
-        move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        }
+        let mut rng = ctc_test_support::Rng(seed);
+        move || rng.uniform(-1.0, 1.0)
     }
 
     /// `(h, ort, v)` after the reduction of `a` with the order as the constant `N`.
