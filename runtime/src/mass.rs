@@ -189,7 +189,9 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::SVector;
 
+    /// A seeded xorshift64 step: uniform in `[−1, 1)`.
     fn uniform(state: &mut u64) -> f64 {
         *state ^= *state << 13;
         *state ^= *state >> 7;
@@ -269,5 +271,56 @@ mod tests {
             assert_eq!(once, fresh);
             assert!((a * once - r).abs().max() < 1e-10);
         }
+    }
+
+    /// A mass matrix with unit rows `e_2ᵀ` (row 0) and `e_0ᵀ` (row 3), as a model with two
+    /// kinematic equations written first and last: the block solve equals the full LU solve,
+    /// and a singular block gives NaN, not a wrong number.
+    #[test]
+    fn block_solve_equals_the_full_solve() {
+        let mut state = 0x2545_f491_u64;
+        let mut uniform = move || uniform(&mut state);
+        for _ in 0..200 {
+            let mut a = SMatrix::<f64, 5, 5>::from_fn(|_, _| uniform());
+            a.set_row(
+                0,
+                &SMatrix::<f64, 1, 5>::from_row_slice(&[0.0, 0.0, 1.0, 0.0, 0.0]),
+            );
+            a.set_row(
+                3,
+                &SMatrix::<f64, 1, 5>::from_row_slice(&[1.0, 0.0, 0.0, 0.0, 0.0]),
+            );
+            let r = SMatrix::<f64, 5, 2>::from_fn(|_, _| uniform());
+            let full = a.lu().solve(&r).unwrap();
+            let block = solve_mass::<5, 3, 2>(&a, &r, &[(0, 2), (3, 0)], &[1, 2, 4], &[1, 3, 4]);
+            let scale = full.abs().max().max(1.0);
+            assert!(
+                (full - block).abs().max() <= 1e-12 * scale,
+                "{full} vs {block}"
+            );
+        }
+        let mut a = SMatrix::<f64, 3, 3>::identity();
+        a[(2, 2)] = 0.0;
+        let x = solve_mass::<3, 2, 1>(&a, &SVector::repeat(1.0), &[(0, 0)], &[1, 2], &[1, 2]);
+        assert!(x.iter().all(|v| v.is_nan()));
+    }
+
+    /// Guards issue 9 item 3: with every row of `A` a unit row there is no block left, and the
+    /// solve must read `X` off `R` (permuted by the unit columns) instead of panicking in a
+    /// 0 × 0 LU.
+    #[test]
+    fn solve_mass_with_only_unit_rows_does_not_panic() {
+        let a = SMatrix::<f64, 1, 1>::identity();
+        let x = solve_mass::<1, 0, 1>(&a, &SVector::from([-2.5]), &[(0, 0)], &[], &[]);
+        assert_eq!(x[0], -2.5);
+        // Rows e_1ᵀ, e_2ᵀ, e_0ᵀ: X_c = R_i for each (i, c).
+        let mut a = SMatrix::<f64, 3, 3>::zeros();
+        a[(0, 1)] = 1.0;
+        a[(1, 2)] = 1.0;
+        a[(2, 0)] = 1.0;
+        let r = SMatrix::<f64, 3, 2>::from_row_slice(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+        let x = solve_mass::<3, 0, 2>(&a, &r, &[(0, 1), (1, 2), (2, 0)], &[], &[]);
+        assert_eq!(x, a.lu().solve(&r).unwrap());
+        assert_eq!(x.row(1), r.row(0));
     }
 }
