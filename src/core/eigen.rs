@@ -9,6 +9,7 @@ use faer::linalg::evd::{ComputeEigenvectors, evd_real, evd_scratch};
 use faer::{Mat, MatRef, Par};
 
 use super::CoreError;
+use super::lanes::{L4, LANES, Real, lanes_available};
 use super::schur::{LARGE, Schur};
 
 /// An eigendecomposition `J V = V Λ` of a real matrix `J`.
@@ -246,6 +247,82 @@ impl EigenSolver {
     }
 }
 
+/// [`LANES`] eigen-solves at once (right and left vectors included), for the nearby matrices
+/// of consecutive sweep speeds: the compact solver run on [`L4`] lanes, lane `i` bit for bit
+/// the single solve of matrix `i` with the same predictions (see [`super::lanes`]). Where the
+/// lanes' iterations part (a different deflation order or iteration count, rare between nearby
+/// speeds), [`EigenBatch::solve`] fails and the caller solves the matrices one by one.
+pub(crate) struct EigenBatch {
+    n: usize,
+    schur: Schur<L4>,
+}
+
+impl EigenBatch {
+    /// A batch solver for `n × n` matrices with both sets of vectors, or `None` from
+    /// [`LARGE`] states up (where the single solves use faer) and on CPUs without AVX (see
+    /// [`super::lanes::L4`]).
+    pub(crate) fn new(n: usize) -> Option<Self> {
+        if n >= LARGE || !lanes_available() {
+            return None;
+        }
+        let mut schur = Schur::new(n);
+        schur.compute_left();
+        Some(Self { n, schur })
+    }
+
+    /// Sets the shift predictions of lane `lane` (see [`EigenSolver::predictions`]); every
+    /// lane must be given the same number.
+    pub(crate) fn set_predictions(&mut self, lane: usize, values: &[Complex<f64>]) {
+        let p = &mut self.schur.prediction;
+        if lane == 0 {
+            p.clear();
+            p.resize(values.len(), Complex::new(L4::splat(0.0), L4::splat(0.0)));
+        }
+        for (slot, v) in p.iter_mut().zip(values) {
+            slot.re.set_lane(lane, v.re);
+            slot.im.set_lane(lane, v.im);
+        }
+    }
+
+    /// Decomposes the column-major `n × n` matrices `j` (finite), lane `i` from `j[i]`;
+    /// `false` if the lanes parted or one did not converge (solve them one by one then).
+    pub(crate) fn solve(&mut self, j: [&[f64]; LANES]) -> bool {
+        self.schur.solve_batch(j, true).is_ok()
+    }
+
+    /// Moves lane `lane` of the last [`EigenBatch::solve`] into `solver`, as if `solver` had
+    /// solved it (the left vectors too, if `solver` computes them: [`EigenSolver::compute_left`]);
+    /// `false` (nothing moved) unless `solver` is a compact solver of the same order with
+    /// vectors.
+    pub(crate) fn unpack_into(&self, lane: usize, solver: &mut EigenSolver) -> bool {
+        let n = self.n;
+        let Backend::Small(single) = &mut solver.backend else {
+            return false;
+        };
+        if solver.n != n || !solver.with_vectors {
+            return false;
+        }
+        let b = &self.schur;
+        for k in 0..n {
+            single.re[k] = b.re[k].lane(lane);
+            single.im[k] = b.im[k].lane(lane);
+        }
+        for (w, c) in single.left.iter_mut().zip(&b.left) {
+            *w = Complex::new(c.re.lane(lane), c.im.lane(lane));
+        }
+        unpack(
+            n,
+            true,
+            |k| b.re[k].lane(lane),
+            |k| b.im[k].lane(lane),
+            |r, c| b.vectors[c * n + r].lane(lane),
+            &mut solver.values,
+            &mut solver.vectors,
+        );
+        true
+    }
+}
+
 /// Converts a LAPACK-style real eigen-decomposition (a complex pair at `k, k+1` stored as the
 /// real and imaginary parts of the first member's eigenvector in columns `k`, `k+1`) to complex
 /// values and normalised complex vectors.
@@ -416,6 +493,158 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A solved single solver for `j` (vectors and left vectors), with `predictions`.
+    fn single(j: &[f64], n: usize, predictions: &[Complex<f64>]) -> EigenSolver {
+        let mut s = EigenSolver::with_backend(n, true, false);
+        assert!(s.compute_left());
+        s.predictions().unwrap().extend_from_slice(predictions);
+        s.solve(j).unwrap();
+        s
+    }
+
+    /// `(values, vectors, left vectors)` of `s`, as bits.
+    fn bits(s: &EigenSolver) -> Vec<u64> {
+        let parts = |c: &Complex<f64>| [c.re.to_bits(), c.im.to_bits()];
+        (s.values.iter().chain(&s.vectors).chain(s.left()))
+            .flat_map(parts)
+            .collect()
+    }
+
+    /// Random `n × n` matrices, every other one spanning ten decades of scale.
+    fn matrix(uniform: &mut impl FnMut() -> f64, n: usize, trial: usize) -> Vec<f64> {
+        (0..n * n)
+            .map(|k| {
+                let s = if trial % 2 == 1 {
+                    10f64.powi((k % n) as i32 - (k / n) as i32)
+                } else {
+                    1.0
+                };
+                uniform() * s
+            })
+            .collect()
+    }
+
+    /// With the same matrix and predictions in every lane, no lane can part from the others,
+    /// and each lane of the batch is the single solve bit for bit: values, right and left
+    /// vectors, on random matrices of every order the compact solver takes.
+    #[test]
+    fn batch_of_equal_lanes_is_the_single_solve_bit_for_bit() {
+        if !lanes_available() {
+            eprintln!("skipped: this CPU has no AVX, so sweeps do not batch");
+            return;
+        }
+        let mut uniform = uniform(0xba7c_4e55);
+        for n in 1..LARGE {
+            for trial in 0..4 {
+                let j = matrix(&mut uniform, n, trial);
+                // Half of the trials with predictions: the eigenvalues of a nearby matrix.
+                let predictions: Vec<Complex<f64>> = if trial < 2 {
+                    Vec::new()
+                } else {
+                    let near: Vec<f64> = j.iter().map(|x| x * (1.0 + 1e-6 * uniform())).collect();
+                    let mut s = single(&near, n, &[]);
+                    s.values.retain(|l| l.im >= 0.0);
+                    std::mem::take(&mut s.values)
+                };
+                let want = single(&j, n, &predictions);
+                let mut batch = EigenBatch::new(n).unwrap();
+                for lane in 0..LANES {
+                    batch.set_predictions(lane, &predictions);
+                }
+                assert!(batch.solve([&j, &j, &j, &j]), "n = {n}, trial {trial}");
+                let mut got = EigenSolver::with_backend(n, true, false);
+                assert!(got.compute_left());
+                for lane in 0..LANES {
+                    assert!(batch.unpack_into(lane, &mut got));
+                    assert_eq!(
+                        bits(&got),
+                        bits(&want),
+                        "n = {n}, trial {trial}, lane {lane}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// Four nearby matrices (relative perturbations 10⁻⁸…10⁻³, as between the speeds of a
+    /// sweep): where the batch does not part, each lane is an eigendecomposition of its own
+    /// matrix — `‖Jv − λv‖` and `‖wᵀJ − λwᵀ‖` at rounding level, the eigenvalues those of the
+    /// single solve to `10⁻¹²·‖J‖`; and at least most batches do not part.
+    #[test]
+    fn batch_lanes_are_eigendecompositions_of_their_own_matrices() {
+        if !lanes_available() {
+            eprintln!("skipped: this CPU has no AVX, so sweeps do not batch");
+            return;
+        }
+        let mut uniform = uniform(0x1a4e_5eed);
+        let (mut solved, mut tried) = (0, 0);
+        for n in 2..=12 {
+            for trial in 0..12 {
+                let base = matrix(&mut uniform, n, trial);
+                let size = 10f64.powi(-8 + (trial % 6) as i32);
+                let js: Vec<Vec<f64>> = (0..LANES)
+                    .map(|_| base.iter().map(|x| x * (1.0 + size * uniform())).collect())
+                    .collect();
+                let mut batch = EigenBatch::new(n).unwrap();
+                tried += 1;
+                if !batch.solve(std::array::from_fn(|i| js[i].as_slice())) {
+                    continue;
+                }
+                solved += 1;
+                let mut got = EigenSolver::with_backend(n, true, false);
+                assert!(got.compute_left());
+                for (lane, j) in js.iter().enumerate() {
+                    assert!(batch.unpack_into(lane, &mut got));
+                    let norm = j.iter().map(|x| x * x).sum::<f64>().sqrt();
+                    let tol = 1e-12 * n as f64 * norm;
+                    for k in 0..n {
+                        let (l, v) = (got.values[k], &got.vectors[k * n..(k + 1) * n]);
+                        let w = &got.left()[k * n..(k + 1) * n];
+                        let wsize = w.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
+                        let right = (0..n)
+                            .map(|r| {
+                                let jv: Complex<f64> = (0..n).map(|c| v[c] * j[r + c * n]).sum();
+                                (jv - l * v[r]).norm_sqr()
+                            })
+                            .sum::<f64>()
+                            .sqrt();
+                        let left = (0..n)
+                            .map(|c| {
+                                let wj: Complex<f64> = (0..n).map(|r| w[r] * j[r + c * n]).sum();
+                                (wj - l * w[c]).norm_sqr()
+                            })
+                            .sum::<f64>()
+                            .sqrt()
+                            / wsize;
+                        let at = format!("n = {n}, trial {trial}, lane {lane}, λ = {l}");
+                        assert!(
+                            right <= tol * (1.0 + l.norm() / norm),
+                            "{at}: Jv − λv {right:e}"
+                        );
+                        assert!(
+                            left <= tol * (1.0 + l.norm() / norm),
+                            "{at}: wᵀJ − λwᵀ {left:e}"
+                        );
+                    }
+                    let mut a = got.values.clone();
+                    let mut b = single(j, n, &[]).values;
+                    a.sort_by(|&x, &y| descending(x, y));
+                    b.sort_by(|&x, &y| descending(x, y));
+                    for (x, y) in a.iter().zip(&b) {
+                        assert!(
+                            (x - y).norm() <= 1e-12 * norm,
+                            "n = {n}, lane {lane}: {x} vs {y}"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(
+            solved * 2 > tried,
+            "only {solved} of {tried} batches solved"
+        );
     }
 
     /// The compact Francis-QR solver and faer agree on random matrices (values and vectors).

@@ -5,6 +5,8 @@
 //! inner loop has a constant trip count (fully unrolled, no bounds checks). The arithmetic and
 //! its order are unchanged, so the result is bit for bit that of the rolled loop.
 
+use super::lanes::{Diverged, Real};
+
 /// The largest order whose column steps are unrolled (the shipped models have 4 to 9 states).
 pub(crate) const UNROLLED: usize = 8;
 
@@ -13,79 +15,89 @@ pub(crate) const UNROLLED: usize = 8;
 /// (both of length `n`); with vectors, `Q` (column-major) into `v`. The reflector of column
 /// `m − 1` is `P_m = I − u uᵀ / (u_m h_{m,m−1})`-scaled as in EISPACK, `u = (ort_m,
 /// h_{m+1,m−1}, …, h_{n−1,m−1})`, and `Q = P₁ ⋯ P_{n−2}`.
-pub(crate) fn orthes<const N: usize>(
-    h: &mut [f64],
-    ort: &mut [f64],
-    f: &mut [f64],
-    v: &mut [f64],
+#[inline(always)]
+pub(crate) fn orthes<T: Real, const N: usize>(
+    h: &mut [T],
+    ort: &mut [T],
+    f: &mut [T],
+    v: &mut [T],
     n: usize,
     with_vectors: bool,
-) {
+) -> Result<(), Diverged> {
     let n = if N == 0 { n } else { N };
     let high = n.saturating_sub(1);
     let (h, ort, f) = (&mut h[..n * n], &mut ort[..n], &mut f[..n]);
     let unrolled = N != 0 && N <= UNROLLED;
     if unrolled {
         macro_rules! steps {
-            ($($m:literal)*) => { $( if $m < high { reduce::<N>(h, ort, f, $m); } )* };
+            ($($m:literal)*) => { $( if $m < high { reduce::<T, N>(h, ort, f, $m)?; } )* };
         }
         steps!(1 2 3 4 5 6);
     } else {
         for m in 1..high {
-            reduce::<N>(h, ort, f, m);
+            reduce::<T, N>(h, ort, f, m)?;
         }
     }
     if !with_vectors {
-        return;
+        return Ok(());
     }
     let v = &mut v[..n * n];
-    v.fill(0.0);
+    v.fill(T::splat(0.0));
     for i in 0..n {
-        v[i * n + i] = 1.0; // (diagonal: the same in either layout)
+        v[i * n + i] = T::splat(1.0); // (diagonal: the same in either layout)
     }
     if unrolled {
         macro_rules! steps {
-            ($($m:literal)*) => { $( if $m < high { accumulate::<N>(h, ort, v, $m); } )* };
+            ($($m:literal)*) => { $( if $m < high { accumulate::<T, N>(h, ort, v, $m)?; } )* };
         }
         steps!(6 5 4 3 2 1);
     } else {
         for m in (1..high).rev() {
-            accumulate::<N>(h, ort, v, m);
+            accumulate::<T, N>(h, ort, v, m)?;
         }
     }
+    Ok(())
 }
 
 /// One column step of the reduction: the reflector annihilating `h[m + 1.., m − 1]`, applied
 /// from both sides. The loops run along rows of `h`, contiguous slices.
 #[inline(always)]
-fn reduce<const N: usize>(h: &mut [f64], ort: &mut [f64], f: &mut [f64], m: usize) {
+fn reduce<T: Real, const N: usize>(
+    h: &mut [T],
+    ort: &mut [T],
+    f: &mut [T],
+    m: usize,
+) -> Result<(), Diverged> {
     let n = ort.len();
     let high = n - 1;
-    let mut scale = 0.0;
+    let zero = T::splat(0.0);
+    let mut scale = zero;
     for i in m..=high {
         scale += h[i * n + m - 1].abs();
     }
-    if scale == 0.0 {
-        return;
+    if T::decide(scale.eq(zero))? {
+        return Ok(());
     }
-    let mut hh = 0.0;
+    let mut hh = zero;
     for i in (m..=high).rev() {
         ort[i] = h[i * n + m - 1] / scale;
         hh += ort[i] * ort[i];
     }
-    let g = if ort[m] > 0.0 { -hh.sqrt() } else { hh.sqrt() };
+    let g = T::select(ort[m].gt(zero), -hh.sqrt(), hh.sqrt());
     hh -= ort[m] * g;
     ort[m] -= g;
     let u = &ort[m..=high];
     // H ← (I − u uᵀ/hh) H on columns m..n: f = uᵀH / hh, accumulated row by row.
     let f = &mut f[m..n];
-    f.fill(0.0);
+    f.fill(zero);
     for (i, &o) in (m..=high).zip(u) {
         for (a, &b) in f.iter_mut().zip(&h[i * n + m..(i + 1) * n]) {
             *a += o * b;
         }
     }
-    f.iter_mut().for_each(|a| *a /= hh);
+    for a in f.iter_mut() {
+        *a /= hh;
+    }
     for (i, &o) in (m..=high).zip(u) {
         for (x, &a) in h[i * n + m..(i + 1) * n].iter_mut().zip(f.iter()) {
             *x -= a * o;
@@ -94,7 +106,7 @@ fn reduce<const N: usize>(h: &mut [f64], ort: &mut [f64], f: &mut [f64], m: usiz
     // H ← H (I − u uᵀ/hh) on rows 0..=high.
     for i in 0..=high {
         let row = &mut h[i * n + m..=i * n + high];
-        let mut dot = 0.0;
+        let mut dot = zero;
         for (&x, &o) in row.iter().zip(u) {
             dot += o * x;
         }
@@ -105,16 +117,23 @@ fn reduce<const N: usize>(h: &mut [f64], ort: &mut [f64], f: &mut [f64], m: usiz
     }
     ort[m] *= scale;
     h[m * n + m - 1] = scale * g;
+    Ok(())
 }
 
 /// One step of the accumulation `Q ← P_m Q` (columns of `Q` contiguous).
 #[inline(always)]
-fn accumulate<const N: usize>(h: &[f64], ort: &mut [f64], v: &mut [f64], m: usize) {
+fn accumulate<T: Real, const N: usize>(
+    h: &[T],
+    ort: &mut [T],
+    v: &mut [T],
+    m: usize,
+) -> Result<(), Diverged> {
     let n = ort.len();
     let high = n - 1;
+    let zero = T::splat(0.0);
     let sub = h[m * n + m - 1];
-    if sub == 0.0 {
-        return;
+    if T::decide(sub.eq(zero))? {
+        return Ok(());
     }
     for i in m + 1..=high {
         ort[i] = h[i * n + m - 1];
@@ -122,7 +141,7 @@ fn accumulate<const N: usize>(h: &[f64], ort: &mut [f64], v: &mut [f64], m: usiz
     let u = &ort[m..=high];
     for j in m..=high {
         let col = &mut v[j * n + m..=j * n + high];
-        let mut g = 0.0;
+        let mut g = zero;
         for (&o, &x) in u.iter().zip(col.iter()) {
             g += o * x;
         }
@@ -132,6 +151,7 @@ fn accumulate<const N: usize>(h: &[f64], ort: &mut [f64], v: &mut [f64], m: usiz
             *x += g * o;
         }
     }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -148,7 +168,7 @@ mod tests {
     fn reduce_with<const N: usize>(a: &[f64], n: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
         let (mut h, mut ort, mut f, mut v) =
             (a.to_vec(), vec![0.0; n], vec![0.0; n], vec![0.0; n * n]);
-        orthes::<N>(&mut h, &mut ort, &mut f, &mut v, n, true);
+        orthes::<f64, N>(&mut h, &mut ort, &mut f, &mut v, n, true).unwrap();
         (h, ort, v)
     }
 

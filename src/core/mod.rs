@@ -9,6 +9,7 @@ mod context;
 pub(crate) mod eigen;
 mod error;
 mod hessenberg;
+pub(crate) mod lanes;
 pub(crate) mod linearize;
 mod names;
 mod schur;

@@ -22,58 +22,80 @@
 //! correspondence and invite the subtle errors (deflation tests, exceptional shifts, the
 //! complex back substitution) the port exists to avoid.
 
+//!
+//! The solver is written once over [`Real`]: for `f64` it solves one matrix, for [`L4`] four
+//! at once in lock step (one per lane, bit for bit the solves of the four matrices one by
+//! one, see [`super::lanes`]); where the four would branch apart, [`Failure::Diverged`] sends
+//! the caller back to the single solves.
+
 use ctc_runtime::nalgebra::Complex;
+
+use super::lanes::{Diverged, L4, LANES, Real, cx, lanes_available};
 
 /// From this order up, faer is used instead of this solver.
 pub(crate) const LARGE: usize = 24;
 
-/// Workspace for `n × n` problems. After [`Schur::solve`], `re[k] + j im[k]` are the
-/// eigenvalues (a complex pair at `k, k+1` with `im[k] > 0`), and, if vectors were requested,
-/// column `k` of `vectors` (column-major `n × n`) is the eigenvector of a real eigenvalue, or
-/// columns `k, k+1` are the real and imaginary parts of the eigenvector of `re[k] + j im[k]`.
-pub(crate) struct Schur {
+/// Workspace for `n × n` problems (one per lane of `T`). After [`Schur::solve`],
+/// `re[k] + j im[k]` are the eigenvalues (a complex pair at `k, k+1` with `im[k] > 0`), and, if
+/// vectors were requested, column `k` of `vectors` (column-major `n × n`) is the eigenvector
+/// of a real eigenvalue, or columns `k, k+1` are the real and imaginary parts of the
+/// eigenvector of `re[k] + j im[k]`.
+pub(crate) struct Schur<T: Real = f64> {
     n: usize,
-    h: Vec<f64>,
-    pub(crate) vectors: Vec<f64>,
-    ort: Vec<f64>,
-    work: Vec<f64>,
-    scale: Vec<f64>,
+    h: Vec<T>,
+    pub(crate) vectors: Vec<T>,
+    ort: Vec<T>,
+    work: Vec<T>,
+    scale: Vec<T>,
     /// Eigenvalue predictions (one per real eigenvalue or complex pair, `Im ≥ 0`), e.g. the
     /// eigenvalues at the previous speed of a sweep; used as the first shift of each new active
     /// block. Empty: plain Francis shifts.
-    pub(crate) prediction: Vec<Complex<f64>>,
-    unused: Vec<Complex<f64>>,
-    pub(crate) re: Vec<f64>,
-    pub(crate) im: Vec<f64>,
-    /// Empty, or (after [`Schur::compute_left`], which sizes it) column `k` (column-major `n × n`) is a left eigenvector `w`
-    /// (`wᵀA = λ_k wᵀ`, no conjugation) of `λ_k = re[k] + j im[k]`, of unspecified scale; the
-    /// column of the second member of a pair is the conjugate of the first.
-    pub(crate) left: Vec<Complex<f64>>,
+    pub(crate) prediction: Vec<Complex<T>>,
+    unused: Vec<Complex<T>>,
+    pub(crate) re: Vec<T>,
+    pub(crate) im: Vec<T>,
+    /// Empty, or (after [`Schur::compute_left`], which sizes it) column `k` (column-major
+    /// `n × n`) is a left eigenvector `w` (`wᵀA = λ_k wᵀ`, no conjugation) of `λ_k = re[k] +
+    /// j im[k]`, of unspecified scale; the column of the second member of a pair is the
+    /// conjugate of the first.
+    pub(crate) left: Vec<Complex<T>>,
     /// A left eigenvector of the Schur form, for one eigenvalue at a time.
-    z: Vec<Complex<f64>>,
+    z: Vec<Complex<T>>,
 }
 
-/// The QR iteration needed more than [`MAX_ITER`] sweeps for one eigenvalue.
-#[derive(Debug)]
-pub(crate) struct NotConverged;
+/// Why a solve gave no decomposition.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Failure {
+    /// The QR iteration needed more than [`MAX_ITER`] sweeps for one eigenvalue.
+    NotConverged,
+    /// The lanes of a batch took different branches (never for `f64`).
+    Diverged,
+}
+
+impl From<Diverged> for Failure {
+    fn from(_: Diverged) -> Self {
+        Failure::Diverged
+    }
+}
 
 /// Iteration limit per eigenvalue (EISPACK uses 30; the exceptional shifts at 10 and 30 make
 /// more rarely useful, so this is generous).
 const MAX_ITER: usize = 100;
 
-impl Schur {
+impl<T: Real> Schur<T> {
     pub(crate) fn new(n: usize) -> Self {
+        let zero = T::splat(0.0);
         Self {
             n,
-            h: vec![0.0; n * n],
-            vectors: vec![0.0; n * n],
-            ort: vec![0.0; n],
-            work: vec![0.0; n],
-            scale: vec![1.0; n],
+            h: vec![zero; n * n],
+            vectors: vec![zero; n * n],
+            ort: vec![zero; n],
+            work: vec![zero; n],
+            scale: vec![T::splat(1.0); n],
             prediction: Vec::with_capacity(n),
             unused: Vec::with_capacity(n),
-            re: vec![0.0; n],
-            im: vec![0.0; n],
+            re: vec![zero; n],
+            im: vec![zero; n],
             left: Vec::new(),
             z: Vec::new(),
         }
@@ -83,96 +105,116 @@ impl Schur {
     /// (into [`Schur::left`]).
     pub(crate) fn compute_left(&mut self) {
         let n = self.n;
-        self.left = vec![Complex::new(0.0, 0.0); n * n];
-        self.z = vec![Complex::new(0.0, 0.0); n];
+        let zero = cx::new(T::splat(0.0), T::splat(0.0));
+        self.left = vec![zero; n * n];
+        self.z = vec![zero; n];
     }
 
-    /// Decomposes the column-major, finite `n × n` matrix `a`.
-    pub(crate) fn solve(&mut self, a: &[f64], with_vectors: bool) -> Result<(), NotConverged> {
-        let n = self.n;
-        for i in 0..n {
-            for j in 0..n {
-                self.h[i * n + j] = a[i + j * n];
-            }
-        }
+    /// Decomposes the matrix loaded into `h` (row-major), then unbalances the vectors.
+    fn solve_loaded(&mut self, with_vectors: bool) -> Result<(), Failure> {
         // Monomorphised for the common small orders, so that loop bounds are constants
         // (unrolled, without bounds checks); `0` is the general code.
-        match n {
-            2 => self.decompose::<2>(with_vectors)?,
-            3 => self.decompose::<3>(with_vectors)?,
-            4 => self.decompose::<4>(with_vectors)?,
-            5 => self.decompose::<5>(with_vectors)?,
-            6 => self.decompose::<6>(with_vectors)?,
-            7 => self.decompose::<7>(with_vectors)?,
-            8 => self.decompose::<8>(with_vectors)?,
-            _ => self.decompose::<0>(with_vectors)?,
+        match self.n {
+            2 => self.run::<2>(with_vectors),
+            3 => self.run::<3>(with_vectors),
+            4 => self.run::<4>(with_vectors),
+            5 => self.run::<5>(with_vectors),
+            6 => self.run::<6>(with_vectors),
+            7 => self.run::<7>(with_vectors),
+            8 => self.run::<8>(with_vectors),
+            _ => self.run::<0>(with_vectors),
         }
+    }
+
+    /// [`Schur::finish`] for order `N`, one function per order (so that an unoptimised build
+    /// keeps one order's locals per stack frame).
+    #[inline(never)]
+    fn run<const N: usize>(&mut self, with_vectors: bool) -> Result<(), Failure> {
+        self.finish::<N>(with_vectors)
+    }
+
+    /// Decomposition and unbalancing for order `N`; everything below is inlined into it, so
+    /// that [`Schur::run_avx`] compiles all of it for AVX.
+    #[inline(always)]
+    fn finish<const N: usize>(&mut self, with_vectors: bool) -> Result<(), Failure> {
+        self.decompose::<N>(with_vectors)?;
         if with_vectors {
-            // Eigenvectors of A = D B D⁻¹ from those of the balanced B: v = D v_B, and the
-            // left ones w = D⁻¹ w_B (from u_Bᵀ D⁻¹ A D = λ u_Bᵀ).
-            for i in 0..n {
-                let d = self.scale[i];
-                if d != 1.0 {
-                    for j in 0..n {
-                        self.vectors[j * n + i] *= d;
-                    }
-                    if !self.left.is_empty() {
-                        // 1/d is exact (a power of 2): the same as dividing by d.
-                        let inv = 1.0 / d;
-                        for j in 0..n {
-                            self.left[j * n + i] *= inv;
-                        }
-                    }
-                }
-            }
+            self.unbalance();
         }
         Ok(())
     }
 
+    /// Eigenvectors of A = D B D⁻¹ from those of the balanced B: v = D v_B, and the left ones
+    /// w = D⁻¹ w_B (from u_Bᵀ D⁻¹ A D = λ u_Bᵀ). A factor 1 (and its exact reciprocal) leaves
+    /// a lane unchanged, so lanes with and without scaling mix.
+    #[inline(always)]
+    fn unbalance(&mut self) {
+        let n = self.n;
+        let one = T::splat(1.0);
+        for i in 0..n {
+            let d = self.scale[i];
+            if !matches!(T::decide(d.eq(one)), Ok(true)) {
+                for j in 0..n {
+                    self.vectors[j * n + i] *= d;
+                }
+                if !self.left.is_empty() {
+                    // 1/d is exact (a power of 2): the same as dividing by d.
+                    let inv = one / d;
+                    for j in 0..n {
+                        self.left[j * n + i] = cx::scale(self.left[j * n + i], inv);
+                    }
+                }
+            }
+        }
+    }
+
     /// Balancing, Hessenberg reduction and QR iteration for order `N` (`0`: any order).
-    fn decompose<const N: usize>(&mut self, with_vectors: bool) -> Result<(), NotConverged> {
+    #[inline(always)]
+    fn decompose<const N: usize>(&mut self, with_vectors: bool) -> Result<(), Failure> {
         debug_assert!(N == 0 || N == self.n);
-        self.balance::<N>();
-        self.orthes::<N>(with_vectors);
+        self.balance::<N>()?;
+        self.orthes::<N>(with_vectors)?;
         self.hqr2::<N>(with_vectors)
     }
 
     /// Balances `h` in place, `h ← D⁻¹ h D`, so that each row and column (off the diagonal)
     /// have similar 1-norms; `D = diag(scale)`, powers of 2 (so the scaling is exact).
-    fn balance<const N: usize>(&mut self) {
-        const RADIX: f64 = 2.0;
+    #[inline(always)]
+    fn balance<const N: usize>(&mut self) -> Result<(), Diverged> {
+        let radix = T::splat(2.0);
+        let (zero, one) = (T::splat(0.0), T::splat(1.0));
         let n = if N == 0 { self.n } else { N };
         let h = &mut self.h[..n * n];
         let scale = &mut self.scale[..n];
-        scale.fill(1.0);
+        scale.fill(one);
         for _ in 0..64 {
             let mut done = true;
             for i in 0..n {
-                let mut c = 0.0;
-                let mut r = 0.0;
+                let mut c = zero;
+                let mut r = zero;
                 for j in 0..n {
                     if j != i {
                         c += h[j * n + i].abs();
                         r += h[i * n + j].abs();
                     }
                 }
-                if c == 0.0 || r == 0.0 {
+                if T::decide(c.eq(zero) | r.eq(zero))? {
                     continue;
                 }
                 let s = c + r;
-                let mut f = 1.0;
-                let mut g = r / RADIX;
-                while c < g {
-                    f *= RADIX;
-                    c *= RADIX * RADIX;
+                let mut f = one;
+                let mut g = r / radix;
+                while T::decide(c.lt(g))? {
+                    f *= radix;
+                    c *= radix * radix;
                 }
-                g = r * RADIX;
-                while c > g {
-                    f /= RADIX;
-                    c /= RADIX * RADIX;
+                g = r * radix;
+                while T::decide(c.gt(g))? {
+                    f /= radix;
+                    c /= radix * radix;
                 }
                 // With f = 1, c + r is s, never below 0.95 s: the division is skipped.
-                if f != 1.0 && (c + r) / f < 0.95 * s {
+                if !T::decide(f.eq(one))? && T::decide(((c + r) / f).lt(T::splat(0.95) * s))? {
                     done = false;
                     scale[i] *= f;
                     for j in 0..n {
@@ -185,19 +227,21 @@ impl Schur {
                 break;
             }
         }
+        Ok(())
     }
 
     /// Householder reduction to upper Hessenberg form `H = QᵀAQ`; with vectors, `Q` is
     /// accumulated in `self.vectors` (see [`super::hessenberg::orthes`]).
-    fn orthes<const N: usize>(&mut self, with_vectors: bool) {
-        super::hessenberg::orthes::<N>(
+    #[inline(always)]
+    fn orthes<const N: usize>(&mut self, with_vectors: bool) -> Result<(), Diverged> {
+        super::hessenberg::orthes::<T, N>(
             &mut self.h,
             &mut self.ort,
             &mut self.work,
             &mut self.vectors,
             self.n,
             with_vectors,
-        );
+        )
     }
 
     /// Francis double-shift QR from Hessenberg to real Schur form, then (with vectors) back
@@ -206,9 +250,11 @@ impl Schur {
     ///
     /// Over 150 lines by design: a line-by-line port of EISPACK/JAMA `hqr2`, kept in the shape
     /// of its reference so that it can be checked against it; the one exception to the
-    /// function-length rule (issue 10).
+    /// function-length rule (issue 10). A data-dependent choice between two formulas is a
+    /// per-lane [`Real::select`]; a branch of the iteration is a [`Real::decide`].
     #[allow(clippy::many_single_char_names, clippy::too_many_lines)]
-    fn hqr2<const N: usize>(&mut self, with_vectors: bool) -> Result<(), NotConverged> {
+    #[inline(always)]
+    fn hqr2<const N: usize>(&mut self, with_vectors: bool) -> Result<(), Failure> {
         let nn = if N == 0 { self.n } else { N };
         if nn == 0 {
             return Ok(());
@@ -223,12 +269,13 @@ impl Schur {
         unused.clear();
         unused.extend_from_slice(&self.prediction);
         let at = |i: usize, j: usize| i * nn + j;
-        let eps = f64::EPSILON;
-        let mut exshift = 0.0;
-        let (mut p, mut q): (f64, f64);
-        let (mut r, mut s, mut z) = (0.0, 0.0, 0.0);
+        let (zero, one, two) = (T::splat(0.0), T::splat(1.0), T::splat(2.0));
+        let eps = T::splat(f64::EPSILON);
+        let mut exshift = zero;
+        let (mut p, mut q): (T, T);
+        let (mut r, mut s, mut z) = (zero, zero, zero);
         let (mut w, mut x, mut y);
-        let mut norm = 0.0;
+        let mut norm = zero;
         for i in 0..nn {
             for j in i.saturating_sub(1)..nn {
                 norm += h[at(i, j)].abs();
@@ -243,11 +290,11 @@ impl Schur {
             let mut l = n;
             while l > 0 {
                 s = h[at(l - 1, l - 1)].abs() + h[at(l, l)].abs();
-                if s == 0.0 {
-                    s = norm;
-                }
+                s = T::select(s.eq(zero), norm, s);
                 // `<=` (EISPACK has `<`) so that an all-zero block (s = norm = 0) deflates.
-                if h[at(l, l - 1)].abs() <= eps * s {
+                // In a batch, only where every lane's element is small: a lane that could
+                // deflate higher up iterates on with its neighbours (see `Schur::solve_batch`).
+                if T::all(h[at(l, l - 1)].abs().le(eps * s)) {
                     break;
                 }
                 l -= 1;
@@ -256,28 +303,25 @@ impl Schur {
                 // One root found.
                 h[at(n, n)] += exshift;
                 d[n] = h[at(n, n)];
-                e[n] = 0.0;
+                e[n] = zero;
                 top -= 1;
                 iter = 0;
             } else if l == n - 1 {
                 // Two roots found.
                 w = h[at(n, n - 1)] * h[at(n - 1, n)];
-                p = (h[at(n - 1, n - 1)] - h[at(n, n)]) / 2.0;
+                p = (h[at(n - 1, n - 1)] - h[at(n, n)]) / two;
                 q = p * p + w;
                 z = q.abs().sqrt();
                 h[at(n, n)] += exshift;
                 h[at(n - 1, n - 1)] += exshift;
                 x = h[at(n, n)];
-                if q >= 0.0 {
+                if T::decide(q.ge(zero))? {
                     // A real pair.
-                    z = if p >= 0.0 { p + z } else { p - z };
+                    z = T::select(p.ge(zero), p + z, p - z);
                     d[n - 1] = x + z;
-                    d[n] = d[n - 1];
-                    if z != 0.0 {
-                        d[n] = x - w / z;
-                    }
-                    e[n - 1] = 0.0;
-                    e[n] = 0.0;
+                    d[n] = T::select(z.ne(zero), x - w / z, d[n - 1]);
+                    e[n - 1] = zero;
+                    e[n] = zero;
                     if with_vectors {
                         // Rotate the 2 × 2 block to upper triangular form.
                         x = h[at(n, n - 1)];
@@ -316,8 +360,8 @@ impl Schur {
             } else {
                 // No convergence yet: form the shift.
                 x = h[at(n, n)];
-                y = 0.0;
-                w = 0.0;
+                y = zero;
+                w = zero;
                 if l < n {
                     y = h[at(n - 1, n - 1)];
                     w = h[at(n, n - 1)] * h[at(n - 1, n)];
@@ -327,14 +371,7 @@ impl Schur {
                     // close to an eigenvalue deflates it at the bottom in one or two sweeps.
                     // The double shift σ₁, σ₂ enters only as x + y = σ₁ + σ₂ and
                     // xy − w = σ₁σ₂; the matrix is currently shifted by `exshift`.
-                    let target = x + exshift;
-                    let k = (0..unused.len())
-                        .min_by(|&a, &b| {
-                            let da = (unused[a].re - target).abs() + unused[a].im;
-                            let db = (unused[b].re - target).abs() + unused[b].im;
-                            da.total_cmp(&db)
-                        })
-                        .unwrap_or(0);
+                    let k = nearest(unused, x + exshift)?;
                     let sigma = unused.swap_remove(k);
                     x = sigma.re - exshift;
                     y = x;
@@ -347,32 +384,30 @@ impl Schur {
                         h[at(i, i)] -= x;
                     }
                     s = h[at(n, n - 1)].abs() + h[at(n - 1, n - 2)].abs();
-                    x = 0.75 * s;
+                    x = T::splat(0.75) * s;
                     y = x;
-                    w = -0.4375 * s * s;
+                    w = T::splat(-0.4375) * s * s;
                 }
                 if iter == 30 {
                     // MATLAB's exceptional shift.
-                    s = (y - x) / 2.0;
+                    s = (y - x) / two;
                     s = s * s + w;
-                    if s > 0.0 {
+                    if T::decide(s.gt(zero))? {
                         s = s.sqrt();
-                        if y < x {
-                            s = -s;
-                        }
-                        s = x - w / ((y - x) / 2.0 + s);
+                        s = T::select(y.lt(x), -s, s);
+                        s = x - w / ((y - x) / two + s);
                         for i in 0..=n {
                             h[at(i, i)] -= s;
                         }
                         exshift += s;
-                        x = 0.964;
+                        x = T::splat(0.964);
                         y = x;
                         w = x;
                     }
                 }
                 iter += 1;
                 if iter > MAX_ITER {
-                    return Err(NotConverged);
+                    return Err(Failure::NotConverged);
                 }
                 // Look for two consecutive small subdiagonal elements.
                 let mut m = n - 2;
@@ -384,26 +419,27 @@ impl Schur {
                     q = h[at(m + 1, m + 1)] - z - r - s;
                     r = h[at(m + 2, m + 1)];
                     s = p.abs() + q.abs() + r.abs();
-                    let inv = 1.0 / s;
+                    let inv = one / s;
                     p *= inv;
                     q *= inv;
                     r *= inv;
                     if m == l {
                         break;
                     }
-                    if h[at(m, m - 1)].abs() * (q.abs() + r.abs())
-                        < eps
-                            * (p.abs()
-                                * (h[at(m - 1, m - 1)].abs() + z.abs() + h[at(m + 1, m + 1)].abs()))
-                    {
+                    let small = (h[at(m, m - 1)].abs() * (q.abs() + r.abs())).lt(eps
+                        * (p.abs()
+                            * (h[at(m - 1, m - 1)].abs() + z.abs() + h[at(m + 1, m + 1)].abs())));
+                    // In a batch, where every lane may start the step here (starting higher up
+                    // is always valid).
+                    if T::all(small) {
                         break;
                     }
                     m -= 1;
                 }
                 for i in m + 2..=n {
-                    h[at(i, i - 2)] = 0.0;
+                    h[at(i, i - 2)] = zero;
                     if i > m + 2 {
-                        h[at(i, i - 3)] = 0.0;
+                        h[at(i, i - 3)] = zero;
                     }
                 }
                 // Double QR step on rows l..=n and columns m..=n.
@@ -413,29 +449,27 @@ impl Schur {
                     if k != m {
                         p = h[at(k, k - 1)];
                         q = h[at(k + 1, k - 1)];
-                        r = if notlast { h[at(k + 2, k - 1)] } else { 0.0 };
+                        r = if notlast { h[at(k + 2, k - 1)] } else { zero };
                         x = p.abs() + q.abs() + r.abs();
-                        if x == 0.0 {
+                        if T::decide(x.eq(zero))? {
                             continue;
                         }
-                        if (1e-140..=1e140).contains(&x) {
-                            // The squares below can neither overflow nor underflow, so the
-                            // set-up skips EISPACK's scaling by x, a division on the
-                            // latency-bound chain from one reflector to the next (the
-                            // reflector depends on p : q : r only).
-                            x = 1.0;
-                        } else {
-                            let inv = 1.0 / x;
-                            p *= inv;
-                            q *= inv;
-                            r *= inv;
+                        // Inside [1e-140, 1e140] the squares below can neither overflow nor
+                        // underflow, so the set-up skips EISPACK's scaling by x, a division
+                        // on the latency-bound chain from one reflector to the next (the
+                        // reflector depends on p : q : r only).
+                        let moderate = T::splat(1e-140).le(x) & x.le(T::splat(1e140));
+                        if !T::decide(moderate).unwrap_or(false) {
+                            let inv = one / x;
+                            p = T::select(moderate, p, p * inv);
+                            q = T::select(moderate, q, q * inv);
+                            r = T::select(moderate, r, r * inv);
                         }
+                        x = T::select(moderate, one, x);
                     }
                     s = (p * p + q * q + r * r).sqrt();
-                    if p < 0.0 {
-                        s = -s;
-                    }
-                    if s == 0.0 {
+                    s = T::select(p.lt(zero), -s, s);
+                    if T::decide(s.eq(zero))? {
                         continue;
                     }
                     if k != m {
@@ -444,11 +478,11 @@ impl Schur {
                         h[at(k, k - 1)] = -h[at(k, k - 1)];
                     }
                     p += s;
-                    let inv_s = 1.0 / s;
+                    let inv_s = one / s;
                     x = p * inv_s;
                     y = q * inv_s;
                     z = r * inv_s;
-                    let inv_p = 1.0 / p;
+                    let inv_p = one / p;
                     q *= inv_p;
                     r *= inv_p;
                     // The reflector I − w wᵀ/… acts on rows k..k+2 from the left and on
@@ -479,11 +513,7 @@ impl Schur {
                         nn,
                         k,
                         notlast,
-                        x,
-                        y,
-                        z,
-                        q,
-                        r,
+                        [x, y, z, q, r],
                     );
                     if with_vectors {
                         // V is column-major, so its columns k..k+2 are contiguous slices.
@@ -513,9 +543,9 @@ impl Schur {
             return Ok(());
         }
         if !self.left.is_empty() {
-            self.left_vectors::<N>(norm);
+            self.left_vectors::<N>(norm)?;
         }
-        if norm == 0.0 {
+        if T::decide(norm.eq(zero))? {
             return Ok(());
         }
         let (h, v, d, e) = (
@@ -528,23 +558,23 @@ impl Schur {
         for n in (0..nn).rev() {
             p = d[n];
             q = e[n];
-            if q == 0.0 {
+            if T::decide(q.eq(zero))? {
                 // A real vector.
                 let mut l = n;
-                h[at(n, n)] = 1.0;
+                h[at(n, n)] = one;
                 for i in (0..n).rev() {
                     w = h[at(i, i)] - p;
-                    r = 0.0;
+                    r = zero;
                     for j in l..=n {
                         r += h[at(i, j)] * h[at(j, n)];
                     }
-                    if e[i] < 0.0 {
+                    if T::decide(e[i].lt(zero))? {
                         z = w;
                         s = r;
                     } else {
                         l = i;
-                        if e[i] == 0.0 {
-                            h[at(i, n)] = if w != 0.0 { -r / w } else { -r / (eps * norm) };
+                        if T::decide(e[i].eq(zero))? {
+                            h[at(i, n)] = T::select(w.ne(zero), -r / w, -r / (eps * norm));
                         } else {
                             // Solve the real 2 × 2 system.
                             x = h[at(i, i + 1)];
@@ -552,49 +582,42 @@ impl Schur {
                             q = (d[i] - p) * (d[i] - p) + e[i] * e[i];
                             let t = (x * s - z * r) / q;
                             h[at(i, n)] = t;
-                            h[at(i + 1, n)] = if x.abs() > z.abs() {
-                                (-r - w * t) / x
-                            } else {
-                                (-s - y * t) / z
-                            };
+                            h[at(i + 1, n)] =
+                                T::select(x.abs().gt(z.abs()), (-r - w * t) / x, (-s - y * t) / z);
                         }
                         // Overflow control.
                         let t = h[at(i, n)].abs();
-                        if (eps * t) * t > 1.0 {
+                        if T::decide(((eps * t) * t).gt(one))? {
                             for j in i..=n {
                                 h[at(j, n)] /= t;
                             }
                         }
                     }
                 }
-            } else if q < 0.0 {
+            } else if T::decide(q.lt(zero))? {
                 // A complex vector, for the eigenvalue d[n−1] + j e[n−1] (e[n−1] > 0): its
                 // real part goes to column n−1, its imaginary part to column n.
                 let mut l = n - 1;
-                if h[at(n, n - 1)].abs() > h[at(n - 1, n)].abs() {
-                    h[at(n - 1, n - 1)] = q / h[at(n, n - 1)];
-                    h[at(n - 1, n)] = -(h[at(n, n)] - p) / h[at(n, n - 1)];
-                } else {
-                    let (cr, ci) = cdiv(0.0, -h[at(n - 1, n)], h[at(n - 1, n - 1)] - p, q);
-                    h[at(n - 1, n - 1)] = cr;
-                    h[at(n - 1, n)] = ci;
-                }
-                h[at(n, n - 1)] = 0.0;
-                h[at(n, n)] = 1.0;
+                let wide = h[at(n, n - 1)].abs().gt(h[at(n - 1, n)].abs());
+                let (cr, ci) = cdiv(zero, -h[at(n - 1, n)], h[at(n - 1, n - 1)] - p, q);
+                h[at(n - 1, n - 1)] = T::select(wide, q / h[at(n, n - 1)], cr);
+                h[at(n - 1, n)] = T::select(wide, -(h[at(n, n)] - p) / h[at(n, n - 1)], ci);
+                h[at(n, n - 1)] = zero;
+                h[at(n, n)] = one;
                 for i in (0..n.saturating_sub(1)).rev() {
-                    let (mut ra, mut sa) = (0.0, 0.0);
+                    let (mut ra, mut sa) = (zero, zero);
                     for j in l..=n {
                         ra += h[at(i, j)] * h[at(j, n - 1)];
                         sa += h[at(i, j)] * h[at(j, n)];
                     }
                     w = h[at(i, i)] - p;
-                    if e[i] < 0.0 {
+                    if T::decide(e[i].lt(zero))? {
                         z = w;
                         r = ra;
                         s = sa;
                     } else {
                         l = i;
-                        if e[i] == 0.0 {
+                        if T::decide(e[i].eq(zero))? {
                             let (cr, ci) = cdiv(-ra, -sa, w, q);
                             h[at(i, n - 1)] = cr;
                             h[at(i, n)] = ci;
@@ -603,28 +626,27 @@ impl Schur {
                             x = h[at(i, i + 1)];
                             y = h[at(i + 1, i)];
                             let mut vr = (d[i] - p) * (d[i] - p) + e[i] * e[i] - q * q;
-                            let vi = (d[i] - p) * 2.0 * q;
-                            if vr == 0.0 && vi == 0.0 {
-                                vr = eps * norm * (w.abs() + q.abs() + x.abs() + y.abs() + z.abs());
-                            }
+                            let vi = (d[i] - p) * two * q;
+                            vr = T::select(
+                                vr.eq(zero) & vi.eq(zero),
+                                eps * norm * (w.abs() + q.abs() + x.abs() + y.abs() + z.abs()),
+                                vr,
+                            );
                             let (cr, ci) =
                                 cdiv(x * r - z * ra + q * sa, x * s - z * sa - q * ra, vr, vi);
                             h[at(i, n - 1)] = cr;
                             h[at(i, n)] = ci;
-                            if x.abs() > z.abs() + q.abs() {
-                                h[at(i + 1, n - 1)] =
-                                    (-ra - w * h[at(i, n - 1)] + q * h[at(i, n)]) / x;
-                                h[at(i + 1, n)] = (-sa - w * h[at(i, n)] - q * h[at(i, n - 1)]) / x;
-                            } else {
-                                let (cr, ci) =
-                                    cdiv(-r - y * h[at(i, n - 1)], -s - y * h[at(i, n)], z, q);
-                                h[at(i + 1, n - 1)] = cr;
-                                h[at(i + 1, n)] = ci;
-                            }
+                            let wide = x.abs().gt(z.abs() + q.abs());
+                            let (cr, ci) =
+                                cdiv(-r - y * h[at(i, n - 1)], -s - y * h[at(i, n)], z, q);
+                            let re = (-ra - w * h[at(i, n - 1)] + q * h[at(i, n)]) / x;
+                            let im = (-sa - w * h[at(i, n)] - q * h[at(i, n - 1)]) / x;
+                            h[at(i + 1, n - 1)] = T::select(wide, re, cr);
+                            h[at(i + 1, n)] = T::select(wide, im, ci);
                         }
                         // Overflow control.
                         let t = h[at(i, n - 1)].abs().max(h[at(i, n)].abs());
-                        if (eps * t) * t > 1.0 {
+                        if T::decide(((eps * t) * t).gt(one))? {
                             for j in i..=n {
                                 h[at(j, n - 1)] /= t;
                                 h[at(j, n)] /= t;
@@ -636,17 +658,29 @@ impl Schur {
         }
         // Back transformation: eigenvectors of the original matrix, V ← V · X with X (in h)
         // upper triangular; column j of the result is Σ_{k ≤ j} X_kj (column k of V), so going
-        // from the last column down only reads columns that are not yet overwritten.
+        // from the last column down only reads columns that are not yet overwritten. A zero
+        // X_kj is skipped (adding f·o = ±0 could turn a −0 into +0), per lane in a batch.
         for j in (0..nn).rev() {
             let (left, right) = v.split_at_mut(j * nn);
             let col = &mut right[..nn];
             let d = h[at(j, j)];
-            col.iter_mut().for_each(|c| *c *= d);
+            for c in col.iter_mut() {
+                *c *= d;
+            }
             for k in 0..j {
                 let f = h[at(k, j)];
-                if f != 0.0 {
-                    for (c, o) in col.iter_mut().zip(&left[k * nn..(k + 1) * nn]) {
-                        *c += f * o;
+                let nonzero = f.ne(zero);
+                match T::decide(nonzero) {
+                    Ok(false) => {}
+                    Ok(true) => {
+                        for (c, o) in col.iter_mut().zip(&left[k * nn..(k + 1) * nn]) {
+                            *c += f * *o;
+                        }
+                    }
+                    Err(Diverged) => {
+                        for (c, o) in col.iter_mut().zip(&left[k * nn..(k + 1) * nn]) {
+                            *c = T::select(nonzero, *c + f * *o, *c);
+                        }
                     }
                 }
             }
@@ -655,13 +689,75 @@ impl Schur {
     }
 }
 
-impl Schur {
+impl Schur<f64> {
+    /// Decomposes the column-major, finite `n × n` matrix `a`.
+    pub(crate) fn solve(&mut self, a: &[f64], with_vectors: bool) -> Result<(), Failure> {
+        let n = self.n;
+        for i in 0..n {
+            for j in 0..n {
+                self.h[i * n + j] = a[i + j * n];
+            }
+        }
+        self.solve_loaded(with_vectors)
+    }
+}
+
+impl Schur<L4> {
+    /// Decomposes the [`LANES`] column-major, finite `n × n` matrices `a`, lane `i` from
+    /// `a[i]`, bit for bit as [`Schur::solve`] would one by one (with the same predictions),
+    /// or [`Failure::Diverged`] where their iterations part.
+    pub(crate) fn solve_batch(
+        &mut self,
+        a: [&[f64]; LANES],
+        with_vectors: bool,
+    ) -> Result<(), Failure> {
+        let n = self.n;
+        for (lane, a) in a.iter().enumerate() {
+            for i in 0..n {
+                for j in 0..n {
+                    self.h[i * n + j].set_lane(lane, a[i + j * n]);
+                }
+            }
+        }
+        #[cfg(target_arch = "x86_64")]
+        if lanes_available() {
+            // SAFETY: the CPU has AVX (checked just above), the one requirement of `run_avx`.
+            return unsafe {
+                match n {
+                    2 => self.run_avx::<2>(with_vectors),
+                    3 => self.run_avx::<3>(with_vectors),
+                    4 => self.run_avx::<4>(with_vectors),
+                    5 => self.run_avx::<5>(with_vectors),
+                    6 => self.run_avx::<6>(with_vectors),
+                    7 => self.run_avx::<7>(with_vectors),
+                    8 => self.run_avx::<8>(with_vectors),
+                    _ => self.run_avx::<0>(with_vectors),
+                }
+            };
+        }
+        // `L4` arithmetic needs AVX (its invariant): no batch on this CPU.
+        Err(Failure::Diverged)
+    }
+
+    /// [`Schur::finish`] for order `N` compiled for AVX, where each [`L4`] operation is one
+    /// 256-bit instruction. Without FMA (not enabled here, and Rust never contracts `a * b +
+    /// c`), every lane operation is the IEEE `f64` operation.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    #[inline(never)]
+    fn run_avx<const N: usize>(&mut self, with_vectors: bool) -> Result<(), Failure> {
+        self.finish::<N>(with_vectors)
+    }
+}
+
+impl<T: Real> Schur<T> {
     /// The left eigenvectors of the real Schur form `T = QᵀBQ` (in `h`, with `Q` in `vectors`)
     /// by forward substitution, `zᵀ(T − λI) = 0` column by column (LAPACK `dtrevc`'s left
     /// case), back-transformed to `w_B = Q z`; into `left`, before the right eigenvectors
     /// overwrite `T` and `Q`. `norm` is the 1-norm-like size of `T` used for the
     /// perturbation of exactly singular pivots, as in the right back substitution.
-    fn left_vectors<const N: usize>(&mut self, norm: f64) {
+    #[inline(always)]
+    fn left_vectors<const N: usize>(&mut self, norm: T) -> Result<(), Diverged> {
         let nn = if N == 0 { self.n } else { N };
         let (t, q, d, e, z) = (
             &self.h[..nn * nn],
@@ -671,24 +767,16 @@ impl Schur {
             &mut self.z[..nn],
         );
         let at = |i: usize, j: usize| i * nn + j;
-        let tiny = if norm > 0.0 {
-            f64::EPSILON * norm
-        } else {
-            f64::MIN_POSITIVE
-        };
-        let nonzero = |c: Complex<f64>| {
-            if c.re == 0.0 && c.im == 0.0 {
-                Complex::new(tiny, 0.0)
-            } else {
-                c
-            }
-        };
+        let (zero, one) = (T::splat(0.0), T::splat(1.0));
+        let czero = cx::new(zero, zero);
+        let eps = T::splat(f64::EPSILON);
+        let tiny = T::select(norm.gt(zero), eps * norm, T::splat(f64::MIN_POSITIVE));
         let mut k = 0;
         while k < nn {
-            let lambda = Complex::new(d[k], e[k]);
-            z.fill(Complex::new(0.0, 0.0));
-            let mut j = if e[k] == 0.0 {
-                z[k] = Complex::new(1.0, 0.0);
+            let lambda = cx::new(d[k], e[k]);
+            z.fill(czero);
+            let mut j = if T::decide(e[k].eq(zero))? {
+                z[k] = cx::new(one, zero);
                 k + 1
             } else {
                 // The 2 × 2 block [[a, b], [c, dd]] of the pair: zᵀ(B − λI) = 0 is solved by
@@ -699,93 +787,136 @@ impl Schur {
                     t[at(k + 1, k)],
                     t[at(k + 1, k + 1)],
                 );
-                let one = (Complex::new(c, 0.0), lambda - a);
-                let two = (lambda - dd, Complex::new(b, 0.0));
-                let size = |p: &(Complex<f64>, Complex<f64>)| p.0.norm_sqr() + p.1.norm_sqr();
-                let pick = if size(&one) >= size(&two) { one } else { two };
-                z[k] = pick.0;
-                z[k + 1] = pick.1;
+                let by_c = (cx::new_real(c), cx::sub_real(lambda, a));
+                let by_b = (cx::sub_real(lambda, dd), cx::new_real(b));
+                let first = (cx::norm_sqr(by_c.0) + cx::norm_sqr(by_c.1))
+                    .ge(cx::norm_sqr(by_b.0) + cx::norm_sqr(by_b.1));
+                z[k] = cx::select(first, by_c.0, by_b.0);
+                z[k + 1] = cx::select(first, by_c.1, by_b.1);
                 k + 2
             };
-            let mut big_sq = z[k..j].iter().map(|c| c.norm_sqr()).fold(0.0, f64::max);
+            let mut big_sq = max_norm_sqr(&z[k..j], zero);
             while j < nn {
                 let j_prev = j;
-                if e[j] == 0.0 {
-                    let mut r = Complex::new(0.0, 0.0);
+                if T::decide(e[j].eq(zero))? {
+                    let mut r = czero;
                     for i in k..j {
-                        r += z[i] * t[at(i, j)];
+                        r = cx::add(r, cx::scale(z[i], t[at(i, j)]));
                     }
-                    z[j] = -r / nonzero(Complex::new(t[at(j, j)], 0.0) - lambda);
+                    z[j] = cx::div(
+                        cx::neg(r),
+                        nonzero(tiny, cx::sub(cx::new_real(t[at(j, j)]), lambda)),
+                    );
                     j += 1;
                 } else {
                     // The block at j, j + 1: z_j (a − λ) + z_{j+1} c = −r1 and
                     // z_j b + z_{j+1} (dd − λ) = −r2, by Cramer's rule.
-                    let (mut r1, mut r2) = (Complex::new(0.0, 0.0), Complex::new(0.0, 0.0));
+                    let (mut r1, mut r2) = (czero, czero);
                     for i in k..j {
-                        r1 += z[i] * t[at(i, j)];
-                        r2 += z[i] * t[at(i, j + 1)];
+                        r1 = cx::add(r1, cx::scale(z[i], t[at(i, j)]));
+                        r2 = cx::add(r2, cx::scale(z[i], t[at(i, j + 1)]));
                     }
-                    let am = Complex::new(t[at(j, j)], 0.0) - lambda;
-                    let dm = Complex::new(t[at(j + 1, j + 1)], 0.0) - lambda;
+                    let am = cx::sub(cx::new_real(t[at(j, j)]), lambda);
+                    let dm = cx::sub(cx::new_real(t[at(j + 1, j + 1)]), lambda);
                     let (b, c) = (t[at(j, j + 1)], t[at(j + 1, j)]);
-                    let det = nonzero(am * dm - b * c);
-                    z[j] = (c * r2 - r1 * dm) / det;
-                    z[j + 1] = (b * r1 - r2 * am) / det;
+                    let det = nonzero(tiny, cx::sub_real(cx::mul(am, dm), b * c));
+                    z[j] = cx::div(cx::sub(cx::scale(r2, c), cx::mul(r1, dm)), det);
+                    z[j + 1] = cx::div(cx::sub(cx::scale(r1, b), cx::mul(r2, am)), det);
                     j += 2;
                 }
                 // Overflow control, on the running maximum of |z_i|² over z[k..j] (the same
                 // maximum as recomputed, without the O(n²) rescan): (ε·big)·big > 1 needs
                 // big² > 4.5·10¹⁵, so below 10¹⁵ the square root is skipped.
-                big_sq = z[j_prev..j]
-                    .iter()
-                    .map(|c| c.norm_sqr())
-                    .fold(big_sq, f64::max);
-                if big_sq > 1e15 {
+                big_sq = max_norm_sqr(&z[j_prev..j], big_sq);
+                let large = big_sq.gt(T::splat(1e15));
+                if !matches!(T::decide(large), Ok(false)) {
                     let big = big_sq.sqrt();
-                    if (f64::EPSILON * big) * big > 1.0 {
-                        z[k..j].iter_mut().for_each(|c| *c /= big);
-                        big_sq = z[k..j].iter().map(|c| c.norm_sqr()).fold(0.0, f64::max);
+                    if T::decide(large & ((eps * big) * big).gt(one))? {
+                        for c in &mut z[k..j] {
+                            *c = cx::unscale(*c, big);
+                        }
+                        big_sq = max_norm_sqr(&z[k..j], zero);
                     }
                 }
             }
-            // w_B = Q z, z vanishing above k.
+            // w_B = Q z, z vanishing above k; a zero z_m is skipped (per lane in a batch).
             let col = &mut self.left[k * nn..(k + 1) * nn];
-            col.fill(Complex::new(0.0, 0.0));
+            col.fill(czero);
             for (m, &zm) in z.iter().enumerate().skip(k) {
-                if zm.re != 0.0 || zm.im != 0.0 {
-                    for (w, &qm) in col.iter_mut().zip(&q[m * nn..(m + 1) * nn]) {
-                        *w += zm * qm;
+                let nonzero = zm.re.ne(zero) | zm.im.ne(zero);
+                match T::decide(nonzero) {
+                    Ok(false) => {}
+                    Ok(true) => {
+                        for (w, &qm) in col.iter_mut().zip(&q[m * nn..(m + 1) * nn]) {
+                            *w = cx::add(*w, cx::scale(zm, qm));
+                        }
+                    }
+                    Err(Diverged) => {
+                        for (w, &qm) in col.iter_mut().zip(&q[m * nn..(m + 1) * nn]) {
+                            *w = cx::select(nonzero, cx::add(*w, cx::scale(zm, qm)), *w);
+                        }
                     }
                 }
             }
-            if e[k] != 0.0 {
+            if T::decide(e[k].ne(zero))? {
                 let (first, second) = self.left[k * nn..(k + 2) * nn].split_at_mut(nn);
                 for (s, f) in second.iter_mut().zip(first.iter()) {
-                    *s = f.conj();
+                    *s = cx::new(f.re, -f.im);
                 }
                 k += 2;
             } else {
                 k += 1;
             }
         }
+        Ok(())
     }
 }
 
+/// The index of the prediction nearest to `target` by `|re − target| + im` (the first of equal
+/// ones, as `Iterator::min_by` picks), the same in every lane, else [`Diverged`].
+#[inline(always)]
+fn nearest<T: Real>(unused: &[Complex<T>], target: T) -> Result<usize, Diverged> {
+    let mut pick = None;
+    for lane in 0..T::LANES {
+        let mut best = 0;
+        let mut db = ((unused[0].re - target).abs() + unused[0].im).lane(lane);
+        for (a, c) in unused.iter().enumerate().skip(1) {
+            let da = ((c.re - target).abs() + c.im).lane(lane);
+            if db.total_cmp(&da).is_gt() {
+                (best, db) = (a, da);
+            }
+        }
+        match pick {
+            None => pick = Some(best),
+            Some(p) if p != best => return Err(Diverged),
+            Some(_) => {}
+        }
+    }
+    Ok(pick.unwrap_or(0))
+}
+
+/// `max(start, max_i |z_i|²)` by `Real::max`, in order.
+#[inline(always)]
+fn max_norm_sqr<T: Real>(z: &[Complex<T>], start: T) -> T {
+    let mut big = start;
+    for &c in z {
+        big = big.max(cx::norm_sqr(c));
+    }
+    big
+}
+
+/// `c`, or `tiny` where `c` is exactly zero (the perturbation of a singular pivot).
+#[inline(always)]
+fn nonzero<T: Real>(tiny: T, c: Complex<T>) -> Complex<T> {
+    let zero = T::splat(0.0);
+    cx::select(c.re.eq(zero) & c.im.eq(zero), cx::new(tiny, zero), c)
+}
+
 /// Applies the double-shift reflector from the right to columns `k, k+1 (, k+2)` of every
-/// row of the row-major block `m` (rows of length `nn`).
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn reflect_columns(
-    m: &mut [f64],
-    nn: usize,
-    k: usize,
-    notlast: bool,
-    x: f64,
-    y: f64,
-    z: f64,
-    q: f64,
-    r: f64,
-) {
+/// row of the row-major block `m` (rows of length `nn`); `c = [x, y, z, q, r]`.
+#[inline(always)]
+fn reflect_columns<T: Real>(m: &mut [T], nn: usize, k: usize, notlast: bool, c: [T; 5]) {
+    let [x, y, z, q, r] = c;
     if notlast {
         for row in m.chunks_exact_mut(nn) {
             let c = &mut row[k..k + 3];
@@ -804,15 +935,17 @@ fn reflect_columns(
     }
 }
 
-/// Complex division `(xr + j xi) / (yr + j yi)` without needless overflow (Smith's method).
-fn cdiv(xr: f64, xi: f64, yr: f64, yi: f64) -> (f64, f64) {
-    if yr.abs() > yi.abs() {
-        let r = yi / yr;
-        let d = yr + r * yi;
-        ((xr + r * xi) / d, (xi - r * xr) / d)
-    } else {
-        let r = yr / yi;
-        let d = yi + r * yr;
-        ((r * xr + xi) / d, (r * xi - xr) / d)
-    }
+/// Complex division `(xr + j xi) / (yr + j yi)` without needless overflow (Smith's method),
+/// the branch on `|yr| > |yi|` taken per lane.
+#[inline(always)]
+fn cdiv<T: Real>(xr: T, xi: T, yr: T, yi: T) -> (T, T) {
+    let by_re = yr.abs().gt(yi.abs());
+    // One ratio and denominator per lane, from whichever part is larger.
+    let (big, small) = (T::select(by_re, yr, yi), T::select(by_re, yi, yr));
+    let r = small / big;
+    let d = big + r * small;
+    // yr larger: ((xr + r xi) / d, (xi − r xr) / d); yi larger: ((r xr + xi) / d, (r xi − xr) / d).
+    let re = T::select(by_re, (xr + r * xi) / d, (r * xr + xi) / d);
+    let im = T::select(by_re, (xi - r * xr) / d, (r * xi - xr) / d);
+    (re, im)
 }

@@ -10,7 +10,8 @@ use serde::{Deserialize, Serialize};
 
 use super::track::{Predictor, Tracker};
 use super::{LinearError, kmh};
-use crate::core::eigen::{EigenSolver, descending, modulus};
+use crate::core::eigen::{EigenBatch, EigenSolver, descending, modulus};
+use crate::core::lanes::LANES;
 use crate::core::linearize::{DEFAULT_EQUILIBRIUM_TOL, Linearizer, inf_norm};
 use crate::core::speed_form::SpeedForm;
 
@@ -344,7 +345,9 @@ fn sweep_form(lin: &mut Linearizer<'_>, speeds: &[f64], neutral_tol: f64) -> Opt
 /// The sweep with `J` from `form` (if given) or from the model. With a form, `Ok(None)` when
 /// the form cannot decide a speed (a violated `require`, a remainder `V(0, 0)` that is not
 /// exactly zero, a non-finite entry, no convergence): the model path then runs the whole
-/// sweep and reports what it finds.
+/// sweep and reports what it finds. With a form, [`LANES`] consecutive speeds are solved at
+/// once ([`EigenBatch`]), their shift predictions all from the speeds before them; where the
+/// batch's lanes part, those speeds are solved one by one.
 fn sweep_on(
     lin: &mut Linearizer<'_>,
     form: Option<&SpeedForm>,
@@ -352,15 +355,54 @@ fn sweep_on(
     settings: &EigenSettings,
 ) -> Result<Option<Vec<SpeedPoint>>, LinearError> {
     let n = lin.n();
-    let groups = Groups::new(lin.info());
     let mut solver = EigenSolver::new(n, true);
-    let mut tracker = Tracker::new(n, settings.mac_weight);
-    let mut part_ws = ParticipationWorkspace::new(n);
-    let mut predictor = Predictor::new(n);
     let use_left = settings.left_vectors == LeftVectors::Schur && solver.compute_left();
+    let mut rec = Recorder {
+        n,
+        groups: Groups::new(lin.info()),
+        tracker: Tracker::new(n, settings.mac_weight),
+        part_ws: ParticipationWorkspace::new(n),
+        predictor: Predictor::new(n),
+        use_left,
+        settings,
+        out: Vec::with_capacity(speeds.len()),
+    };
     let mut buf = vec![0.0; if form.is_some() { n * n } else { 0 }];
-    let mut out = Vec::with_capacity(speeds.len());
-    for &speed in speeds {
+    let mut batch = form.and_then(|_| EigenBatch::new(n));
+    let mut lanes = vec![vec![0.0; n * n]; if batch.is_some() { LANES } else { 0 }];
+    let mut shifts = Vec::with_capacity(n);
+    let mut i = 0;
+    while i < speeds.len() {
+        if let (Some(b), Some(form), Some(chunk)) = (batch.as_mut(), form, speeds.get(i..i + LANES))
+        {
+            for ((lane, &speed), j) in chunk.iter().enumerate().zip(lanes.iter_mut()) {
+                if lin.validate_at(speed).is_err() || !lin.remainder_vanishes() {
+                    return Ok(None);
+                }
+                form.eval(speed, j);
+                if !j.iter().all(|x| x.is_finite()) {
+                    return Ok(None);
+                }
+                rec.predictor.predict(speed, &mut shifts);
+                b.set_predictions(lane, &shifts);
+            }
+            if b.solve(std::array::from_fn(|lane| lanes[lane].as_slice())) {
+                if !b.unpack_into(0, &mut solver) {
+                    // Not a compact solver after all: single solves from here on.
+                    batch = None;
+                    continue;
+                }
+                for (lane, &speed) in chunk.iter().enumerate() {
+                    if lane > 0 {
+                        b.unpack_into(lane, &mut solver);
+                    }
+                    rec.record(speed, &solver, inf_norm(&lanes[lane], n));
+                }
+                i += LANES;
+                continue;
+            }
+        }
+        let speed = speeds[i];
         let j = match form {
             None => lin.eval(speed)?,
             Some(form) => {
@@ -375,9 +417,8 @@ fn sweep_on(
             }
         };
         let jnorm = inf_norm(j, n);
-        let zero = neutral_threshold(jnorm, settings.neutral_tol);
         if let Some(shifts) = solver.predictions() {
-            predictor.predict(speed, shifts);
+            rec.predictor.predict(speed, shifts);
         }
         if solver.solve(j).is_err() {
             return match form {
@@ -387,18 +428,46 @@ fn sweep_on(
                 })),
             };
         }
-        let order = tracker.next(&solver.values, &solver.vectors);
-        predictor.push(speed, &solver.values, order);
-        let part = if use_left
-            && part_ws.compute_from_left(&solver.vectors, solver.left(), &solver.values)
+        rec.record(speed, &solver, jnorm);
+        i += 1;
+    }
+    Ok(Some(rec.out))
+}
+
+/// The per-speed bookkeeping of a sweep after the eigen-solve: tracking, shift prediction,
+/// participation, the mode summaries and the verdict.
+struct Recorder<'a> {
+    n: usize,
+    groups: Groups,
+    tracker: Tracker,
+    part_ws: ParticipationWorkspace,
+    predictor: Predictor,
+    use_left: bool,
+    settings: &'a EigenSettings,
+    out: Vec<SpeedPoint>,
+}
+
+impl Recorder<'_> {
+    /// Records the point at `speed` from the eigen-decomposition in `solver` of a `J` with
+    /// `‖J‖∞ = jnorm`.
+    fn record(&mut self, speed: f64, solver: &EigenSolver, jnorm: f64) {
+        let n = self.n;
+        let zero = neutral_threshold(jnorm, self.settings.neutral_tol);
+        let order = self.tracker.next(&solver.values, &solver.vectors);
+        self.predictor.push(speed, &solver.values, order);
+        let part = if self.use_left
+            && self
+                .part_ws
+                .compute_from_left(&solver.vectors, solver.left(), &solver.values)
         {
-            &part_ws.p
+            &self.part_ws.p
         } else {
-            part_ws.compute(&solver.vectors, Some(&solver.values))
+            self.part_ws.compute(&solver.vectors, Some(&solver.values))
         };
         // Sized exactly: a `filter` gives `collect` no length, and it would grow the Vec.
         let count = solver.values.iter().filter(|l| l.im >= 0.0).count();
         let mut modes = Vec::with_capacity(count);
+        let groups = &self.groups;
         modes.extend(
             order
                 .iter()
@@ -406,11 +475,11 @@ fn sweep_on(
                 .filter(|&(_, &k)| solver.values[k].im >= 0.0)
                 .map(|(slot, &k)| {
                     let p = &part[k * n..(k + 1) * n];
-                    summary(slot, solver.values[k], p, &groups, zero)
+                    summary(slot, solver.values[k], p, groups, zero)
                 }),
         );
-        let (max_real, stable) = verdict(&solver.values, jnorm, settings.neutral_tol);
-        out.push(SpeedPoint {
+        let (max_real, stable) = verdict(&solver.values, jnorm, self.settings.neutral_tol);
+        self.out.push(SpeedPoint {
             speed,
             speed_kmh: kmh(speed),
             eigenvalues: order
@@ -422,7 +491,6 @@ fn sweep_on(
             stable,
         });
     }
-    Ok(Some(out))
 }
 
 /// `(max Re λ, stable)`: the largest real part over all eigenvalues, and whether the margin
