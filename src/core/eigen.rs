@@ -9,7 +9,7 @@ use faer::linalg::evd::{ComputeEigenvectors, evd_real, evd_scratch};
 use faer::{Mat, MatRef, Par};
 
 use super::CoreError;
-use super::lanes::{L4, LANES, Real, lanes_available};
+use super::lanes::{Diverged, L4, LANES, Real, cx, lanes_available};
 use super::schur::{LARGE, Schur};
 
 /// An eigendecomposition `J V = V Λ` of a real matrix `J`.
@@ -213,7 +213,9 @@ impl EigenSolver {
                     |r, c| u[c * n + r],
                     &mut self.values,
                     &mut self.vectors,
-                );
+                )
+                // (A single `f64` lane never parts.)
+                .map_err(|_| NoConvergence)?;
             }
             Backend::Faer { mem, s_re, s_im, u } => {
                 let a = MatRef::from_column_major_slice(j, n, n);
@@ -240,7 +242,9 @@ impl EigenSolver {
                     |r, c| u[(r, c)],
                     &mut self.values,
                     &mut self.vectors,
-                );
+                )
+                // (A single `f64` lane never parts.)
+                .map_err(|_| NoConvergence)?;
             }
         }
         Ok(())
@@ -255,6 +259,13 @@ impl EigenSolver {
 pub(crate) struct EigenBatch {
     n: usize,
     schur: Schur<L4>,
+    /// The values and normalised vectors of every lane (see [`EigenSolver::values`] and
+    /// [`EigenSolver::vectors`]), if `unpacked`.
+    values: Vec<Complex<L4>>,
+    vectors: Vec<Complex<L4>>,
+    /// Whether the last solve's lanes were unpacked together (else each lane is unpacked on
+    /// its own in [`EigenBatch::unpack_into`]: a degenerate vector in some lanes only).
+    unpacked: bool,
 }
 
 impl EigenBatch {
@@ -267,7 +278,14 @@ impl EigenBatch {
         }
         let mut schur = Schur::new(n);
         schur.compute_left();
-        Some(Self { n, schur })
+        let zero = Complex::new(L4::splat(0.0), L4::splat(0.0));
+        Some(Self {
+            n,
+            schur,
+            values: vec![zero; n],
+            vectors: vec![zero; n * n],
+            unpacked: false,
+        })
     }
 
     /// Sets the shift predictions of lane `lane` (see [`EigenSolver::predictions`]); every
@@ -287,7 +305,34 @@ impl EigenBatch {
     /// Decomposes the column-major `n × n` matrices `j` (finite), lane `i` from `j[i]`;
     /// `false` if the lanes parted or one did not converge (solve them one by one then).
     pub(crate) fn solve(&mut self, j: [&[f64]; LANES]) -> bool {
-        self.schur.solve_batch(j, true).is_ok()
+        if self.schur.solve_batch(j, true).is_err() {
+            return false;
+        }
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SAFETY: a batch exists only where lanes are available (`EigenBatch::new`), that
+            // is, on a CPU with AVX, the one requirement of `unpack_avx`.
+            self.unpacked = unsafe { self.unpack_avx() };
+        }
+        true
+    }
+
+    /// The values and normalised vectors of all lanes at once, compiled for AVX (like the
+    /// solve); `false` where the lanes part (a degenerate vector in some lanes only).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn unpack_avx(&mut self) -> bool {
+        let (n, b) = (self.n, &self.schur);
+        unpack(
+            n,
+            true,
+            |k| b.re[k],
+            |k| b.im[k],
+            |r, c| b.vectors[c * n + r],
+            &mut self.values,
+            &mut self.vectors,
+        )
+        .is_ok()
     }
 
     /// Moves lane `lane` of the last [`EigenBatch::solve`] into `solver`, as if `solver` had
@@ -310,6 +355,17 @@ impl EigenBatch {
         for (w, c) in single.left.iter_mut().zip(&b.left) {
             *w = Complex::new(c.re.lane(lane), c.im.lane(lane));
         }
+        if self.unpacked {
+            let get = |c: &Complex<L4>| Complex::new(c.re.lane(lane), c.im.lane(lane));
+            for (out, c) in solver.values.iter_mut().zip(&self.values) {
+                *out = get(c);
+            }
+            for (out, c) in solver.vectors.iter_mut().zip(&self.vectors) {
+                *out = get(c);
+            }
+            return true;
+        }
+        // A single lane never parts.
         unpack(
             n,
             true,
@@ -318,73 +374,84 @@ impl EigenBatch {
             |r, c| b.vectors[c * n + r].lane(lane),
             &mut solver.values,
             &mut solver.vectors,
-        );
-        true
+        )
+        .is_ok()
     }
 }
 
 /// Converts a LAPACK-style real eigen-decomposition (a complex pair at `k, k+1` stored as the
 /// real and imaginary parts of the first member's eigenvector in columns `k`, `k+1`) to complex
-/// values and normalised complex vectors.
-fn unpack(
+/// values and normalised complex vectors (of every lane of `T`; [`Diverged`] where the lanes'
+/// pair structure or degenerate vectors differ, never for `f64`).
+#[inline(always)]
+fn unpack<T: Real>(
     n: usize,
     with_vectors: bool,
-    re: impl Fn(usize) -> f64,
-    im: impl Fn(usize) -> f64,
-    u: impl Fn(usize, usize) -> f64,
-    values: &mut [Complex<f64>],
-    vectors: &mut [Complex<f64>],
-) {
+    re: impl Fn(usize) -> T,
+    im: impl Fn(usize) -> T,
+    u: impl Fn(usize, usize) -> T,
+    values: &mut [Complex<T>],
+    vectors: &mut [Complex<T>],
+) -> Result<(), Diverged> {
+    let zero = T::splat(0.0);
     let mut k = 0;
     while k < n {
-        if im(k) == 0.0 || k + 1 == n {
-            values[k] = Complex::new(re(k), 0.0);
+        if T::decide(im(k).eq(zero))? || k + 1 == n {
+            values[k] = cx::new(re(k), zero);
             if with_vectors {
                 for r in 0..n {
-                    vectors[r + k * n] = Complex::new(u(r, k), 0.0);
+                    vectors[r + k * n] = cx::new(u(r, k), zero);
                 }
-                normalise(&mut vectors[k * n..(k + 1) * n]);
+                normalise(&mut vectors[k * n..(k + 1) * n])?;
             }
             k += 1;
         } else {
-            values[k] = Complex::new(re(k), im(k));
-            values[k + 1] = Complex::new(re(k), -im(k));
+            values[k] = cx::new(re(k), im(k));
+            values[k + 1] = cx::new(re(k), -im(k));
             if with_vectors {
                 for r in 0..n {
-                    vectors[r + k * n] = Complex::new(u(r, k), u(r, k + 1));
+                    vectors[r + k * n] = cx::new(u(r, k), u(r, k + 1));
                 }
-                normalise(&mut vectors[k * n..(k + 1) * n]);
+                normalise(&mut vectors[k * n..(k + 1) * n])?;
                 for r in 0..n {
-                    vectors[r + (k + 1) * n] = vectors[r + k * n].conj();
+                    let c = vectors[r + k * n];
+                    vectors[r + (k + 1) * n] = cx::new(c.re, -c.im);
                 }
             }
             k += 2;
         }
     }
+    Ok(())
 }
 
-/// Scales `v` to unit 2-norm with its largest-magnitude entry real and positive (a zero vector
-/// is left alone).
-fn normalise(v: &mut [Complex<f64>]) {
-    let (mut sum, mut big, mut at) = (0.0, -1.0, 0);
-    for (i, c) in v.iter().enumerate() {
-        let m = c.norm_sqr();
+/// Scales `v` to unit 2-norm with its largest-magnitude entry (the last of equal ones) real
+/// and positive: `v ← v · conj(v_m) / (|v_m| ‖v‖)`. A zero or non-finite vector is left
+/// alone ([`Diverged`] if only some lanes are).
+#[inline(always)]
+fn normalise<T: Real>(v: &mut [Complex<T>]) -> Result<(), Diverged> {
+    let zero = T::splat(0.0);
+    let (mut sum, mut big, mut at) = (zero, T::splat(-1.0), cx::new(zero, zero));
+    for &c in v.iter() {
+        let m = cx::norm_sqr(c);
         sum += m;
         // `>=`: the last of equal entries, as `Iterator::max_by` picks.
-        if m >= big {
-            big = m;
-            at = i;
-        }
+        let larger = m.ge(big);
+        big = T::select(larger, m, big);
+        at = cx::select(larger, c, at);
     }
     let (norm, big) = (sum.sqrt(), big.sqrt());
-    if v.is_empty() || norm == 0.0 || big == 0.0 || !(norm.is_finite() && big.is_finite()) {
-        return;
+    let max = T::splat(f64::MAX);
+    // Non-zero and finite (NaN fails `≤ max`).
+    let usable = norm.ne(zero) & big.ne(zero) & norm.abs().le(max) & big.abs().le(max);
+    if v.is_empty() || !T::decide(usable)? {
+        return Ok(());
     }
     // One complex factor: the phase that makes entry `at` real and positive, over the norm.
-    let factor = v[at].conj() / (big * norm);
+    let factor = cx::unscale(cx::new(at.re, -at.im), big * norm);
     for c in v.iter_mut() {
-        *c *= factor;
+        *c = cx::mul(*c, factor);
     }
+    Ok(())
 }
 
 #[cfg(test)]
