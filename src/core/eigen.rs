@@ -260,12 +260,47 @@ pub(crate) struct EigenBatch {
     n: usize,
     schur: Schur<L4>,
     /// The values and normalised vectors of every lane (see [`EigenSolver::values`] and
-    /// [`EigenSolver::vectors`]), if `unpacked`.
+    /// [`EigenSolver::vectors`]).
     values: Vec<Complex<L4>>,
     vectors: Vec<Complex<L4>>,
-    /// Whether the last solve's lanes were unpacked together (else each lane is unpacked on
-    /// its own in [`EigenBatch::unpack_into`]: a degenerate vector in some lanes only).
-    unpacked: bool,
+    /// Per lane, whether `out` holds the last solve's results, unpacked together for all
+    /// lanes (else, after a first [`EigenBatch::unpack_into`] or with a degenerate vector in
+    /// some lanes only, the lane is unpacked on its own).
+    fresh: [bool; LANES],
+    /// Each lane's values, vectors and left vectors, contiguous (the lanes of `values`,
+    /// `vectors` and the Schur form's `left` taken apart), handed to a single solver by swap.
+    out: [LaneOut; LANES],
+}
+
+/// One lane's results in the layout of [`EigenSolver`].
+struct LaneOut {
+    values: Vec<Complex<f64>>,
+    vectors: Vec<Complex<f64>>,
+    left: Vec<Complex<f64>>,
+}
+
+/// `out[lane][i]` = lane `lane` of `src[i]`.
+#[inline(always)]
+fn split_lanes(
+    src: &[Complex<L4>],
+    out: &mut [LaneOut; LANES],
+    pick: fn(&mut LaneOut) -> &mut Vec<Complex<f64>>,
+) {
+    let [a, b, c, d] = out;
+    let (a, b, c, d) = (pick(a), pick(b), pick(c), pick(d));
+    for ((((s, a), b), c), d) in src
+        .iter()
+        .zip(a.iter_mut())
+        .zip(b.iter_mut())
+        .zip(c.iter_mut())
+        .zip(d.iter_mut())
+    {
+        let (re, im) = (s.re.0, s.im.0);
+        *a = Complex::new(re[0], im[0]);
+        *b = Complex::new(re[1], im[1]);
+        *c = Complex::new(re[2], im[2]);
+        *d = Complex::new(re[3], im[3]);
+    }
 }
 
 impl EigenBatch {
@@ -284,7 +319,12 @@ impl EigenBatch {
             schur,
             values: vec![zero; n],
             vectors: vec![zero; n * n],
-            unpacked: false,
+            fresh: [false; LANES],
+            out: std::array::from_fn(|_| LaneOut {
+                values: vec![Complex::new(0.0, 0.0); n],
+                vectors: vec![Complex::new(0.0, 0.0); n * n],
+                left: vec![Complex::new(0.0, 0.0); n * n],
+            }),
         })
     }
 
@@ -305,6 +345,7 @@ impl EigenBatch {
     /// Decomposes the column-major `n × n` matrices `j` (finite), lane `i` from `j[i]`;
     /// `false` if the lanes parted or one did not converge (solve them one by one then).
     pub(crate) fn solve(&mut self, j: [&[f64]; LANES]) -> bool {
+        self.fresh = [false; LANES];
         if self.schur.solve_batch(j, true).is_err() {
             return false;
         }
@@ -312,7 +353,7 @@ impl EigenBatch {
         {
             // SAFETY: a batch exists only where lanes are available (`EigenBatch::new`), that
             // is, on a CPU with AVX, the one requirement of `unpack_avx`.
-            self.unpacked = unsafe { self.unpack_avx() };
+            self.fresh = [unsafe { self.unpack_avx() }; LANES];
         }
         true
     }
@@ -323,7 +364,7 @@ impl EigenBatch {
     #[target_feature(enable = "avx")]
     fn unpack_avx(&mut self) -> bool {
         let (n, b) = (self.n, &self.schur);
-        unpack(
+        let ok = unpack(
             n,
             true,
             |k| b.re[k],
@@ -332,14 +373,20 @@ impl EigenBatch {
             &mut self.values,
             &mut self.vectors,
         )
-        .is_ok()
+        .is_ok();
+        if ok {
+            split_lanes(&self.values, &mut self.out, |o| &mut o.values);
+            split_lanes(&self.vectors, &mut self.out, |o| &mut o.vectors);
+            split_lanes(&b.left, &mut self.out, |o| &mut o.left);
+        }
+        ok
     }
 
     /// Moves lane `lane` of the last [`EigenBatch::solve`] into `solver`, as if `solver` had
     /// solved it (the left vectors too, if `solver` computes them: [`EigenSolver::compute_left`]);
     /// `false` (nothing moved) unless `solver` is a compact solver of the same order with
     /// vectors.
-    pub(crate) fn unpack_into(&self, lane: usize, solver: &mut EigenSolver) -> bool {
+    pub(crate) fn unpack_into(&mut self, lane: usize, solver: &mut EigenSolver) -> bool {
         let n = self.n;
         let Backend::Small(single) = &mut solver.backend else {
             return false;
@@ -352,18 +399,20 @@ impl EigenBatch {
             single.re[k] = b.re[k].lane(lane);
             single.im[k] = b.im[k].lane(lane);
         }
-        for (w, c) in single.left.iter_mut().zip(&b.left) {
-            *w = Complex::new(c.re.lane(lane), c.im.lane(lane));
-        }
-        if self.unpacked {
-            let get = |c: &Complex<L4>| Complex::new(c.re.lane(lane), c.im.lane(lane));
-            for (out, c) in solver.values.iter_mut().zip(&self.values) {
-                *out = get(c);
-            }
-            for (out, c) in solver.vectors.iter_mut().zip(&self.vectors) {
-                *out = get(c);
+        if self.fresh[lane] {
+            self.fresh[lane] = false;
+            // The lane's buffers change places with the solver's (same sizes); the solver's
+            // old ones are overwritten by the next solve.
+            let out = &mut self.out[lane];
+            std::mem::swap(&mut solver.values, &mut out.values);
+            std::mem::swap(&mut solver.vectors, &mut out.vectors);
+            if single.left.len() == n * n {
+                std::mem::swap(&mut single.left, &mut out.left);
             }
             return true;
+        }
+        for (w, c) in single.left.iter_mut().zip(&b.left) {
+            *w = Complex::new(c.re.lane(lane), c.im.lane(lane));
         }
         // A single lane never parts.
         unpack(
