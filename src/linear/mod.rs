@@ -53,6 +53,7 @@ pub mod frequency;
 mod hurwitz;
 mod map;
 mod modes;
+mod participation;
 mod progress;
 mod robust;
 mod root;
