@@ -55,6 +55,9 @@ pub(crate) trait Real:
     fn decide(mask: Self::Mask) -> Result<bool, Diverged>;
     /// Whether `mask` holds in every lane.
     fn all(mask: Self::Mask) -> bool;
+    /// Whether `mask` holds in the first lane (for choices that are valid for every lane
+    /// whichever lane makes them, such as a balancing factor).
+    fn first(mask: Self::Mask) -> bool;
     /// Lane `i`.
     fn lane(self, i: usize) -> f64;
     /// `self > other` per lane.
@@ -116,6 +119,10 @@ impl Real for f64 {
     }
     #[inline(always)]
     fn all(mask: bool) -> bool {
+        mask
+    }
+    #[inline(always)]
+    fn first(mask: bool) -> bool {
         mask
     }
     #[inline(always)]
@@ -419,6 +426,10 @@ impl Real for L4 {
         avx::bits(mask) == 0b1111
     }
     #[inline(always)]
+    fn first(mask: M4) -> bool {
+        avx::bits(mask) & 1 != 0
+    }
+    #[inline(always)]
     fn lane(self, i: usize) -> f64 {
         self.0[i]
     }
@@ -583,6 +594,7 @@ mod tests {
         assert_eq!(L4::decide(x.gt(L4::splat(9.0))), Ok(false));
         assert_eq!(L4::decide(x.lt(y)), Err(Diverged));
         assert!(L4::all(x.le(L4::splat(4.0))));
+        assert!(L4::first(x.lt(y)) && !L4::first(y.lt(x)));
         assert!(!L4::all(x.lt(L4::splat(4.0))));
     }
 }

@@ -172,15 +172,17 @@ impl<T: Real> Schur<T> {
     #[inline(always)]
     fn decompose<const N: usize>(&mut self, with_vectors: bool) -> Result<(), Failure> {
         debug_assert!(N == 0 || N == self.n);
-        self.balance::<N>()?;
+        self.balance::<N>();
         self.orthes::<N>(with_vectors)?;
         self.hqr2::<N>(with_vectors)
     }
 
     /// Balances `h` in place, `h ← D⁻¹ h D`, so that each row and column (off the diagonal)
-    /// have similar 1-norms; `D = diag(scale)`, powers of 2 (so the scaling is exact).
+    /// have similar 1-norms; `D = diag(scale)`, powers of 2 (so the scaling is exact). In a
+    /// batch, the first lane chooses `D` for all: any such `D` is an exact similarity, and
+    /// nearby matrices balance alike.
     #[inline(always)]
-    fn balance<const N: usize>(&mut self) -> Result<(), Diverged> {
+    fn balance<const N: usize>(&mut self) {
         let radix = T::splat(2.0);
         let (zero, one) = (T::splat(0.0), T::splat(1.0));
         let n = if N == 0 { self.n } else { N };
@@ -198,23 +200,23 @@ impl<T: Real> Schur<T> {
                         r += h[i * n + j].abs();
                     }
                 }
-                if T::decide(c.eq(zero) | r.eq(zero))? {
+                if T::first(c.eq(zero) | r.eq(zero)) {
                     continue;
                 }
                 let s = c + r;
                 let mut f = one;
                 let mut g = r / radix;
-                while T::decide(c.lt(g))? {
+                while T::first(c.lt(g)) {
                     f *= radix;
                     c *= radix * radix;
                 }
                 g = r * radix;
-                while T::decide(c.gt(g))? {
+                while T::first(c.gt(g)) {
                     f /= radix;
                     c /= radix * radix;
                 }
                 // With f = 1, c + r is s, never below 0.95 s: the division is skipped.
-                if !T::decide(f.eq(one))? && T::decide(((c + r) / f).lt(T::splat(0.95) * s))? {
+                if !T::first(f.eq(one)) && T::first(((c + r) / f).lt(T::splat(0.95) * s)) {
                     done = false;
                     scale[i] *= f;
                     for j in 0..n {
@@ -227,7 +229,6 @@ impl<T: Real> Schur<T> {
                 break;
             }
         }
-        Ok(())
     }
 
     /// Householder reduction to upper Hessenberg form `H = QᵀAQ`; with vectors, `Q` is
