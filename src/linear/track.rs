@@ -20,15 +20,35 @@ use crate::core::eigen::{descending, modulus};
 /// whose eigenvalue distance is below [`MAC_RANGE`]; farther pairs get the largest penalty `w`. Without vectors (`w = 0` or none
 /// given) only the eigenvalue distance is used. The first speed's slots are in the order of
 /// [`super::Eigen::values`] (descending real part, then imaginary part).
+///
+/// The dominance test: when the row minima `π(k)` fall in distinct columns and each leads
+/// its row by more than [`DOMINANCE_MARGIN`], every other assignment `σ` costs at least
+/// `DOMINANCE_MARGIN · #{k : σ(k) ≠ π(k)}` more than `π`, so `π` is the unique optimum, the
+/// one the Hungarian algorithm returns, and is taken without it. This is the common case of
+/// a fine sweep, where each branch moves little, and most MACs are not needed to prove it:
+/// [`Tracker::next`] bounds each cost `d + w·(1 − MAC)` by `[d, d + w]` and evaluates a MAC
+/// only where the bounds cannot decide the test ([`Tracker::dominant_rows`]); the
+/// assignment is the same, bit for bit, as that of the full cost matrix.
 pub(crate) struct Tracker {
     order: Vec<usize>,
     n: usize,
     mac_weight: f64,
+    /// The slot values at the previous speed.
     prev_values: Vec<Complex<f64>>,
+    /// The previous speed's eigenvectors as given (column-major, empty if none): slot `k`'s
+    /// vector is column `prev_order[k]`.
     prev_vectors: Vec<Complex<f64>>,
+    prev_order: Vec<usize>,
     started: bool,
+    /// Row-major costs; in [`Tracker::dominant_rows`] a pending entry holds its lower bound.
     cost: Vec<f64>,
+    /// The new values split into real and imaginary parts, and their moduli.
+    re: Vec<f64>,
+    im: Vec<f64>,
     radius: Vec<f64>,
+    /// Per column of the current row of [`Tracker::dominant_rows`]: whether a pending entry
+    /// has been evaluated.
+    refined: Vec<bool>,
     taken: Vec<bool>,
     hungarian: Hungarian,
 }
@@ -42,9 +62,13 @@ impl Tracker {
             mac_weight,
             prev_values: vec![Complex::new(0.0, 0.0); n],
             prev_vectors: Vec::new(),
+            prev_order: (0..n).collect(),
             started: false,
             cost: vec![0.0; n * n],
+            re: vec![0.0; n],
+            im: vec![0.0; n],
             radius: vec![0.0; n],
+            refined: vec![false; n],
             taken: vec![false; n],
             hungarian: Hungarian::new(n),
         }
@@ -59,60 +83,260 @@ impl Tracker {
             let order = &mut self.order;
             order.iter_mut().enumerate().for_each(|(k, o)| *o = k);
             order.sort_by(|&a, &b| descending(values[a], values[b]));
-        } else {
+        } else if n > 0 {
             let use_vectors =
                 self.mac_weight > 0.0 && !vectors.is_empty() && !self.prev_vectors.is_empty();
-            for (r, &m) in self.radius.iter_mut().zip(values) {
-                *r = modulus(m);
+            let split = self.re.iter_mut().zip(&mut self.im).zip(&mut self.radius);
+            for (((re, im), r), &m) in split.zip(&values[..n]) {
+                (*re, *im, *r) = (m.re, m.im, modulus(m));
             }
-            for k in 0..n {
-                let l = self.prev_values[k];
-                let rl = modulus(l);
-                for j in 0..n {
-                    let m = values[j];
-                    let scale = rl + self.radius[j];
-                    let mut c = if scale > 0.0 {
-                        modulus(l - m) / scale
-                    } else {
-                        0.0
-                    };
-                    if use_vectors && c >= MAC_RANGE {
-                        // Far apart in eigenvalue: the largest MAC penalty, without computing
-                        // it (this can only make an already unlikely continuation costlier).
-                        c += self.mac_weight;
-                    } else if use_vectors {
-                        // The vectors are of unit norm, so MAC = |vᴴu|².
-                        let v = &self.prev_vectors[k * n..(k + 1) * n];
-                        let u = &vectors[j * n..(j + 1) * n];
-                        let dot: Complex<f64> = v.iter().zip(u).map(|(a, b)| a.conj() * b).sum();
-                        c += self.mac_weight * (1.0 - dot.norm_sqr().min(1.0));
-                    }
-                    self.cost[k * n + j] = if c.is_finite() {
-                        c
-                    } else {
-                        2.0 + self.mac_weight
-                    };
-                }
-            }
-            if !dominant_assignment(&self.cost, n, &mut self.order, &mut self.taken) {
+            if !self.dominant_rows(vectors, use_vectors) {
+                self.fill_costs(vectors, use_vectors);
                 self.hungarian.solve(&self.cost, &mut self.order);
             }
         }
         self.started = true;
-        let order = &self.order;
-        for (k, &j) in order.iter().enumerate() {
-            self.prev_values[k] = values[j];
+        for (p, &j) in self.prev_values.iter_mut().zip(&self.order) {
+            *p = values[j];
         }
         if vectors.is_empty() {
             self.prev_vectors.clear();
         } else {
+            // One copy (a `memcpy`) of the whole matrix and of the order, rather than `n`
+            // column copies.
             self.prev_vectors.resize(n * n, Complex::new(0.0, 0.0));
-            for (k, &j) in order.iter().enumerate() {
-                self.prev_vectors[k * n..(k + 1) * n].copy_from_slice(&vectors[j * n..(j + 1) * n]);
-            }
+            self.prev_vectors.copy_from_slice(&vectors[..n * n]);
+            self.prev_order.copy_from_slice(&self.order);
         }
         &self.order
     }
+
+    /// The full cost matrix (every MAC in range evaluated), for the Hungarian algorithm.
+    fn fill_costs(&mut self, vectors: &[Complex<f64>], use_vectors: bool) {
+        let mut cost = std::mem::take(&mut self.cost);
+        for (k, row) in cost.chunks_exact_mut(self.n).enumerate() {
+            self.exact_row(row, k, vectors, use_vectors);
+        }
+        self.cost = cost;
+    }
+
+    /// The dominance test (see [`Tracker`]) of the full cost matrix, its `π` into `order`,
+    /// evaluating a MAC only where needed; `false` exactly when the test fails on the full
+    /// matrix, as the plain `dominant_assignment` of the tests would find it (`order` and
+    /// `cost` are then scratch).
+    ///
+    /// Proof of equality. An entry with `d < MAC_RANGE` (`d` the distance, `w` finite) has
+    /// the cost `x = d + w·t` with `t = 1 − min(|vᴴu|², 1) ∈ [0, 1]` (`min` ignores a NaN), so
+    /// `d ≤ x ≤ d + w` in floating point too (rounding is monotone), `x` is finite and the
+    /// final `is_finite` replacement does not apply: such an entry starts `pending` with the
+    /// lower bound `lo = d` and the upper bound `hi = d + w`. Every other entry is evaluated
+    /// exactly (`lo = hi = x`). Let `b` be the (first) column of the smallest `lo` of the row
+    /// and `s` the smallest `lo` of the other columns. If `s − hi_b > DOMINANCE_MARGIN`, then
+    /// every other entry has `x_j ≥ lo_j ≥ s > hi_b ≥ x_b`: `b` is the unique row minimum,
+    /// and the exact second smallest `x` is `≥ s`, so its lead over `x_b` is
+    /// `≥ s − hi_b > DOMINANCE_MARGIN` (rounded subtraction is monotone in both operands):
+    /// the test accepts the row with column `b`. Otherwise, if `b` or the
+    /// column holding `s` is pending, it is evaluated and the test repeated (at most `n`
+    /// times). If both are exact, `x_b = lo_b` is the row minimum (`x_j ≥ lo_j ≥ lo_b`) and
+    /// the second smallest `x` is at most `s` (two exact entries `x_b ≤ s`), so the lead is
+    /// `≤ s − x_b ≤ DOMINANCE_MARGIN`: the test rejects the row. The test of
+    /// distinct columns is the same, row by row, so the result and `order` are its own.
+    fn dominant_rows(&mut self, vectors: &[Complex<f64>], use_vectors: bool) -> bool {
+        let (n, w) = (self.n, self.mac_weight);
+        let mut cost = std::mem::take(&mut self.cost);
+        let lazy = use_vectors
+            && w.is_finite()
+            && bounds(
+                &mut cost,
+                &self.prev_values,
+                w,
+                &self.re,
+                &self.im,
+                &self.radius,
+            );
+        self.taken.fill(false);
+        let mut dominant = true;
+        for (k, row) in cost.chunks_exact_mut(n).enumerate() {
+            if !lazy {
+                self.exact_row(row, k, vectors, use_vectors);
+            }
+            // Pending: holds `d < MAC_RANGE`, not yet evaluated (every exact entry of `bounds`
+            // is `d + w ≥ d ≥ MAC_RANGE`).
+            let refined = &mut self.refined;
+            let pending =
+                |row: &[f64], refined: &[bool], j: usize| lazy && row[j] < MAC_RANGE && !refined[j];
+            let mut top = Top2::of(row);
+            let mut any_refined = false;
+            loop {
+                let best_pending = pending(row, refined, top.best);
+                let hi = if best_pending {
+                    top.first + w
+                } else {
+                    top.first
+                };
+                if top.second - hi > DOMINANCE_MARGIN {
+                    break;
+                }
+                let j = if best_pending {
+                    top.best
+                } else if top.runner_up < n && pending(row, refined, top.runner_up) {
+                    top.runner_up
+                } else {
+                    dominant = false;
+                    break;
+                };
+                let v = &self.prev_vectors[self.prev_order[k] * n..][..n];
+                row[j] = full_cost(row[j], w, Some((v, &vectors[j * n..][..n])));
+                refined[j] = true;
+                any_refined = true;
+                top = Top2::of(row);
+            }
+            if any_refined {
+                refined.fill(false);
+            }
+            if !dominant || self.taken[top.best] {
+                dominant = false;
+                break;
+            }
+            self.taken[top.best] = true;
+            self.order[k] = top.best;
+        }
+        self.cost = cost;
+        dominant
+    }
+
+    /// Row `k` of the full cost matrix.
+    fn exact_row(&self, row: &mut [f64], k: usize, vectors: &[Complex<f64>], use_vectors: bool) {
+        let (n, w) = (self.n, self.mac_weight);
+        distances(row, self.prev_values[k], &self.re, &self.im, &self.radius);
+        if use_vectors {
+            let v = &self.prev_vectors[self.prev_order[k] * n..][..n];
+            for (c, u) in row.iter_mut().zip(vectors[..n * n].chunks_exact(n)) {
+                *c = full_cost(*c, w, Some((v, u)));
+            }
+        } else {
+            for c in row {
+                *c = full_cost(*c, w, None);
+            }
+        }
+    }
+}
+
+/// The two smallest entries of a row scanned in column order, as the dominance test finds
+/// them: `first` at the first column `best` that holds it, `second` the next order
+/// statistic (equal to `first` on a tie), at `runner_up` (`usize::MAX` while there is none).
+struct Top2 {
+    best: usize,
+    first: f64,
+    runner_up: usize,
+    second: f64,
+}
+
+impl Top2 {
+    fn new() -> Self {
+        Self {
+            best: 0,
+            first: f64::INFINITY,
+            runner_up: usize::MAX,
+            second: f64::INFINITY,
+        }
+    }
+
+    /// The two smallest entries of `row`.
+    #[inline(always)]
+    fn of(row: &[f64]) -> Self {
+        let mut top = Self::new();
+        for (j, &c) in row.iter().enumerate() {
+            top.push(j, c);
+        }
+        top
+    }
+
+    #[inline(always)]
+    fn push(&mut self, j: usize, c: f64) {
+        if c < self.first {
+            self.second = self.first;
+            self.runner_up = self.best;
+            self.first = c;
+            self.best = j;
+        } else if c < self.second {
+            self.second = c;
+            self.runner_up = j;
+        }
+    }
+}
+
+/// The distances `|l − μ_j| / (|l| + |μ_j|)` (0 where the sum vanishes) into `row`, for
+/// `μ_j = re_j + i·im_j` with `radius_j = |μ_j|`: the operations of `modulus(l − μ) / scale`,
+/// in its order, on split parts so that the loop vectorises.
+#[inline(always)]
+fn distances(row: &mut [f64], l: Complex<f64>, re: &[f64], im: &[f64], radius: &[f64]) {
+    let rl = modulus(l);
+    for (((c, &mr), &mi), &r) in row.iter_mut().zip(re).zip(im).zip(radius) {
+        let (dr, di) = (l.re - mr, l.im - mi);
+        let scale = rl + r;
+        let d = (dr * dr + di * di).sqrt() / scale;
+        *c = if scale > 0.0 { d } else { 0.0 };
+    }
+}
+
+/// The cost matrix of [`Tracker::dominant_rows`] with vectors, row `k` from `prev[k]`, if
+/// every entry comes out finite (else `false`, and `cost` is scratch): the distance
+/// `d = |λ_k − μ_j| / (|λ_k| + |μ_j|)` of [`distances`] itself where `d < MAC_RANGE` (a lower
+/// bound of the cost, pending) and the exact cost `d + w` of [`full_cost`] elsewhere.
+///
+/// `d` is computed without [`distances`]' guard of a zero denominator and the costs without
+/// [`full_cost`]'s replacement of a non-finite value, as neither is needed where all are
+/// finite: the moduli are `≥ 0` (or NaN), so a denominator that is not positive is 0 or NaN
+/// and makes `d` NaN or `∞`, and so the entry (`d + w` with `w` finite); a finite entry has a
+/// positive denominator, where the guard keeps `d`, and is not replaced.
+/// Not inlined: as a function of its own its slices are known not to overlap, and the loop
+/// vectorises without overlap checks.
+#[inline(never)]
+#[must_use]
+fn bounds(
+    cost: &mut [f64],
+    prev: &[Complex<f64>],
+    w: f64,
+    re: &[f64],
+    im: &[f64],
+    radius: &[f64],
+) -> bool {
+    let n = re.len();
+    let mut finite = true;
+    for (row, &l) in cost.chunks_exact_mut(n).zip(prev) {
+        let rl = modulus(l);
+        for (((c, &mr), &mi), &r) in row.iter_mut().zip(re).zip(im).zip(radius) {
+            let (dr, di) = (l.re - mr, l.im - mi);
+            let d = (dr * dr + di * di).sqrt() / (rl + r);
+            *c = if d < MAC_RANGE { d } else { d + w };
+            // `c ≥ 0` or NaN: finite exactly where below `∞`.
+            finite &= *c < f64::INFINITY;
+        }
+    }
+    finite
+}
+
+/// The eigenvectors `v_k` (previous speed) and `u_j` (new speed) of one cost entry.
+type VectorPair<'a> = (&'a [Complex<f64>], &'a [Complex<f64>]);
+
+/// The cost from the distance `d`: `d + w·(1 − |vᴴu|²)` (`|vᴴu|²` capped at 1) for vectors
+/// `v`, `u` with `d < MAC_RANGE`, `d + w` beyond, `d` without vectors; `2 + w` if that is not
+/// finite.
+#[inline(always)]
+fn full_cost(d: f64, w: f64, vectors: Option<VectorPair<'_>>) -> f64 {
+    let c = match vectors {
+        // Far apart in eigenvalue: the largest MAC penalty, without computing it (this can
+        // only make an already unlikely continuation costlier).
+        Some(_) if d >= MAC_RANGE => d + w,
+        // The vectors are of unit norm, so MAC = |vᴴu|².
+        Some((v, u)) => {
+            let dot: Complex<f64> = v.iter().zip(u).map(|(a, b)| a.conj() * b).sum();
+            d + w * (1.0 - dot.norm_sqr().min(1.0))
+        }
+        None => d,
+    };
+    if c.is_finite() { c } else { 2.0 + w }
 }
 
 /// Predicts each tracked slot's eigenvalue at the next speed of a sweep from its values at the
@@ -212,17 +436,17 @@ impl Predictor {
     }
 }
 
-/// The smallest lead of a row's cheapest entry over the row's other entries for which
-/// [`dominant_assignment`] accepts the row minima without the Hungarian algorithm; far above
+/// The smallest lead of a row's cheapest entry over the row's other entries for which the
+/// dominance test (see [`Tracker`]) accepts the row minima without the Hungarian algorithm; far above
 /// the rounding of the costs (`O(ε)`, each cost lies in `[0, 2 + w]`).
 pub(crate) const DOMINANCE_MARGIN: f64 = 1e-9;
 
-/// The assignment of every row to its cheapest column, if that is one: when the row minima
-/// fall in distinct columns and each leads its row by more than [`DOMINANCE_MARGIN`], then
-/// every other assignment `σ` costs at least `DOMINANCE_MARGIN · #{k : σ(k) ≠ π(k)}` more
-/// than `π`, so `π` is the unique optimum, the one the Hungarian algorithm returns. Writes `π`
-/// into `col_of_row` and returns `true`; otherwise returns `false` (`col_of_row` is then
-/// scratch). This is the common case of a fine sweep, where each branch moves little.
+/// The dominance test (see [`Tracker`]) on a full cost matrix, as the tracker applied it
+/// before [`Tracker::dominant_rows`], kept as the tests' reference: the assignment of every
+/// row to its cheapest column, if the row minima fall in distinct columns and each leads its
+/// row by more than [`DOMINANCE_MARGIN`]. Writes `π` into `col_of_row` and returns `true`;
+/// otherwise returns `false` (`col_of_row` is then scratch).
+#[cfg(test)]
 pub(crate) fn dominant_assignment(
     cost: &[f64],
     n: usize,
@@ -409,5 +633,205 @@ mod tests {
         let w = [Complex::new(-0.1, 0.5) * 2.0, Complex::new(2.0, 1.0) * 2.0];
         // w is orthogonal to v: conj(v)·w = (1−2i)(−0.2+i) + (−0.5−0.1i)(4+2i) = 1.8+1.4i − 1.8−1.4i.
         assert!(mac(&v, &w) < 1e-14);
+    }
+
+    /// The tracker as it was before the lazy MAC (every cost evaluated, then
+    /// [`dominant_assignment`] or the Hungarian algorithm), kept verbatim as the reference of
+    /// `lazy_tracker_equals_the_full_cost_matrix`; it also counts which paths it took.
+    struct Reference {
+        order: Vec<usize>,
+        n: usize,
+        mac_weight: f64,
+        prev_values: Vec<Complex<f64>>,
+        prev_vectors: Vec<Complex<f64>>,
+        started: bool,
+        cost: Vec<f64>,
+        radius: Vec<f64>,
+        taken: Vec<bool>,
+        hungarian: Hungarian,
+        /// Calls decided by dominance, by the Hungarian algorithm, and rows with a second
+        /// entry in MAC range.
+        dominant: usize,
+        hungarian_calls: usize,
+        crowded_rows: usize,
+    }
+
+    impl Reference {
+        fn new(n: usize, mac_weight: f64) -> Self {
+            Self {
+                order: (0..n).collect(),
+                n,
+                mac_weight,
+                prev_values: vec![Complex::new(0.0, 0.0); n],
+                prev_vectors: Vec::new(),
+                started: false,
+                cost: vec![0.0; n * n],
+                radius: vec![0.0; n],
+                taken: vec![false; n],
+                hungarian: Hungarian::new(n),
+                dominant: 0,
+                hungarian_calls: 0,
+                crowded_rows: 0,
+            }
+        }
+
+        fn next(&mut self, values: &[Complex<f64>], vectors: &[Complex<f64>]) -> &[usize] {
+            let n = self.n;
+            if !self.started {
+                let order = &mut self.order;
+                order.iter_mut().enumerate().for_each(|(k, o)| *o = k);
+                order.sort_by(|&a, &b| descending(values[a], values[b]));
+            } else {
+                let use_vectors =
+                    self.mac_weight > 0.0 && !vectors.is_empty() && !self.prev_vectors.is_empty();
+                for (r, &m) in self.radius.iter_mut().zip(values) {
+                    *r = modulus(m);
+                }
+                for k in 0..n {
+                    let l = self.prev_values[k];
+                    let rl = modulus(l);
+                    let mut in_range = 0;
+                    for j in 0..n {
+                        let m = values[j];
+                        let scale = rl + self.radius[j];
+                        let mut c = if scale > 0.0 {
+                            modulus(l - m) / scale
+                        } else {
+                            0.0
+                        };
+                        if use_vectors && c >= MAC_RANGE {
+                            c += self.mac_weight;
+                        } else if use_vectors {
+                            in_range += 1;
+                            let v = &self.prev_vectors[k * n..(k + 1) * n];
+                            let u = &vectors[j * n..(j + 1) * n];
+                            let dot: Complex<f64> =
+                                v.iter().zip(u).map(|(a, b)| a.conj() * b).sum();
+                            c += self.mac_weight * (1.0 - dot.norm_sqr().min(1.0));
+                        }
+                        self.cost[k * n + j] = if c.is_finite() {
+                            c
+                        } else {
+                            2.0 + self.mac_weight
+                        };
+                    }
+                    self.crowded_rows += usize::from(in_range > 1);
+                }
+                if dominant_assignment(&self.cost, n, &mut self.order, &mut self.taken) {
+                    self.dominant += 1;
+                } else {
+                    self.hungarian_calls += 1;
+                    self.hungarian.solve(&self.cost, &mut self.order);
+                }
+            }
+            self.started = true;
+            let order = &self.order;
+            for (k, &j) in order.iter().enumerate() {
+                self.prev_values[k] = values[j];
+            }
+            if vectors.is_empty() {
+                self.prev_vectors.clear();
+            } else {
+                self.prev_vectors.resize(n * n, Complex::new(0.0, 0.0));
+                for (k, &j) in order.iter().enumerate() {
+                    self.prev_vectors[k * n..(k + 1) * n]
+                        .copy_from_slice(&vectors[j * n..(j + 1) * n]);
+                }
+            }
+            &self.order
+        }
+    }
+
+    /// A unit vector drifting from `base` by `step`, as a new speed's eigenvector would.
+    fn drift(base: &mut [Complex<f64>], step: f64, rng: &mut ctc_test_support::Rng) {
+        for c in base.iter_mut() {
+            *c += Complex::new(rng.uniform(-step, step), rng.uniform(-step, step));
+        }
+        let norm = base.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
+        base.iter_mut().for_each(|c| *c /= norm);
+    }
+
+    /// [`Tracker::next`], which evaluates a MAC only where the dominance test needs it, returns
+    /// the order of the full cost matrix's assignment at every step of seeded random sweeps:
+    /// drifting eigenvalues (real ones and conjugate pairs, crossing and crowding so that
+    /// rows hold several entries in MAC range and dominance often fails), drifting unit
+    /// vectors, the solver's order shuffled, steps without vectors, weights 0 to 3, and now
+    /// and then a repeated, zero or non-finite eigenvalue.
+    #[test]
+    fn lazy_tracker_equals_the_full_cost_matrix() {
+        let mut rng = ctc_test_support::Rng(0x7ac4_e12d_5eed_0001);
+        let (mut dominant, mut hungarian, mut crowded, mut steps) = (0, 0, 0, 0);
+        for case in 0..400 {
+            let n = 1 + case % 9;
+            let w = [1.0, 0.0, 0.3, 3.0][case % 4];
+            let spread = [0.05, 0.5, 5.0][case % 3];
+            let mut tracker = Tracker::new(n, w);
+            let mut reference = Reference::new(n, w);
+            let mut values: Vec<Complex<f64>> = Vec::with_capacity(n);
+            while values.len() < n {
+                let re = rng.uniform(-spread, spread);
+                if values.len() + 1 < n && rng.uniform(0.0, 1.0) < 0.6 {
+                    let im = rng.uniform(0.0, spread);
+                    values.extend([Complex::new(re, im), Complex::new(re, -im)]);
+                } else {
+                    values.push(Complex::new(re, 0.0));
+                }
+            }
+            let mut vectors: Vec<Complex<f64>> = (0..n * n)
+                .map(|_| Complex::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)))
+                .collect();
+            for col in vectors.chunks_exact_mut(n) {
+                drift(col, 0.0, &mut rng);
+            }
+            for step in 0..60 {
+                let rate = spread * [0.002, 0.02, 0.2][step % 3];
+                for v in values.iter_mut() {
+                    *v += Complex::new(rng.uniform(-rate, rate), rng.uniform(-rate, rate));
+                }
+                let vec_step = [0.01, 0.1, 1.0][(case + step) % 3];
+                for col in vectors.chunks_exact_mut(n) {
+                    drift(col, vec_step, &mut rng);
+                }
+                let mut shown = values.clone();
+                let special = rng.uniform(0.0, 1.0);
+                if n > 1 && special < 0.05 {
+                    shown[1] = shown[0];
+                } else if special < 0.08 {
+                    shown[0] = Complex::new(0.0, 0.0);
+                } else if special < 0.09 {
+                    shown[n - 1] = Complex::new(f64::NAN, 0.0);
+                } else if special < 0.1 {
+                    shown[0] = Complex::new(f64::INFINITY, 1.0);
+                }
+                // The solver's order: a random rotation of the columns.
+                let shift = (rng.uniform(0.0, n as f64) as usize).min(n - 1);
+                shown.rotate_left(shift);
+                let mut cols = vectors.clone();
+                cols.rotate_left(shift * n);
+                if rng.uniform(0.0, 1.0) < 0.1 {
+                    cols.clear();
+                }
+                let expected = reference.next(&shown, &cols).to_vec();
+                assert_eq!(
+                    tracker.next(&shown, &cols),
+                    &expected[..],
+                    "case {case}, step {step}"
+                );
+                steps += 1;
+            }
+            dominant += reference.dominant;
+            hungarian += reference.hungarian_calls;
+            crowded += reference.crowded_rows;
+        }
+        // Every path is exercised often: dominance, its failure, and crowded rows.
+        assert!(dominant > steps / 4, "{dominant} of {steps} steps dominant");
+        assert!(
+            hungarian > steps / 20,
+            "{hungarian} of {steps} steps by Hungarian"
+        );
+        assert!(
+            crowded > steps / 4,
+            "{crowded} crowded rows in {steps} steps"
+        );
     }
 }
