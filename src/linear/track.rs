@@ -342,7 +342,7 @@ fn full_cost(d: f64, w: f64, vectors: Option<VectorPair<'_>>) -> f64 {
 /// Predicts each tracked slot's eigenvalue at the next speed of a sweep from its values at the
 /// last (up to) [`PREDICTOR_POINTS`] speeds, by the interpolating polynomial in the speed
 /// (Lagrange form), for use as QR shifts ([`crate::core::eigen::EigenSolver::predictions`]): a shift
-/// close to an eigenvalue deflates it in fewer QR sweeps (on the ESTM at 10,000 speeds, the
+/// close to an eigenvalue deflates it in far_jumps QR sweeps (on the ESTM at 10,000 speeds, the
 /// cubic needs about 5 sweeps per solve where the last value needs 9). Predictions only steer
 /// the iteration; any value gives the same eigenvalues.
 pub(crate) struct Predictor {
@@ -395,22 +395,30 @@ impl Predictor {
     /// `Im` replaced by its magnitude), into `out`; empty before the first point. Uses the
     /// most recent `m` points whose Lagrange weights `w_i = Π_{j≠i} (v − v_j) / (v_i − v_j)`
     /// are finite and moderate (`Σ |w_i| ≤ 64`), so a repeated speed or a far extrapolation
-    /// falls back to fewer points (at least the last value).
+    /// falls back to far_jumps points (at least the last value).
     pub(crate) fn predict(&self, speed: f64, out: &mut Vec<Complex<f64>>) {
         out.clear();
         if self.count == 0 {
             return;
         }
         let n = self.n;
+        // The speeds and the slot values of the points by age (0: the newest), looked up
+        // once; the arithmetic below is that of the Lagrange form, in the same order.
+        let speeds: [f64; PREDICTOR_POINTS] =
+            std::array::from_fn(|age| self.speeds[self.slot(age)]);
+        let rows: [&[Complex<f64>]; PREDICTOR_POINTS] = std::array::from_fn(|age| {
+            let at = self.slot(age) * n;
+            &self.values[at..at + n]
+        });
         let (mut used, mut weights) = (1, [1.0; PREDICTOR_POINTS]);
         for m in (2..=self.count).rev() {
             let mut trial = [0.0; PREDICTOR_POINTS];
-            for (i, w) in trial.iter_mut().enumerate().take(m) {
-                let si = self.speeds[self.slot(i)];
+            for (i, (w, &si)) in trial.iter_mut().zip(&speeds).enumerate().take(m) {
                 *w = 1.0;
-                for j in (0..m).filter(|&j| j != i) {
-                    let sj = self.speeds[self.slot(j)];
-                    *w *= (speed - sj) / (si - sj);
+                for (j, &sj) in speeds.iter().enumerate().take(m) {
+                    if j != i {
+                        *w *= (speed - sj) / (si - sj);
+                    }
                 }
             }
             let total: f64 = trial.iter().map(|w| w.abs()).sum();
@@ -420,14 +428,13 @@ impl Predictor {
                 break;
             }
         }
-        let last = self.newest * n;
         for k in 0..n {
-            if self.values[last + k].im < 0.0 {
+            if rows[0][k].im < 0.0 {
                 continue;
             }
             let mut p = Complex::new(0.0, 0.0);
-            for (age, &w) in weights.iter().enumerate().take(used) {
-                p += self.values[self.slot(age) * n + k] * w;
+            for (row, &w) in rows.iter().zip(&weights).take(used) {
+                p += row[k] * w;
             }
             if p.re.is_finite() && p.im.is_finite() {
                 out.push(Complex::new(p.re, p.im.abs()));
@@ -833,5 +840,86 @@ mod tests {
             crowded > steps / 4,
             "{crowded} crowded rows in {steps} steps"
         );
+    }
+
+    /// [`Predictor::predict`] as it was before the ring lookups were hoisted out of its loops,
+    /// kept verbatim as the reference of `predictor_equals_its_reference`.
+    fn predict_reference(pr: &Predictor, speed: f64, out: &mut Vec<Complex<f64>>) {
+        out.clear();
+        if pr.count == 0 {
+            return;
+        }
+        let n = pr.n;
+        let (mut used, mut weights) = (1, [1.0; PREDICTOR_POINTS]);
+        for m in (2..=pr.count).rev() {
+            let mut trial = [0.0; PREDICTOR_POINTS];
+            for (i, w) in trial.iter_mut().enumerate().take(m) {
+                let si = pr.speeds[pr.slot(i)];
+                *w = 1.0;
+                for j in (0..m).filter(|&j| j != i) {
+                    let sj = pr.speeds[pr.slot(j)];
+                    *w *= (speed - sj) / (si - sj);
+                }
+            }
+            let total: f64 = trial.iter().map(|w| w.abs()).sum();
+            if total.is_finite() && total <= 64.0 {
+                used = m;
+                weights = trial;
+                break;
+            }
+        }
+        let last = pr.newest * n;
+        for k in 0..n {
+            if pr.values[last + k].im < 0.0 {
+                continue;
+            }
+            let mut p = Complex::new(0.0, 0.0);
+            for (age, &w) in weights.iter().enumerate().take(used) {
+                p += pr.values[pr.slot(age) * n + k] * w;
+            }
+            if p.re.is_finite() && p.im.is_finite() {
+                out.push(Complex::new(p.re, p.im.abs()));
+            }
+        }
+    }
+
+    /// The predictions are bit for bit those of the reference over seeded random sweeps:
+    /// before and after the ring fills, with repeated speeds and far extrapolations (where
+    /// far_jumps points are used) and non-finite values.
+    #[test]
+    fn predictor_equals_its_reference() {
+        let mut rng = ctc_test_support::Rng(0x9e37_79b9_7f4a_7c15);
+        let (mut got, mut want) = (Vec::new(), Vec::new());
+        let mut far_jumps = 0;
+        for case in 0..200 {
+            let n = 1 + case % 8;
+            let mut pr = Predictor::new(n);
+            let mut speed = rng.uniform(0.0, 10.0);
+            for step in 0..30 {
+                let next = match step % 7 {
+                    0 => speed,
+                    1 => speed + rng.uniform(0.0, 50.0),
+                    _ => speed + rng.uniform(1e-3, 0.1),
+                };
+                predict_reference(&pr, next, &mut want);
+                pr.predict(next, &mut got);
+                let bits = |v: &[Complex<f64>]| -> Vec<(u64, u64)> {
+                    v.iter().map(|c| (c.re.to_bits(), c.im.to_bits())).collect()
+                };
+                assert_eq!(bits(&got), bits(&want), "case {case}, step {step}");
+                let mut values: Vec<Complex<f64>> = (0..n)
+                    .map(|_| Complex::new(rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0)))
+                    .collect();
+                if rng.uniform(0.0, 1.0) < 0.02 {
+                    values[0] = Complex::new(f64::NAN, 1.0);
+                }
+                let mut order: Vec<usize> = (0..n).collect();
+                order.rotate_left(step % n);
+                pr.push(next, &values, &order);
+                far_jumps += usize::from(step % 7 == 1 && pr.count == PREDICTOR_POINTS);
+                speed = next;
+            }
+        }
+        assert!(far_jumps > 100);
     }
 }
