@@ -46,6 +46,9 @@ pub(crate) struct Tracker {
     re: Vec<f64>,
     im: Vec<f64>,
     radius: Vec<f64>,
+    /// Whether the previous speed's values are all [`moderate`] (`false` before the second
+    /// speed).
+    prev_moderate: bool,
     /// Per column of the current row of [`Tracker::dominant_rows`]: whether a pending entry
     /// has been evaluated.
     refined: Vec<bool>,
@@ -68,6 +71,7 @@ impl Tracker {
             re: vec![0.0; n],
             im: vec![0.0; n],
             radius: vec![0.0; n],
+            prev_moderate: false,
             refined: vec![false; n],
             taken: vec![false; n],
             hungarian: Hungarian::new(n),
@@ -87,10 +91,14 @@ impl Tracker {
             let use_vectors =
                 self.mac_weight > 0.0 && !vectors.is_empty() && !self.prev_vectors.is_empty();
             let split = self.re.iter_mut().zip(&mut self.im).zip(&mut self.radius);
+            let mut all_moderate = true;
             for (((re, im), r), &m) in split.zip(&values[..n]) {
                 (*re, *im, *r) = (m.re, m.im, modulus(m));
+                all_moderate &= moderate(m);
             }
-            if !self.dominant_rows(vectors, use_vectors) {
+            let checked = !(all_moderate && self.prev_moderate);
+            self.prev_moderate = all_moderate;
+            if !self.dominant_rows(vectors, use_vectors, checked) {
                 self.fill_costs(vectors, use_vectors);
                 self.hungarian.solve(&self.cost, &mut self.order);
             }
@@ -141,19 +149,25 @@ impl Tracker {
     /// the second smallest `x` is at most `s` (two exact entries `x_b ≤ s`), so the lead is
     /// `≤ s − x_b ≤ DOMINANCE_MARGIN`: the test rejects the row. The test of
     /// distinct columns is the same, row by row, so the result and `order` are its own.
-    fn dominant_rows(&mut self, vectors: &[Complex<f64>], use_vectors: bool) -> bool {
+    ///
+    /// `checked`: whether [`bounds`] must check its entries for finiteness (not where the
+    /// values of both speeds are [`moderate`]).
+    fn dominant_rows(
+        &mut self,
+        vectors: &[Complex<f64>],
+        use_vectors: bool,
+        checked: bool,
+    ) -> bool {
         let (n, w) = (self.n, self.mac_weight);
         let mut cost = std::mem::take(&mut self.cost);
+        let (prev, re, im, radius) = (&self.prev_values, &self.re, &self.im, &self.radius);
         let lazy = use_vectors
             && w.is_finite()
-            && bounds(
-                &mut cost,
-                &self.prev_values,
-                w,
-                &self.re,
-                &self.im,
-                &self.radius,
-            );
+            && if checked || w > MODERATE_HUGE {
+                bounds::<true>(&mut cost, prev, w, re, im, radius)
+            } else {
+                bounds::<false>(&mut cost, prev, w, re, im, radius)
+            };
         self.taken.fill(false);
         let mut dominant = true;
         for (k, row) in cost.chunks_exact_mut(n).enumerate() {
@@ -281,7 +295,8 @@ fn distances(row: &mut [f64], l: Complex<f64>, re: &[f64], im: &[f64], radius: &
 }
 
 /// The cost matrix of [`Tracker::dominant_rows`] with vectors, row `k` from `prev[k]`, if
-/// every entry comes out finite (else `false`, and `cost` is scratch): the distance
+/// every entry comes out finite (else `false`, and `cost` is scratch; checked only if
+/// `CHECKED`, see below where it is not needed): the distance
 /// `d = |λ_k − μ_j| / (|λ_k| + |μ_j|)` of [`distances`] itself where `d < MAC_RANGE` (a lower
 /// bound of the cost, pending) and the exact cost `d + w` of [`full_cost`] elsewhere.
 ///
@@ -290,11 +305,18 @@ fn distances(row: &mut [f64], l: Complex<f64>, re: &[f64], im: &[f64], radius: &
 /// finite: the moduli are `≥ 0` (or NaN), so a denominator that is not positive is 0 or NaN
 /// and makes `d` NaN or `∞`, and so the entry (`d + w` with `w` finite); a finite entry has a
 /// positive denominator, where the guard keeps `d`, and is not replaced.
+///
+/// All entries are finite (`CHECKED = false` may skip the test) where every value of both
+/// speeds is [`moderate`] and `w ≤ 2^1000`: then `|μ|² ∈ [2^-1000, 2^1001]` (a square of at
+/// least `2^-500` does not underflow, rounding is monotone), so the denominator lies in
+/// `[2^-500, 2^502]`; the numerator `|λ − μ|` is at most `√(2 · 2^1002)`, so
+/// `d ≤ 2^502 / 2^-500 = 2^1002` and `d + w < 2^1003`, far below overflow.
+///
 /// Not inlined: as a function of its own its slices are known not to overlap, and the loop
 /// vectorises without overlap checks.
 #[inline(never)]
 #[must_use]
-fn bounds(
+fn bounds<const CHECKED: bool>(
     cost: &mut [f64],
     prev: &[Complex<f64>],
     w: f64,
@@ -309,12 +331,31 @@ fn bounds(
         for (((c, &mr), &mi), &r) in row.iter_mut().zip(re).zip(im).zip(radius) {
             let (dr, di) = (l.re - mr, l.im - mi);
             let d = (dr * dr + di * di).sqrt() / (rl + r);
-            *c = if d < MAC_RANGE { d } else { d + w };
-            // `c ≥ 0` or NaN: finite exactly where below `∞`.
-            finite &= *c < f64::INFINITY;
+            // `d + 0 = d` exactly, as `d` is never `-0` (`√(+0) / scale = +0`): one masked
+            // addition rather than a select between `d` and `d + w`.
+            *c = d + if d < MAC_RANGE { 0.0 } else { w };
+            if CHECKED {
+                // `c ≥ 0` or NaN: finite exactly where below `∞`.
+                finite &= *c < f64::INFINITY;
+            }
         }
     }
     finite
+}
+
+/// The smallest and the largest `max(|Re λ|, |Im λ|)` of a [`moderate`] value, `2^-500` and
+/// `2^500`; also the bound `2^1000` of a weight for which [`bounds`] needs no check.
+const MODERATE_TINY: f64 = f64::from_bits((1023 - 500) << 52);
+const MODERATE_LARGE: f64 = f64::from_bits((1023 + 500) << 52);
+const MODERATE_HUGE: f64 = f64::from_bits((1023 + 1000) << 52);
+
+/// Whether both parts of `v` are finite and the larger magnitude lies in
+/// `[2^-500, 2^500]`, a range in which [`bounds`] cannot overflow or divide by zero.
+#[inline(always)]
+fn moderate(v: Complex<f64>) -> bool {
+    let (a, b) = (v.re.abs(), v.im.abs());
+    // A NaN part fails the first two tests. Without short-circuits: no branches.
+    (a <= MODERATE_LARGE) & (b <= MODERATE_LARGE) & ((a >= MODERATE_TINY) | (b >= MODERATE_TINY))
 }
 
 /// The eigenvectors `v_k` (previous speed) and `u_j` (new speed) of one cost entry.
@@ -763,7 +804,8 @@ mod tests {
     /// drifting eigenvalues (real ones and conjugate pairs, crossing and crowding so that
     /// rows hold several entries in MAC range and dominance often fails), drifting unit
     /// vectors, the solver's order shuffled, steps without vectors, weights 0 to 3, and now
-    /// and then a repeated, zero or non-finite eigenvalue.
+    /// and then a repeated, zero or non-finite eigenvalue, or all of them scaled to the
+    /// edges of the [`moderate`] range.
     #[test]
     fn lazy_tracker_equals_the_full_cost_matrix() {
         let mut rng = ctc_test_support::Rng(0x7ac4_e12d_5eed_0001);
@@ -809,6 +851,16 @@ mod tests {
                     shown[n - 1] = Complex::new(f64::NAN, 0.0);
                 } else if special < 0.1 {
                     shown[0] = Complex::new(f64::INFINITY, 1.0);
+                }
+                if case % 5 == 0 {
+                    // A rigid-body mode: exactly zero at every speed.
+                    shown[n - 1] = Complex::new(0.0, 0.0);
+                }
+                if case % 7 == 3 && step >= 30 {
+                    // Beyond the range of `moderate` values (squares that underflow or
+                    // overflow), just outside it, and just inside.
+                    let scale = [1e-170, 1e170, 1e-155, 1e155, 1e-145, 1e145][case / 7 % 6];
+                    shown.iter_mut().for_each(|v| *v *= scale);
                 }
                 // The solver's order: a random rotation of the columns.
                 let shift = (rng.uniform(0.0, n as f64) as usize).min(n - 1);
