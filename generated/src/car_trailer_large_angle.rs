@@ -1665,4 +1665,8 @@ impl ::ctc_runtime::Model for CarTrailerLargeAngle {
         CarTrailerLargeAngle::param_derivatives(&CarTrailerLargeAngleParams::from_slice(p), da, db);
         true
     }
+    fn nonlinear_reads(&self, param: usize) -> bool {
+        let reads: &[usize] = &[2, 3, 4, 5, 6, 8, 9, 10, 11, 12, 13, 14, 15];
+        reads.contains(&param)
+    }
 }

@@ -3592,4 +3592,11 @@ impl ::ctc_runtime::Model for Estm {
         Estm::param_derivatives(&EstmParams::from_slice(p), da, db);
         true
     }
+    fn nonlinear_reads(&self, param: usize) -> bool {
+        let reads: &[usize] = &[
+            10, 12, 15, 18, 19, 22, 30, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46,
+            47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59,
+        ];
+        reads.contains(&param)
+    }
 }

@@ -1118,4 +1118,8 @@ impl ::ctc_runtime::Model for PacejkaLagrange {
         PacejkaLagrange::param_derivatives(&PacejkaLagrangeParams::from_slice(p), da, db);
         true
     }
+    fn nonlinear_reads(&self, param: usize) -> bool {
+        let reads: &[usize] = &[];
+        reads.contains(&param)
+    }
 }

@@ -1163,4 +1163,8 @@ impl ::ctc_runtime::Model for PacejkaStm {
         PacejkaStm::param_derivatives(&PacejkaStmParams::from_slice(p), da, db);
         true
     }
+    fn nonlinear_reads(&self, param: usize) -> bool {
+        let reads: &[usize] = &[];
+        reads.contains(&param)
+    }
 }

@@ -1585,4 +1585,8 @@ impl ::ctc_runtime::Model for RoadTrain {
         RoadTrain::param_derivatives(&RoadTrainParams::from_slice(p), da, db);
         true
     }
+    fn nonlinear_reads(&self, param: usize) -> bool {
+        let reads: &[usize] = &[];
+        reads.contains(&param)
+    }
 }

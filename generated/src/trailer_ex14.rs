@@ -887,4 +887,8 @@ impl ::ctc_runtime::Model for TrailerEx14 {
         TrailerEx14::param_derivatives(&TrailerEx14Params::from_slice(p), da, db);
         true
     }
+    fn nonlinear_reads(&self, param: usize) -> bool {
+        let reads: &[usize] = &[];
+        reads.contains(&param)
+    }
 }

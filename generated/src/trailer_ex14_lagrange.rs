@@ -867,4 +867,8 @@ impl ::ctc_runtime::Model for TrailerEx14Lagrange {
         TrailerEx14Lagrange::param_derivatives(&TrailerEx14LagrangeParams::from_slice(p), da, db);
         true
     }
+    fn nonlinear_reads(&self, param: usize) -> bool {
+        let reads: &[usize] = &[];
+        reads.contains(&param)
+    }
 }

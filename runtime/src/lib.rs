@@ -169,6 +169,16 @@ pub trait Model: Send + Sync {
         let _ = (p, da, db);
         false
     }
+    /// Whether the remainder `V(x, u; p)` ([`Model::nonlinear`]) reads parameter `param`.
+    /// `false` is a promise that `V` does not depend on `p[param]`: then, for instance,
+    /// `V(0, 0; p)` is the same, bit for bit, whatever the value of `p[param]`, so a sweep over
+    /// that parameter (the speed) checks the equilibrium once. The default, for hand-written and
+    /// run-time models, is `true` (no promise); every generated model answers from its equations
+    /// (the parameters its `nonlinear` function destructures).
+    fn nonlinear_reads(&self, param: usize) -> bool {
+        let _ = param;
+        true
+    }
     /// The model prepared at the parameter set `p` ([`Prepared`]): what depends on `p` only
     /// (for a generated model, the parameter-only subexpressions and the factorised block of a
     /// constant mass matrix) is computed here, once, and every evaluation through the result

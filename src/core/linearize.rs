@@ -50,6 +50,9 @@ pub(crate) struct Linearizer<'m> {
     f: Vec<f64>,
     jac: Vec<f64>,
     equilibrium_tol: f64,
+    /// `V(0, 0) = 0` exactly was found at the current parameters but the speed, and `V` does
+    /// not read the speed ([`Model::nonlinear_reads`]): it holds at every speed, bit for bit.
+    rest_zero: bool,
 }
 
 impl<'m> Linearizer<'m> {
@@ -100,6 +103,7 @@ impl<'m> Linearizer<'m> {
             f: vec![0.0; n],
             jac: vec![0.0; n * n],
             equilibrium_tol,
+            rest_zero: false,
         })
     }
 
@@ -127,6 +131,7 @@ impl<'m> Linearizer<'m> {
             });
         }
         self.p[index] = value;
+        self.rest_zero = false;
         Ok(())
     }
 
@@ -145,9 +150,17 @@ impl<'m> Linearizer<'m> {
     /// Whether the remainder `V(0, 0)` is exactly zero at the current parameters (the speed of
     /// the last [`Linearizer::validate_at`] or [`Linearizer::eval`]): then `f(0, 0) = 0`
     /// exactly, the equilibrium [`Linearizer::eval`] checks (see there), without `J`.
+    ///
+    /// For a model whose `V` does not read the speed, the first `true` is remembered until
+    /// another parameter changes ([`Linearizer::set_param`]): a speed sweep evaluates `V` once.
     pub(crate) fn remainder_vanishes(&mut self) -> bool {
+        if self.rest_zero {
+            return true;
+        }
         self.model.nonlinear(&self.x, &self.u, &self.p, &mut self.f);
-        self.f.iter().all(|&v| v == 0.0)
+        let zero = self.f.iter().all(|&v| v == 0.0);
+        self.rest_zero = zero && !self.model.nonlinear_reads(self.speed_index);
+        zero
     }
 
     /// `J(speed)`, column-major, after all checks.

@@ -2,7 +2,7 @@
 //! `ctc_runtime::Model` implementation, which forwards to the statically sized functions.
 
 use super::Ctx;
-use proc_macro2::TokenStream;
+use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
 /// The associated constants of the model's unit struct.
@@ -96,6 +96,12 @@ pub(super) fn model_impl(cx: &Ctx<'_>) -> TokenStream {
         nu,
         ..
     } = cx;
+    // The parameters the remainder's body reads: exactly those `nonlinear` destructures.
+    let used = super::body(cx.g, &cx.names, &cx.sys.v).used;
+    let reads: Vec<Literal> = (cx.l.params.iter().enumerate())
+        .filter(|(_, s)| used.contains(s))
+        .map(|(i, _)| Literal::usize_unsuffixed(i))
+        .collect();
     quote! {
         impl ::ctc_runtime::Model for #name {
             fn info(&self) -> &'static ::ctc_runtime::ModelInfo {
@@ -146,6 +152,10 @@ pub(super) fn model_impl(cx: &Ctx<'_>) -> TokenStream {
             fn param_derivatives(&self, p: &[f64], da: &mut [f64], db: &mut [f64]) -> bool {
                 #name::param_derivatives(&#params_ty::from_slice(p), da, db);
                 true
+            }
+            fn nonlinear_reads(&self, param: usize) -> bool {
+                let reads: &[usize] = &[#(#reads),*];
+                reads.contains(&param)
             }
         }
     }
