@@ -91,3 +91,56 @@ fn speed_form_and_model_jacobians_give_the_same_modes() {
         );
     }
 }
+
+/// The batched sweep (four consecutive speeds per eigen-solve where the CPU has AVX) on a speed
+/// list whose neighbours are far apart — 1…61 m/s visited with a stride of 37, so the four
+/// matrices of a batch differ widely, their predictions are poor, and where their iterations
+/// part the batch falls back to single solves — gives every speed the spectrum of the model
+/// path: the same eigenvalues (as sets, to `10⁻¹²` of the largest component) and the same
+/// verdict, on every shipped model.
+#[test]
+fn scattered_speeds_give_the_model_paths_spectra() {
+    let grid = linspace(1.0, 61.0, 401, "speeds").unwrap();
+    let speeds: Vec<f64> = (0..grid.len())
+        .map(|k| grid[(k * 37) % grid.len()])
+        .collect();
+    // The distance from each eigenvalue of `a` to the nearest of `b` (both ways: a set match
+    // that no near-tie of real parts can pair wrongly).
+    let apart = |a: &[[f64; 2]], b: &[[f64; 2]]| {
+        a.iter()
+            .map(|x| {
+                b.iter()
+                    .map(|y| (x[0] - y[0]).abs().max((x[1] - y[1]).abs()))
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .fold(0.0_f64, f64::max)
+    };
+    for entry in Registry::shipped().entries() {
+        let (name, model) = (entry.name, entry.model);
+        let set = entry.params(None, &[]).unwrap();
+        let p = set.values();
+        let auto = eigen_sweep_with(model, p, &speeds, &EigenSettings::default()).unwrap();
+        let reference = EigenSettings {
+            jacobian: JacobianSource::Model,
+            ..EigenSettings::default()
+        };
+        let exact = eigen_sweep_with(model, p, &speeds, &reference).unwrap();
+        let scale = exact
+            .iter()
+            .flat_map(|pt| pt.eigenvalues.iter().flatten())
+            .fold(0.0_f64, |m, x| m.max(x.abs()));
+        let mut worst = 0.0_f64;
+        for (a, b) in auto.iter().zip(&exact) {
+            assert_eq!(a.speed, b.speed);
+            assert_eq!(a.stable, b.stable, "{name} at {} m/s", a.speed);
+            assert_eq!(a.eigenvalues.len(), b.eigenvalues.len());
+            let d =
+                apart(&a.eigenvalues, &b.eigenvalues).max(apart(&b.eigenvalues, &a.eigenvalues));
+            worst = worst.max(d / scale);
+        }
+        assert!(
+            worst <= 1e-12,
+            "{name}: eigenvalues differ by {worst:e} of {scale}"
+        );
+    }
+}

@@ -565,16 +565,7 @@ mod tests {
         for n in 1..LARGE {
             for trial in 0..5 {
                 // Every other trial spans ten decades of scale, to exercise the balancing.
-                let j: Vec<f64> = (0..n * n)
-                    .map(|k| {
-                        let s = if trial % 2 == 1 {
-                            10f64.powi((k % n) as i32 - (k / n) as i32)
-                        } else {
-                            1.0
-                        };
-                        uniform() * s
-                    })
-                    .collect();
+                let j = matrix(&mut uniform, n, trial);
                 let norm = j.iter().map(|x| x * x).sum::<f64>().sqrt();
                 let mut plain = EigenSolver::with_backend(n, true, false);
                 let mut left = EigenSolver::with_backend(n, true, false);
@@ -589,14 +580,7 @@ mod tests {
                     let size = w.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
                     assert!(size > 0.0 && size.is_finite(), "n = {n}: |w| = {size}");
                     let l = left.values[k];
-                    let res = (0..n)
-                        .map(|c| {
-                            let wj: Complex<f64> = (0..n).map(|r| w[r] * j[r + c * n]).sum();
-                            (wj - l * w[c]).norm_sqr()
-                        })
-                        .sum::<f64>()
-                        .sqrt()
-                        / size;
+                    let res = left_residual(&j, n, w, l) / size;
                     assert!(
                         res <= 1e-12 * n as f64 * (norm + l.norm()),
                         "n = {n}, trial {trial}, λ = {l}: residual {res:e}"
@@ -609,6 +593,28 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// `‖J v − λ v‖₂` for the column-major `n × n` matrix `j`.
+    fn right_residual(j: &[f64], n: usize, v: &[Complex<f64>], l: Complex<f64>) -> f64 {
+        (0..n)
+            .map(|r| {
+                let jv: Complex<f64> = (0..n).map(|c| v[c] * j[r + c * n]).sum();
+                (jv - l * v[r]).norm_sqr()
+            })
+            .sum::<f64>()
+            .sqrt()
+    }
+
+    /// `‖wᵀ J − λ wᵀ‖₂` for the column-major `n × n` matrix `j`.
+    fn left_residual(j: &[f64], n: usize, w: &[Complex<f64>], l: Complex<f64>) -> f64 {
+        (0..n)
+            .map(|c| {
+                let wj: Complex<f64> = (0..n).map(|r| w[r] * j[r + c * n]).sum();
+                (wj - l * w[c]).norm_sqr()
+            })
+            .sum::<f64>()
+            .sqrt()
     }
 
     /// A solved single solver for `j` (vectors and left vectors), with `predictions`.
@@ -719,21 +725,8 @@ mod tests {
                         let (l, v) = (got.values[k], &got.vectors[k * n..(k + 1) * n]);
                         let w = &got.left()[k * n..(k + 1) * n];
                         let wsize = w.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
-                        let right = (0..n)
-                            .map(|r| {
-                                let jv: Complex<f64> = (0..n).map(|c| v[c] * j[r + c * n]).sum();
-                                (jv - l * v[r]).norm_sqr()
-                            })
-                            .sum::<f64>()
-                            .sqrt();
-                        let left = (0..n)
-                            .map(|c| {
-                                let wj: Complex<f64> = (0..n).map(|r| w[r] * j[r + c * n]).sum();
-                                (wj - l * w[c]).norm_sqr()
-                            })
-                            .sum::<f64>()
-                            .sqrt()
-                            / wsize;
+                        let right = right_residual(j, n, v, l);
+                        let left = left_residual(j, n, w, l) / wsize;
                         let at = format!("n = {n}, trial {trial}, lane {lane}, λ = {l}");
                         assert!(
                             right <= tol * (1.0 + l.norm() / norm),

@@ -124,8 +124,11 @@ pub enum JacobianSource {
     /// only if it reproduces the model's Jacobian to [`SWEEP_FIT_TOL`] at every
     /// [`FORM_CHECK_EVERY`]-th speed of the list and at its quartiles: then each speed costs
     /// `3n²` flops instead of a model Jacobian (with its mass-matrix solve). The model's
-    /// `require` conditions and the equilibrium (`V(0, 0) = 0` exactly) are still checked at
-    /// every speed. Used for lists of at least [`FORM_MIN_SPEEDS`] positive speeds and models
+    /// `require` conditions are still checked at every speed, and the equilibrium (`V(0, 0) =
+    /// 0` exactly) at every speed, or once where the model promises that `V` does not read the
+    /// speed (`Model::nonlinear_reads`). Where the CPU has AVX, four consecutive speeds are
+    /// solved at once (`core::eigen::EigenBatch`: their eigenvalues equal the one-by-one
+    /// solves' to rounding, not bit for bit). Used for lists of at least [`FORM_MIN_SPEEDS`] positive speeds and models
     /// without neutral eigenvalues at the fit speeds (a rigid-body state: its eigenvalue is zero
     /// up to rounding, and that rounding, which the form's last bits would change, is its
     /// reported `Re λ`, `Im λ`); whenever the form does not apply (a
