@@ -98,6 +98,10 @@ pub(crate) struct EigenSolver {
     /// The right eigenvectors of the last solve (if requested), column-major `n × n`, each of
     /// unit 2-norm with its largest entry real and positive.
     pub(crate) vectors: Vec<Complex<f64>>,
+    /// The participation columns of the last solve from its left vectors
+    /// ([`participation_from_left`]), if it came from an [`EigenBatch`] that computed them and
+    /// every mode passed its checks there; else `None` (compute them from the vectors).
+    participation: Option<Vec<f64>>,
 }
 
 enum Backend {
@@ -149,6 +153,7 @@ impl EigenSolver {
             backend,
             values: vec![Complex::new(0.0, 0.0); n],
             vectors: vec![Complex::new(0.0, 0.0); if with_vectors { n * n } else { 0 }],
+            participation: None,
         }
     }
 
@@ -176,6 +181,12 @@ impl EigenSolver {
         }
     }
 
+    /// The participation columns of the last solve, if its batch computed them (see
+    /// [`EigenSolver::participation`]'s field and [`participation_from_left`]).
+    pub(crate) fn participation(&self) -> Option<&[f64]> {
+        self.participation.as_deref()
+    }
+
     /// Uses the eigenvalues of the last solve as shift predictions for the next one (for a
     /// sequence of nearby matrices, as in a sweep; it changes the iteration, not the result).
     pub(crate) fn predict_from_last(&mut self) {
@@ -200,6 +211,7 @@ impl EigenSolver {
     pub(crate) fn solve(&mut self, j: &[f64]) -> Result<(), NoConvergence> {
         let n = self.n;
         let wv = self.with_vectors;
+        self.participation = None;
         // Real parts, imaginary parts and the real eigenvector matrix (entry (r, c) via `u`).
         match &mut self.backend {
             Backend::Small(schur) => {
@@ -270,6 +282,9 @@ pub(crate) struct EigenBatch {
     /// Each lane's values, vectors and left vectors, contiguous (the lanes of `values`,
     /// `vectors` and the Schur form's `left` taken apart), handed to a single solver by swap.
     out: [LaneOut; LANES],
+    /// The participation columns of all lanes, and the threshold of their conditioning check.
+    part: Vec<L4>,
+    well_conditioned: f64,
 }
 
 /// One lane's results in the layout of [`EigenSolver`].
@@ -277,6 +292,8 @@ struct LaneOut {
     values: Vec<Complex<f64>>,
     vectors: Vec<Complex<f64>>,
     left: Vec<Complex<f64>>,
+    /// The participation columns, if every mode of the lane passed the checks.
+    part: Option<Vec<f64>>,
 }
 
 /// `out[lane][i]` = lane `lane` of `src[i]`.
@@ -304,10 +321,11 @@ fn split_lanes(
 }
 
 impl EigenBatch {
-    /// A batch solver for `n × n` matrices with both sets of vectors, or `None` from
-    /// [`LARGE`] states up (where the single solves use faer) and on CPUs without AVX (see
-    /// [`super::lanes::L4`]).
-    pub(crate) fn new(n: usize) -> Option<Self> {
+    /// A batch solver for `n × n` matrices with both sets of vectors and the participation
+    /// columns ([`participation_from_left`] with the conditioning threshold `well_conditioned`),
+    /// or `None` from [`LARGE`] states up (where the single solves use faer) and on CPUs
+    /// without AVX (see [`super::lanes::L4`]).
+    pub(crate) fn new(n: usize, well_conditioned: f64) -> Option<Self> {
         if n >= LARGE || !lanes_available() {
             return None;
         }
@@ -324,7 +342,10 @@ impl EigenBatch {
                 values: vec![Complex::new(0.0, 0.0); n],
                 vectors: vec![Complex::new(0.0, 0.0); n * n],
                 left: vec![Complex::new(0.0, 0.0); n * n],
+                part: Some(vec![0.0; n * n]),
             }),
+            part: vec![L4::splat(0.0); n * n],
+            well_conditioned,
         })
     }
 
@@ -374,12 +395,34 @@ impl EigenBatch {
             &mut self.vectors,
         )
         .is_ok();
-        if ok {
-            split_lanes(&self.values, &mut self.out, |o| &mut o.values);
-            split_lanes(&self.vectors, &mut self.out, |o| &mut o.vectors);
-            split_lanes(&b.left, &mut self.out, |o| &mut o.left);
+        if !ok {
+            return false;
         }
-        ok
+        split_lanes(&self.values, &mut self.out, |o| &mut o.values);
+        split_lanes(&self.vectors, &mut self.out, |o| &mut o.vectors);
+        split_lanes(&b.left, &mut self.out, |o| &mut o.left);
+        let passed = participation_from_left(
+            n,
+            &self.vectors,
+            &b.left,
+            &self.values,
+            self.well_conditioned,
+            &mut self.part,
+        );
+        for (lane, out) in self.out.iter_mut().enumerate() {
+            let mut buf = out.part.take().unwrap_or_else(|| vec![0.0; n * n]);
+            if passed.is_ok_and(|m| L4::lane_holds(m, lane)) {
+                for (o, p) in buf.iter_mut().zip(&self.part) {
+                    *o = p.lane(lane);
+                }
+                out.part = Some(buf);
+            } else {
+                // Kept for the next solve, but not handed out.
+                out.part = None;
+                drop(buf);
+            }
+        }
+        true
     }
 
     /// Moves lane `lane` of the last [`EigenBatch::solve`] into `solver`, as if `solver` had
@@ -409,11 +452,14 @@ impl EigenBatch {
             if single.left.len() == n * n {
                 std::mem::swap(&mut single.left, &mut out.left);
             }
+            // The lane's columns to the solver, the solver's old buffer (if any) back.
+            std::mem::swap(&mut solver.participation, &mut out.part);
             return true;
         }
         for (w, c) in single.left.iter_mut().zip(&b.left) {
             *w = Complex::new(c.re.lane(lane), c.im.lane(lane));
         }
+        solver.participation = None;
         // A single lane never parts.
         unpack(
             n,
@@ -426,6 +472,53 @@ impl EigenBatch {
         )
         .is_ok()
     }
+}
+
+/// The participation factors from right vectors `v_k` and left vectors `w_k` (columns `k` of
+/// the column-major `vectors` and `left`, `wᵀJ = λwᵀ`), for every mode `k` with `Im λ_k ≥ 0`
+/// (the other columns of `p` are left as they are):
+///
+/// `p_ik = |v_ik w_ik| / Σ_i |v_ik w_ik|`,
+///
+/// and the lanes in which every such mode is well conditioned, `|Σ_i v_ik w_ik| ≥ well · ‖w_k‖`
+/// (for unit `v_k`: the reciprocal condition number of `λ_k` is at least `well`), with a sum
+/// that is positive and finite (where either fails, the caller computes the factors from
+/// `V⁻¹` instead; see `linear::participation`). A NaN fails both tests.
+#[inline(always)]
+pub(crate) fn participation_from_left<T: Real>(
+    n: usize,
+    vectors: &[Complex<T>],
+    left: &[Complex<T>],
+    values: &[Complex<T>],
+    well: f64,
+    p: &mut [T],
+) -> Result<T::Mask, Diverged> {
+    let zero = T::splat(0.0);
+    let (well, max) = (T::splat(well), T::splat(f64::MAX));
+    let mut passed = zero.eq(zero);
+    for k in 0..n {
+        if T::decide(values[k].im.lt(zero))? {
+            continue;
+        }
+        let v = &vectors[k * n..(k + 1) * n];
+        let w = &left[k * n..(k + 1) * n];
+        let col = &mut p[k * n..(k + 1) * n];
+        let (mut dot, mut sum, mut size) = (cx::new(zero, zero), zero, zero);
+        for ((c, &a), &b) in col.iter_mut().zip(v).zip(w) {
+            let q = cx::mul(a, b);
+            dot = cx::add(dot, q);
+            *c = cx::norm_sqr(q).sqrt();
+            sum += *c;
+            size += cx::norm_sqr(b);
+        }
+        let conditioned = cx::norm_sqr(dot).sqrt().ge(well * size.sqrt());
+        let summable = sum.gt(zero) & sum.abs().le(max);
+        passed = passed & conditioned & summable;
+        for c in col.iter_mut() {
+            *c /= sum;
+        }
+    }
+    Ok(passed)
 }
 
 /// Converts a LAPACK-style real eigen-decomposition (a complex pair at `k, k+1` stored as the
@@ -617,6 +710,9 @@ mod tests {
             .sqrt()
     }
 
+    /// The conditioning threshold of the batches under test (the sweeps' `WELL_CONDITIONED`).
+    const WELL: f64 = 1e-3;
+
     /// A solved single solver for `j` (vectors and left vectors), with `predictions`.
     fn single(j: &[f64], n: usize, predictions: &[Complex<f64>]) -> EigenSolver {
         let mut s = EigenSolver::with_backend(n, true, false);
@@ -671,20 +767,38 @@ mod tests {
                     std::mem::take(&mut s.values)
                 };
                 let want = single(&j, n, &predictions);
-                let mut batch = EigenBatch::new(n).unwrap();
+                let mut batch = EigenBatch::new(n, WELL).unwrap();
                 for lane in 0..LANES {
                     batch.set_predictions(lane, &predictions);
                 }
                 assert!(batch.solve([&j, &j, &j, &j]), "n = {n}, trial {trial}");
                 let mut got = EigenSolver::with_backend(n, true, false);
                 assert!(got.compute_left());
+                // The single solve's participation columns, where every mode passes its checks.
+                let mut p = vec![0.0; n * n];
+                let passed = participation_from_left(
+                    n,
+                    &want.vectors,
+                    want.left(),
+                    &want.values,
+                    WELL,
+                    &mut p,
+                )
+                .unwrap();
+                let columns = |p: &[f64]| -> Vec<u64> {
+                    (0..n)
+                        .filter(|&k| want.values[k].im >= 0.0)
+                        .flat_map(|k| p[k * n..(k + 1) * n].iter().map(|x| x.to_bits()))
+                        .collect()
+                };
                 for lane in 0..LANES {
                     assert!(batch.unpack_into(lane, &mut got));
-                    assert_eq!(
-                        bits(&got),
-                        bits(&want),
-                        "n = {n}, trial {trial}, lane {lane}"
-                    );
+                    let at = format!("n = {n}, trial {trial}, lane {lane}");
+                    assert_eq!(bits(&got), bits(&want), "{at}");
+                    assert_eq!(got.participation().is_some(), passed, "{at}");
+                    if let Some(q) = got.participation() {
+                        assert_eq!(columns(q), columns(&p), "{at}");
+                    }
                 }
             }
         }
@@ -709,7 +823,7 @@ mod tests {
                 let js: Vec<Vec<f64>> = (0..LANES)
                     .map(|_| base.iter().map(|x| x * (1.0 + size * uniform())).collect())
                     .collect();
-                let mut batch = EigenBatch::new(n).unwrap();
+                let mut batch = EigenBatch::new(n, WELL).unwrap();
                 tried += 1;
                 if !batch.solve(std::array::from_fn(|i| js[i].as_slice())) {
                     continue;

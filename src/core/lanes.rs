@@ -55,6 +55,8 @@ pub(crate) trait Real:
     fn decide(mask: Self::Mask) -> Result<bool, Diverged>;
     /// Whether `mask` holds in every lane.
     fn all(mask: Self::Mask) -> bool;
+    /// Whether `mask` holds in lane `lane`.
+    fn lane_holds(mask: Self::Mask, lane: usize) -> bool;
     /// Whether `mask` holds in the first lane (for choices that are valid for every lane
     /// whichever lane makes them, such as a balancing factor).
     fn first(mask: Self::Mask) -> bool;
@@ -123,6 +125,10 @@ impl Real for f64 {
     }
     #[inline(always)]
     fn first(mask: bool) -> bool {
+        mask
+    }
+    #[inline(always)]
+    fn lane_holds(mask: bool, _: usize) -> bool {
         mask
     }
     #[inline(always)]
@@ -428,6 +434,10 @@ impl Real for L4 {
     #[inline(always)]
     fn first(mask: M4) -> bool {
         avx::bits(mask) & 1 != 0
+    }
+    #[inline(always)]
+    fn lane_holds(mask: M4, lane: usize) -> bool {
+        avx::bits(mask) & (1 << lane) != 0
     }
     #[inline(always)]
     fn lane(self, i: usize) -> f64 {

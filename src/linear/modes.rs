@@ -373,7 +373,7 @@ fn sweep_on(
         out: Vec::with_capacity(speeds.len()),
     };
     let mut buf = vec![0.0; if form.is_some() { n * n } else { 0 }];
-    let mut batch = form.and_then(|_| EigenBatch::new(n));
+    let mut batch = form.and_then(|_| EigenBatch::new(n, WELL_CONDITIONED));
     let mut lanes = vec![vec![0.0; n * n]; if batch.is_some() { LANES } else { 0 }];
     let mut shifts = Vec::with_capacity(n);
     let mut i = 0;
@@ -460,7 +460,9 @@ impl Recorder<'_> {
         let zero = neutral_threshold(jnorm, self.settings.neutral_tol);
         let order = self.tracker.next(&solver.values, &solver.vectors);
         self.predictor.push(speed, &solver.values, order);
-        let part = if self.use_left
+        let part = if let (true, Some(p)) = (self.use_left, solver.participation()) {
+            p
+        } else if self.use_left
             && self
                 .part_ws
                 .compute_from_left(&solver.vectors, solver.left(), &solver.values)

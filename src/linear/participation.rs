@@ -2,7 +2,7 @@
 //! left eigenvectors (the left ones as rows of `V⁻¹`, or given), independent of state units.
 
 use super::modes::WELL_CONDITIONED;
-use crate::core::eigen::modulus;
+use crate::core::eigen::{modulus, participation_from_left};
 use ctc_runtime::nalgebra::Complex;
 
 /// The normalised participation factors of every mode: for right eigenvectors `v_k` (the
@@ -101,31 +101,9 @@ impl ParticipationWorkspace {
         left: &[Complex<f64>],
         values: &[Complex<f64>],
     ) -> bool {
-        let n = self.n;
-        for k in 0..n {
-            if values[k].im < 0.0 {
-                continue;
-            }
-            let v = &vectors[k * n..(k + 1) * n];
-            let w = &left[k * n..(k + 1) * n];
-            let col = &mut self.p[k * n..(k + 1) * n];
-            let (mut dot, mut sum, mut size) = (Complex::new(0.0, 0.0), 0.0, 0.0);
-            for ((c, a), b) in col.iter_mut().zip(v).zip(w) {
-                let q = a * b;
-                dot += q;
-                *c = modulus(q);
-                sum += *c;
-                size += b.norm_sqr();
-            }
-            // Written so that a NaN fails the test.
-            let conditioned = modulus(dot) >= WELL_CONDITIONED * size.sqrt();
-            let summable = sum > 0.0 && sum.is_finite();
-            if !(conditioned && summable) {
-                return false;
-            }
-            col.iter_mut().for_each(|c| *c /= sum);
-        }
-        true
+        // (A single `f64` lane never parts.)
+        participation_from_left(self.n, vectors, left, values, WELL_CONDITIONED, &mut self.p)
+            .unwrap_or(false)
     }
 
     /// The participation columns; with `values`, only those of the eigenvalues with `Im ≥ 0`
