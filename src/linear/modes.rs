@@ -112,6 +112,11 @@ pub struct EigenSettings {
     pub left_vectors: LeftVectors,
     /// Where [`eigen_sweep_with`] takes `J(V)` from. Default [`JacobianSource::Auto`].
     pub jacobian: JacobianSource,
+    /// Whether [`eigen_sweep_with`], on the speed-form path, solves four consecutive speeds at
+    /// once where the CPU has AVX (default `true`, about twice as fast). Their eigenvalues
+    /// equal the one-at-a-time solves' to rounding; `false` gives the one-at-a-time results,
+    /// the same bits on every CPU.
+    pub batch: bool,
 }
 
 /// Where a sweep takes the Jacobian `J(V)` at each speed from.
@@ -186,6 +191,7 @@ impl Default for EigenSettings {
             equilibrium_tol: DEFAULT_EQUILIBRIUM_TOL,
             left_vectors: LeftVectors::default(),
             jacobian: JacobianSource::default(),
+            batch: true,
         }
     }
 }
@@ -373,7 +379,9 @@ fn sweep_on(
         out: Vec::with_capacity(speeds.len()),
     };
     let mut buf = vec![0.0; if form.is_some() { n * n } else { 0 }];
-    let mut batch = form.and_then(|_| EigenBatch::new(n, WELL_CONDITIONED));
+    let mut batch = form
+        .filter(|_| settings.batch)
+        .and_then(|_| EigenBatch::new(n, WELL_CONDITIONED));
     let mut lanes = vec![vec![0.0; n * n]; if batch.is_some() { LANES } else { 0 }];
     let mut shifts = Vec::with_capacity(n);
     let mut i = 0;
