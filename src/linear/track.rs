@@ -200,10 +200,17 @@ impl Tracker {
                     break;
                 };
                 let v = &self.prev_vectors[self.prev_order[k] * n..][..n];
-                row[j] = full_cost(row[j], w, Some((v, &vectors[j * n..][..n])));
+                let x = full_cost(row[j], w, Some((v, &vectors[j * n..][..n])));
+                row[j] = x;
                 refined[j] = true;
                 any_refined = true;
-                top = Top2::of(row);
+                if j == top.best && x < top.second {
+                    // Every other entry is still `≥ second > x`: `b` stays the unique
+                    // minimum, and `second` (at `runner_up`) the least of the others.
+                    top.first = x;
+                } else {
+                    top = Top2::of(row);
+                }
             }
             if any_refined {
                 refined.fill(false);
