@@ -350,10 +350,11 @@ fn bounds<const CHECKED: bool>(
     finite
 }
 
-/// The smallest and the largest `max(|Re λ|, |Im λ|)` of a [`moderate`] value, `2^-500` and
-/// `2^500`; also the bound `2^1000` of a weight for which [`bounds`] needs no check.
+/// The smallest `max(|Re λ|, |Im λ|)` of a [`moderate`] value, `2^-500`.
 const MODERATE_TINY: f64 = f64::from_bits((1023 - 500) << 52);
+/// The largest `max(|Re λ|, |Im λ|)` of a [`moderate`] value, `2^500`.
 const MODERATE_LARGE: f64 = f64::from_bits((1023 + 500) << 52);
+/// The largest weight `w` for which [`bounds`] needs no finiteness check, `2^1000`.
 const MODERATE_HUGE: f64 = f64::from_bits((1023 + 1000) << 52);
 
 /// Whether both parts of `v` are finite and the larger magnitude lies in
@@ -677,6 +678,19 @@ mod tests {
             let total: f64 = perm.iter().enumerate().map(|(r, &c)| cost[r * n + c]).sum();
             proptest::prop_assert!((total - brute(&cost, n)).abs() < 1e-9);
         }
+    }
+
+    /// The bit-built bounds of [`moderate`] are the powers of two their docs name.
+    #[test]
+    fn moderate_bounds_are_the_named_powers_of_two() {
+        assert_eq!(MODERATE_TINY, 2f64.powi(-500));
+        assert_eq!(MODERATE_LARGE, 2f64.powi(500));
+        assert_eq!(MODERATE_HUGE, 2f64.powi(1000));
+        assert!(moderate(Complex::new(0.0, 2f64.powi(-500))));
+        assert!(!moderate(Complex::new(2f64.powi(-501), -2f64.powi(-501))));
+        assert!(!moderate(Complex::new(1.0, f64::NAN)));
+        assert!(!moderate(Complex::new(f64::INFINITY, 1.0)));
+        assert!(!moderate(Complex::new(0.0, 0.0)));
     }
 
     #[test]
