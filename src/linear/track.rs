@@ -98,8 +98,11 @@ impl Tracker {
             }
             let checked = !(all_moderate && self.prev_moderate);
             self.prev_moderate = all_moderate;
-            if !self.dominant_rows(vectors, use_vectors, checked) {
-                self.fill_costs(vectors, use_vectors);
+            let (dominant, lazy) = self.dominant_rows(vectors, use_vectors, checked);
+            if !dominant {
+                if lazy {
+                    self.fill_costs(vectors, use_vectors);
+                }
                 self.hungarian.solve(&self.cost, &mut self.order);
             }
         }
@@ -130,8 +133,9 @@ impl Tracker {
 
     /// The dominance test (see [`Tracker`]) of the full cost matrix, its `π` into `order`,
     /// evaluating a MAC only where needed; `false` exactly when the test fails on the full
-    /// matrix, as the plain `dominant_assignment` of the tests would find it (`order` and
-    /// `cost` are then scratch).
+    /// matrix, as the plain `dominant_assignment` of the tests would find it (`order` is
+    /// then scratch). Second: whether MACs were skipped (lazy), so that `cost` is not the
+    /// full matrix; else it is.
     ///
     /// Proof of equality. An entry with `d < MAC_RANGE` (`d` the distance, `w` finite) has
     /// the cost `x = d + w·t` with `t = 1 − min(|vᴴu|², 1) ∈ [0, 1]` (`min` ignores a NaN), so
@@ -157,7 +161,7 @@ impl Tracker {
         vectors: &[Complex<f64>],
         use_vectors: bool,
         checked: bool,
-    ) -> bool {
+    ) -> (bool, bool) {
         let (n, w) = (self.n, self.mac_weight);
         let mut cost = std::mem::take(&mut self.cost);
         let (prev, re, im, radius) = (&self.prev_values, &self.re, &self.im, &self.radius);
@@ -168,15 +172,26 @@ impl Tracker {
             } else {
                 bounds::<false>(&mut cost, prev, w, re, im, radius)
             };
-        self.taken.fill(false);
+        self.cost = cost;
+        if !lazy {
+            self.fill_costs(vectors, use_vectors);
+        }
+        // The fields as separate borrows, so that the loop keeps them in registers.
+        let Self {
+            cost,
+            prev_vectors,
+            prev_order,
+            refined,
+            taken,
+            order,
+            ..
+        } = self;
+        let (order, taken, refined) = (&mut order[..n], &mut taken[..n], &mut refined[..n]);
+        taken.fill(false);
         let mut dominant = true;
         for (k, row) in cost.chunks_exact_mut(n).enumerate() {
-            if !lazy {
-                self.exact_row(row, k, vectors, use_vectors);
-            }
             // Pending: holds `d < MAC_RANGE`, not yet evaluated (every exact entry of `bounds`
             // is `d + w ≥ d ≥ MAC_RANGE`).
-            let refined = &mut self.refined;
             let pending =
                 |row: &[f64], refined: &[bool], j: usize| lazy && row[j] < MAC_RANGE && !refined[j];
             let mut top = Top2::of(row);
@@ -199,7 +214,7 @@ impl Tracker {
                     dominant = false;
                     break;
                 };
-                let v = &self.prev_vectors[self.prev_order[k] * n..][..n];
+                let v = &prev_vectors[prev_order[k] * n..][..n];
                 let x = full_cost(row[j], w, Some((v, &vectors[j * n..][..n])));
                 row[j] = x;
                 refined[j] = true;
@@ -215,15 +230,14 @@ impl Tracker {
             if any_refined {
                 refined.fill(false);
             }
-            if !dominant || self.taken[top.best] {
+            if !dominant || taken[top.best] {
                 dominant = false;
                 break;
             }
-            self.taken[top.best] = true;
-            self.order[k] = top.best;
+            taken[top.best] = true;
+            order[k] = top.best;
         }
-        self.cost = cost;
-        dominant
+        (dominant, lazy)
     }
 
     /// Row `k` of the full cost matrix.
