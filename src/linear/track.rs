@@ -98,8 +98,11 @@ impl Tracker {
             }
             let checked = !(all_moderate && self.prev_moderate);
             self.prev_moderate = all_moderate;
-            if !self.dominant_rows(vectors, use_vectors, checked) {
-                self.fill_costs(vectors, use_vectors);
+            let (dominant, lazy) = self.dominant_rows(vectors, use_vectors, checked);
+            if !dominant {
+                if lazy {
+                    self.fill_costs(vectors, use_vectors);
+                }
                 self.hungarian.solve(&self.cost, &mut self.order);
             }
         }
@@ -130,8 +133,9 @@ impl Tracker {
 
     /// The dominance test (see [`Tracker`]) of the full cost matrix, its `π` into `order`,
     /// evaluating a MAC only where needed; `false` exactly when the test fails on the full
-    /// matrix, as the plain `dominant_assignment` of the tests would find it (`order` and
-    /// `cost` are then scratch).
+    /// matrix, as the plain `dominant_assignment` of the tests would find it (`order` is
+    /// then scratch). Second: whether MACs were skipped (lazy), so that `cost` is not the
+    /// full matrix; else it is.
     ///
     /// Proof of equality. An entry with `d < MAC_RANGE` (`d` the distance, `w` finite) has
     /// the cost `x = d + w·t` with `t = 1 − min(|vᴴu|², 1) ∈ [0, 1]` (`min` ignores a NaN), so
@@ -157,7 +161,7 @@ impl Tracker {
         vectors: &[Complex<f64>],
         use_vectors: bool,
         checked: bool,
-    ) -> bool {
+    ) -> (bool, bool) {
         let (n, w) = (self.n, self.mac_weight);
         let mut cost = std::mem::take(&mut self.cost);
         let (prev, re, im, radius) = (&self.prev_values, &self.re, &self.im, &self.radius);
@@ -168,15 +172,26 @@ impl Tracker {
             } else {
                 bounds::<false>(&mut cost, prev, w, re, im, radius)
             };
-        self.taken.fill(false);
+        self.cost = cost;
+        if !lazy {
+            self.fill_costs(vectors, use_vectors);
+        }
+        // The fields as separate borrows, so that the loop keeps them in registers.
+        let Self {
+            cost,
+            prev_vectors,
+            prev_order,
+            refined,
+            taken,
+            order,
+            ..
+        } = self;
+        let (order, taken, refined) = (&mut order[..n], &mut taken[..n], &mut refined[..n]);
+        taken.fill(false);
         let mut dominant = true;
         for (k, row) in cost.chunks_exact_mut(n).enumerate() {
-            if !lazy {
-                self.exact_row(row, k, vectors, use_vectors);
-            }
             // Pending: holds `d < MAC_RANGE`, not yet evaluated (every exact entry of `bounds`
             // is `d + w ≥ d ≥ MAC_RANGE`).
-            let refined = &mut self.refined;
             let pending =
                 |row: &[f64], refined: &[bool], j: usize| lazy && row[j] < MAC_RANGE && !refined[j];
             let mut top = Top2::of(row);
@@ -199,24 +214,30 @@ impl Tracker {
                     dominant = false;
                     break;
                 };
-                let v = &self.prev_vectors[self.prev_order[k] * n..][..n];
-                row[j] = full_cost(row[j], w, Some((v, &vectors[j * n..][..n])));
+                let v = &prev_vectors[prev_order[k] * n..][..n];
+                let x = full_cost(row[j], w, Some((v, &vectors[j * n..][..n])));
+                row[j] = x;
                 refined[j] = true;
                 any_refined = true;
-                top = Top2::of(row);
+                if j == top.best && x < top.second {
+                    // Every other entry is still `≥ second > x`: `b` stays the unique
+                    // minimum, and `second` (at `runner_up`) the least of the others.
+                    top.first = x;
+                } else {
+                    top = Top2::of(row);
+                }
             }
             if any_refined {
                 refined.fill(false);
             }
-            if !dominant || self.taken[top.best] {
+            if !dominant || taken[top.best] {
                 dominant = false;
                 break;
             }
-            self.taken[top.best] = true;
-            self.order[k] = top.best;
+            taken[top.best] = true;
+            order[k] = top.best;
         }
-        self.cost = cost;
-        dominant
+        (dominant, lazy)
     }
 
     /// Row `k` of the full cost matrix.
@@ -343,10 +364,11 @@ fn bounds<const CHECKED: bool>(
     finite
 }
 
-/// The smallest and the largest `max(|Re λ|, |Im λ|)` of a [`moderate`] value, `2^-500` and
-/// `2^500`; also the bound `2^1000` of a weight for which [`bounds`] needs no check.
+/// The smallest `max(|Re λ|, |Im λ|)` of a [`moderate`] value, `2^-500`.
 const MODERATE_TINY: f64 = f64::from_bits((1023 - 500) << 52);
+/// The largest `max(|Re λ|, |Im λ|)` of a [`moderate`] value, `2^500`.
 const MODERATE_LARGE: f64 = f64::from_bits((1023 + 500) << 52);
+/// The largest weight `w` for which [`bounds`] needs no finiteness check, `2^1000`.
 const MODERATE_HUGE: f64 = f64::from_bits((1023 + 1000) << 52);
 
 /// Whether both parts of `v` are finite and the larger magnitude lies in
@@ -670,6 +692,19 @@ mod tests {
             let total: f64 = perm.iter().enumerate().map(|(r, &c)| cost[r * n + c]).sum();
             proptest::prop_assert!((total - brute(&cost, n)).abs() < 1e-9);
         }
+    }
+
+    /// The bit-built bounds of [`moderate`] are the powers of two their docs name.
+    #[test]
+    fn moderate_bounds_are_the_named_powers_of_two() {
+        assert_eq!(MODERATE_TINY, 2f64.powi(-500));
+        assert_eq!(MODERATE_LARGE, 2f64.powi(500));
+        assert_eq!(MODERATE_HUGE, 2f64.powi(1000));
+        assert!(moderate(Complex::new(0.0, 2f64.powi(-500))));
+        assert!(!moderate(Complex::new(2f64.powi(-501), -2f64.powi(-501))));
+        assert!(!moderate(Complex::new(1.0, f64::NAN)));
+        assert!(!moderate(Complex::new(f64::INFINITY, 1.0)));
+        assert!(!moderate(Complex::new(0.0, 0.0)));
     }
 
     #[test]
