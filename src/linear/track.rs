@@ -405,7 +405,7 @@ fn full_cost(d: f64, w: f64, vectors: Option<VectorPair<'_>>) -> f64 {
 /// Predicts each tracked slot's eigenvalue at the next speed of a sweep from its values at the
 /// last (up to) [`PREDICTOR_POINTS`] speeds, by the interpolating polynomial in the speed
 /// (Lagrange form), for use as QR shifts ([`crate::core::eigen::EigenSolver::predictions`]): a shift
-/// close to an eigenvalue deflates it in far_jumps QR sweeps (on the ESTM at 10,000 speeds, the
+/// close to an eigenvalue deflates it in fewer QR sweeps (on the ESTM at 10,000 speeds, the
 /// cubic needs about 5 sweeps per solve where the last value needs 9). Predictions only steer
 /// the iteration; any value gives the same eigenvalues.
 pub(crate) struct Predictor {
@@ -421,6 +421,14 @@ pub(crate) struct Predictor {
 
 /// The number of past points [`Predictor`] interpolates (4: a cubic).
 pub(crate) const PREDICTOR_POINTS: usize = 4;
+
+/// The largest sum `Σ |w_i|` of Lagrange weights [`Predictor::predict`] accepts: the factor by
+/// which the rounding noise of the stored values can grow in the prediction. 256 admits the
+/// cubic up to four equal steps past the newest point (`Σ |w_i|` = 15, 49, 111, 209 for one to
+/// four steps), which the batched sweep needs: its fourth lane is predicted four steps ahead.
+/// (With 64, lanes three and four fell back to a parabola, and the batch needed 2.4 % more
+/// instructions, for more QR sweeps.)
+pub(crate) const MAX_WEIGHT_SUM: f64 = 256.0;
 
 impl Predictor {
     pub(crate) fn new(n: usize) -> Self {
@@ -457,8 +465,8 @@ impl Predictor {
     /// The predicted slot values at `speed` (one per slot whose last value has `Im ≥ 0`, with
     /// `Im` replaced by its magnitude), into `out`; empty before the first point. Uses the
     /// most recent `m` points whose Lagrange weights `w_i = Π_{j≠i} (v − v_j) / (v_i − v_j)`
-    /// are finite and moderate (`Σ |w_i| ≤ 64`), so a repeated speed or a far extrapolation
-    /// falls back to far_jumps points (at least the last value).
+    /// are finite and moderate (`Σ |w_i| ≤` [`MAX_WEIGHT_SUM`]), so a repeated speed or a far
+    /// extrapolation falls back to fewer points (at least the last value).
     pub(crate) fn predict(&self, speed: f64, out: &mut Vec<Complex<f64>>) {
         out.clear();
         if self.count == 0 {
@@ -485,7 +493,7 @@ impl Predictor {
                 }
             }
             let total: f64 = trial.iter().map(|w| w.abs()).sum();
-            if total.is_finite() && total <= 64.0 {
+            if total.is_finite() && total <= MAX_WEIGHT_SUM {
                 used = m;
                 weights = trial;
                 break;
@@ -949,7 +957,7 @@ mod tests {
                 }
             }
             let total: f64 = trial.iter().map(|w| w.abs()).sum();
-            if total.is_finite() && total <= 64.0 {
+            if total.is_finite() && total <= MAX_WEIGHT_SUM {
                 used = m;
                 weights = trial;
                 break;
@@ -972,7 +980,7 @@ mod tests {
 
     /// The predictions are bit for bit those of the reference over seeded random sweeps:
     /// before and after the ring fills, with repeated speeds and far extrapolations (where
-    /// far_jumps points are used) and non-finite values.
+    /// fewer points are used) and non-finite values.
     #[test]
     fn predictor_equals_its_reference() {
         let mut rng = ctc_test_support::Rng(0x9e37_79b9_7f4a_7c15);
