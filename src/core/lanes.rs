@@ -141,6 +141,44 @@ impl Real for f64 {
     }
 }
 
+/// `Real::select(mask, a, b)` for the type `T`, evaluating only the side taken when `T` has one
+/// lane (a branch, as the scalar algorithm is written: no needless division or complex
+/// division on the single-matrix path), both sides and a blend when it has several.
+macro_rules! sel {
+    ($t:ty, $mask:expr, $a:expr, $b:expr) => {
+        if <$t as $crate::core::lanes::Real>::LANES == 1 {
+            if <$t as $crate::core::lanes::Real>::first($mask) {
+                $a
+            } else {
+                $b
+            }
+        } else {
+            <$t as $crate::core::lanes::Real>::select($mask, $a, $b)
+        }
+    };
+}
+pub(crate) use sel;
+
+/// [`sel!`] for pairs `(re, im)`.
+macro_rules! sel2 {
+    ($t:ty, $mask:expr, $a:expr, $b:expr) => {
+        if <$t as $crate::core::lanes::Real>::LANES == 1 {
+            if <$t as $crate::core::lanes::Real>::first($mask) {
+                $a
+            } else {
+                $b
+            }
+        } else {
+            let (m, (a0, a1), (b0, b1)) = ($mask, $a, $b);
+            (
+                <$t as $crate::core::lanes::Real>::select(m, a0, b0),
+                <$t as $crate::core::lanes::Real>::select(m, a1, b1),
+            )
+        }
+    };
+}
+pub(crate) use sel2;
+
 /// The number of lanes of [`L4`].
 pub(crate) const LANES: usize = 4;
 

@@ -30,7 +30,7 @@
 
 use ctc_runtime::nalgebra::Complex;
 
-use super::lanes::{Diverged, L4, LANES, Real, cx, lanes_available};
+use super::lanes::{Diverged, L4, LANES, Real, cx, lanes_available, sel, sel2};
 
 /// From this order up, faer is used instead of this solver.
 pub(crate) const LARGE: usize = 24;
@@ -235,6 +235,16 @@ impl<T: Real> Schur<T> {
     /// accumulated in `self.vectors` (see [`super::hessenberg::orthes`]).
     #[inline(always)]
     fn orthes<const N: usize>(&mut self, with_vectors: bool) -> Result<(), Diverged> {
+        if T::LANES == 1 {
+            return outlined_orthes::<T, N>(
+                &mut self.h,
+                &mut self.ort,
+                &mut self.work,
+                &mut self.vectors,
+                self.n,
+                with_vectors,
+            );
+        }
         super::hessenberg::orthes::<T, N>(
             &mut self.h,
             &mut self.ort,
@@ -320,7 +330,7 @@ impl<T: Real> Schur<T> {
                     // A real pair.
                     z = T::select(p.ge(zero), p + z, p - z);
                     d[n - 1] = x + z;
-                    d[n] = T::select(z.ne(zero), x - w / z, d[n - 1]);
+                    d[n] = sel!(T, z.ne(zero), x - w / z, d[n - 1]);
                     e[n - 1] = zero;
                     e[n] = zero;
                     if with_vectors {
@@ -575,7 +585,7 @@ impl<T: Real> Schur<T> {
                     } else {
                         l = i;
                         if T::decide(e[i].eq(zero))? {
-                            h[at(i, n)] = T::select(w.ne(zero), -r / w, -r / (eps * norm));
+                            h[at(i, n)] = sel!(T, w.ne(zero), -r / w, -r / (eps * norm));
                         } else {
                             // Solve the real 2 × 2 system.
                             x = h[at(i, i + 1)];
@@ -584,7 +594,7 @@ impl<T: Real> Schur<T> {
                             let t = (x * s - z * r) / q;
                             h[at(i, n)] = t;
                             h[at(i + 1, n)] =
-                                T::select(x.abs().gt(z.abs()), (-r - w * t) / x, (-s - y * t) / z);
+                                sel!(T, x.abs().gt(z.abs()), (-r - w * t) / x, (-s - y * t) / z);
                         }
                         // Overflow control.
                         let t = h[at(i, n)].abs();
@@ -600,9 +610,14 @@ impl<T: Real> Schur<T> {
                 // real part goes to column n−1, its imaginary part to column n.
                 let mut l = n - 1;
                 let wide = h[at(n, n - 1)].abs().gt(h[at(n - 1, n)].abs());
-                let (cr, ci) = cdiv(zero, -h[at(n - 1, n)], h[at(n - 1, n - 1)] - p, q);
-                h[at(n - 1, n - 1)] = T::select(wide, q / h[at(n, n - 1)], cr);
-                h[at(n - 1, n)] = T::select(wide, -(h[at(n, n)] - p) / h[at(n, n - 1)], ci);
+                let (cr, ci) = sel2!(
+                    T,
+                    wide,
+                    (q / h[at(n, n - 1)], -(h[at(n, n)] - p) / h[at(n, n - 1)]),
+                    cdiv(zero, -h[at(n - 1, n)], h[at(n - 1, n - 1)] - p, q)
+                );
+                h[at(n - 1, n - 1)] = cr;
+                h[at(n - 1, n)] = ci;
                 h[at(n, n - 1)] = zero;
                 h[at(n, n)] = one;
                 for i in (0..n.saturating_sub(1)).rev() {
@@ -638,12 +653,17 @@ impl<T: Real> Schur<T> {
                             h[at(i, n - 1)] = cr;
                             h[at(i, n)] = ci;
                             let wide = x.abs().gt(z.abs() + q.abs());
-                            let (cr, ci) =
-                                cdiv(-r - y * h[at(i, n - 1)], -s - y * h[at(i, n)], z, q);
-                            let re = (-ra - w * h[at(i, n - 1)] + q * h[at(i, n)]) / x;
-                            let im = (-sa - w * h[at(i, n)] - q * h[at(i, n - 1)]) / x;
-                            h[at(i + 1, n - 1)] = T::select(wide, re, cr);
-                            h[at(i + 1, n)] = T::select(wide, im, ci);
+                            let (cr, ci) = sel2!(
+                                T,
+                                wide,
+                                (
+                                    (-ra - w * h[at(i, n - 1)] + q * h[at(i, n)]) / x,
+                                    (-sa - w * h[at(i, n)] - q * h[at(i, n - 1)]) / x
+                                ),
+                                cdiv(-r - y * h[at(i, n - 1)], -s - y * h[at(i, n)], z, q)
+                            );
+                            h[at(i + 1, n - 1)] = cr;
+                            h[at(i + 1, n)] = ci;
                         }
                         // Overflow control.
                         let t = h[at(i, n - 1)].abs().max(h[at(i, n)].abs());
@@ -913,6 +933,19 @@ fn nonzero<T: Real>(tiny: T, c: Complex<T>) -> Complex<T> {
     cx::select(c.re.eq(zero) & c.im.eq(zero), cx::new(tiny, zero), c)
 }
 
+/// [`super::hessenberg::orthes`] in a function of its own (the single-matrix path).
+#[inline(never)]
+fn outlined_orthes<T: Real, const N: usize>(
+    h: &mut [T],
+    ort: &mut [T],
+    f: &mut [T],
+    v: &mut [T],
+    n: usize,
+    with_vectors: bool,
+) -> Result<(), Diverged> {
+    super::hessenberg::orthes::<T, N>(h, ort, f, v, n, with_vectors)
+}
+
 /// Applies the double-shift reflector from the right to columns `k, k+1 (, k+2)` of every
 /// row of the row-major block `m` (rows of length `nn`); `c = [x, y, z, q, r]`.
 #[inline(always)]
@@ -941,6 +974,18 @@ fn reflect_columns<T: Real>(m: &mut [T], nn: usize, k: usize, notlast: bool, c: 
 #[inline(always)]
 fn cdiv<T: Real>(xr: T, xi: T, yr: T, yi: T) -> (T, T) {
     let by_re = yr.abs().gt(yi.abs());
+    if T::LANES == 1 {
+        // One matrix: the branch of the scalar algorithm, one formula evaluated.
+        return if T::first(by_re) {
+            let r = yi / yr;
+            let d = yr + r * yi;
+            ((xr + r * xi) / d, (xi - r * xr) / d)
+        } else {
+            let r = yr / yi;
+            let d = yi + r * yr;
+            ((r * xr + xi) / d, (r * xi - xr) / d)
+        };
+    }
     // One ratio and denominator per lane, from whichever part is larger.
     let (big, small) = (T::select(by_re, yr, yi), T::select(by_re, yi, yr));
     let r = small / big;
