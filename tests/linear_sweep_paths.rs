@@ -47,17 +47,24 @@ fn schur_and_inverse_left_vectors_give_the_same_modes() {
 /// the linear commands) and shares to `10⁻¹²`.
 #[test]
 fn speed_form_and_model_jacobians_give_the_same_modes() {
+    let reference = EigenSettings {
+        jacobian: JacobianSource::Model,
+        ..EigenSettings::default()
+    };
+    same_sweeps(&EigenSettings::default(), &reference);
+}
+
+/// Sweeps every shipped model over 1…61 m/s (1501 speeds) with `settings` and with
+/// `reference`, and requires the same tracked slots, labels and verdicts, eigenvalues to
+/// `10⁻¹²` of the largest eigenvalue component and shares to `10⁻¹²`.
+fn same_sweeps(settings: &EigenSettings, reference: &EigenSettings) {
     let speeds = linspace(1.0, 61.0, 1501, "speeds").unwrap();
     for entry in Registry::shipped().entries() {
         let (name, model) = (entry.name, entry.model);
         let set = entry.params(None, &[]).unwrap();
         let p = set.values();
-        let auto = eigen_sweep_with(model, p, &speeds, &EigenSettings::default()).unwrap();
-        let reference = EigenSettings {
-            jacobian: JacobianSource::Model,
-            ..EigenSettings::default()
-        };
-        let exact = eigen_sweep_with(model, p, &speeds, &reference).unwrap();
+        let auto = eigen_sweep_with(model, p, &speeds, settings).unwrap();
+        let exact = eigen_sweep_with(model, p, &speeds, reference).unwrap();
         let scale = exact
             .iter()
             .flat_map(|pt| pt.eigenvalues.iter().flatten())
@@ -151,47 +158,9 @@ fn scattered_speeds_give_the_model_paths_spectra() {
 /// shares to `10⁻¹²`. (Without AVX both are the one-at-a-time sweep and agree bit for bit.)
 #[test]
 fn batched_and_single_speed_solves_give_the_same_sweep() {
-    let speeds = linspace(1.0, 61.0, 1501, "speeds").unwrap();
-    for entry in Registry::shipped().entries() {
-        let (name, model) = (entry.name, entry.model);
-        let set = entry.params(None, &[]).unwrap();
-        let p = set.values();
-        let batched = eigen_sweep_with(model, p, &speeds, &EigenSettings::default()).unwrap();
-        let single = EigenSettings {
-            batch: false,
-            ..EigenSettings::default()
-        };
-        let one = eigen_sweep_with(model, p, &speeds, &single).unwrap();
-        let scale = one
-            .iter()
-            .flat_map(|pt| pt.eigenvalues.iter().flatten())
-            .fold(0.0_f64, |m, x| m.max(x.abs()));
-        let (mut worst, mut worst_share) = (0.0_f64, 0.0_f64);
-        for (a, b) in batched.iter().zip(&one) {
-            assert_eq!(a.stable, b.stable, "{name} at {} m/s", a.speed);
-            for (x, y) in a
-                .eigenvalues
-                .iter()
-                .flatten()
-                .zip(b.eigenvalues.iter().flatten())
-            {
-                worst = worst.max((x - y).abs() / scale);
-            }
-            assert_eq!(a.modes.len(), b.modes.len(), "{name} at {} m/s", a.speed);
-            for (x, y) in a.modes.iter().zip(&b.modes) {
-                assert_eq!(x.id, y.id, "{name} at {} m/s", a.speed);
-                assert_eq!(x.label, y.label, "{name}, mode {} at {} m/s", x.id, a.speed);
-                worst_share = worst_share.max((x.share - y.share).abs());
-            }
-        }
-        eprintln!("{name}: eigenvalues {worst:.1e} of {scale:.3}, shares {worst_share:.1e}");
-        assert!(
-            worst <= 1e-12,
-            "{name}: eigenvalues differ by {worst:e} of {scale}"
-        );
-        assert!(
-            worst_share <= 1e-12,
-            "{name}: shares differ by {worst_share:e}"
-        );
-    }
+    let single = EigenSettings {
+        batch: false,
+        ..EigenSettings::default()
+    };
+    same_sweeps(&EigenSettings::default(), &single);
 }

@@ -32,6 +32,23 @@ use ctc_runtime::nalgebra::Complex;
 
 use super::lanes::{Diverged, L4, LANES, Real, cx, lanes_available, sel, sel2};
 
+/// `$s.$f::<N>($arg)` with the order `$n` as the constant `N` for 2…8, else `N = 0` (the
+/// general code): the small orders monomorphised, so that loop bounds are constants.
+macro_rules! by_order {
+    ($n:expr, $s:ident . $f:ident ($arg:expr)) => {
+        match $n {
+            2 => $s.$f::<2>($arg),
+            3 => $s.$f::<3>($arg),
+            4 => $s.$f::<4>($arg),
+            5 => $s.$f::<5>($arg),
+            6 => $s.$f::<6>($arg),
+            7 => $s.$f::<7>($arg),
+            8 => $s.$f::<8>($arg),
+            _ => $s.$f::<0>($arg),
+        }
+    };
+}
+
 /// From this order up, faer is used instead of this solver.
 pub(crate) const LARGE: usize = 24;
 
@@ -114,16 +131,7 @@ impl<T: Real> Schur<T> {
     fn solve_loaded(&mut self, with_vectors: bool) -> Result<(), Failure> {
         // Monomorphised for the common small orders, so that loop bounds are constants
         // (unrolled, without bounds checks); `0` is the general code.
-        match self.n {
-            2 => self.run::<2>(with_vectors),
-            3 => self.run::<3>(with_vectors),
-            4 => self.run::<4>(with_vectors),
-            5 => self.run::<5>(with_vectors),
-            6 => self.run::<6>(with_vectors),
-            7 => self.run::<7>(with_vectors),
-            8 => self.run::<8>(with_vectors),
-            _ => self.run::<0>(with_vectors),
-        }
+        by_order!(self.n, self.run(with_vectors))
     }
 
     /// [`Schur::finish`] for order `N`, one function per order (so that an unoptimised build
@@ -743,18 +751,7 @@ impl Schur<L4> {
         #[cfg(target_arch = "x86_64")]
         if lanes_available() {
             // SAFETY: the CPU has AVX (checked just above), the one requirement of `run_avx`.
-            return unsafe {
-                match n {
-                    2 => self.run_avx::<2>(with_vectors),
-                    3 => self.run_avx::<3>(with_vectors),
-                    4 => self.run_avx::<4>(with_vectors),
-                    5 => self.run_avx::<5>(with_vectors),
-                    6 => self.run_avx::<6>(with_vectors),
-                    7 => self.run_avx::<7>(with_vectors),
-                    8 => self.run_avx::<8>(with_vectors),
-                    _ => self.run_avx::<0>(with_vectors),
-                }
-            };
+            return unsafe { by_order!(n, self.run_avx(with_vectors)) };
         }
         // `L4` arithmetic needs AVX (its invariant): no batch on this CPU.
         Err(Failure::Diverged)
