@@ -9,21 +9,8 @@ use std::collections::HashMap;
 impl Graph {
     /// Evaluates `roots` with symbol values from `env`, sharing work across roots.
     pub fn eval_many(&self, roots: &[ExprId], env: &dyn Fn(SymId) -> f64) -> Vec<f64> {
-        let Some(&max) = roots.iter().max() else {
-            return vec![];
-        };
         // Mark what is reachable, then evaluate in id (topological) order.
-        let mut need = vec![false; max.index() + 1];
-        for &r in roots {
-            need[r.index()] = true;
-        }
-        for i in (0..need.len()).rev() {
-            if need[i] {
-                for c in self.children(ExprId(i as u32)) {
-                    need[c.index()] = true;
-                }
-            }
-        }
+        let need = self.reachable(roots);
         let mut val = vec![0.0; need.len()];
         for i in 0..need.len() {
             if !need[i] {
@@ -37,14 +24,7 @@ impl Graph {
                 Node::Pow(a, b) => pow_eval(val[a.index()], val[b.index()]),
                 Node::Call(f, a) => f.eval(val[a.index()]),
                 Node::Switch { c, pos, zero, neg } => {
-                    let cv = val[c.index()];
-                    if cv > 0.0 {
-                        val[pos.index()]
-                    } else if cv < 0.0 {
-                        val[neg.index()]
-                    } else {
-                        val[zero.index()]
-                    }
+                    val[taken_branch(val[c.index()], [*pos, *zero, *neg]).index()]
                 }
             };
         }
@@ -54,6 +34,27 @@ impl Graph {
     /// Evaluates `id` with symbol values from `env`.
     pub fn eval(&self, id: ExprId, env: &dyn Fn(SymId) -> f64) -> f64 {
         self.eval_many(&[id], env)[0]
+    }
+
+    /// `need[i]`: whether node `i` is reachable from `roots` (length: the largest root + 1;
+    /// empty without roots). Children have smaller ids than their parents, so one pass from
+    /// the top down marks them all.
+    fn reachable(&self, roots: &[ExprId]) -> Vec<bool> {
+        let Some(&max) = roots.iter().max() else {
+            return vec![];
+        };
+        let mut need = vec![false; max.index() + 1];
+        for &r in roots {
+            need[r.index()] = true;
+        }
+        for i in (0..need.len()).rev() {
+            if need[i] {
+                for c in self.children(ExprId(i as u32)) {
+                    need[c.index()] = true;
+                }
+            }
+        }
+        need
     }
 
     /// Replaces symbols by expressions (`map` gives the replacement of a symbol, or `None` to
@@ -130,20 +131,7 @@ impl Graph {
         roots: &[ExprId],
         env: &dyn Fn(SymId) -> D,
     ) -> Vec<D> {
-        let Some(&max) = roots.iter().max() else {
-            return vec![];
-        };
-        let mut need = vec![false; max.index() + 1];
-        for &r in roots {
-            need[r.index()] = true;
-        }
-        for i in (0..need.len()).rev() {
-            if need[i] {
-                for c in self.children(ExprId(i as u32)) {
-                    need[c.index()] = true;
-                }
-            }
-        }
+        let need = self.reachable(roots);
         let mut val: Vec<D> = vec![D::zero(); need.len()];
         for i in 0..need.len() {
             if !need[i] {
@@ -179,18 +167,23 @@ impl Graph {
                     }
                 }
                 Node::Switch { c, pos, zero, neg } => {
-                    let cv = val[c.index()].re();
-                    if cv > 0.0 {
-                        val[pos.index()]
-                    } else if cv < 0.0 {
-                        val[neg.index()]
-                    } else {
-                        val[zero.index()]
-                    }
+                    val[taken_branch(val[c.index()].re(), [*pos, *zero, *neg]).index()]
                 }
             };
         }
         roots.iter().map(|r| val[r.index()]).collect()
+    }
+}
+
+/// The branch a `Switch` on the value `c` takes, of `[pos, zero, neg]`: `pos` for `c > 0`, `neg`
+/// for `c < 0`, and `zero` otherwise (NaN included), the three-way branch of the emitted code.
+fn taken_branch(c: f64, [pos, zero, neg]: [ExprId; 3]) -> ExprId {
+    if c > 0.0 {
+        pos
+    } else if c < 0.0 {
+        neg
+    } else {
+        zero
     }
 }
 
