@@ -410,16 +410,14 @@ impl EigenBatch {
             &mut self.part,
         );
         for (lane, out) in self.out.iter_mut().enumerate() {
-            let mut buf = out.part.take().unwrap_or_else(|| vec![0.0; n * n]);
             if passed.is_ok_and(|m| L4::lane_holds(m, lane)) {
+                let buf = out.part.get_or_insert_with(|| vec![0.0; n * n]);
                 for (o, p) in buf.iter_mut().zip(&self.part) {
                     *o = p.lane(lane);
                 }
-                out.part = Some(buf);
             } else {
-                // Kept for the next solve, but not handed out.
+                // Not handed out: the solver computes this lane's factors from its vectors.
                 out.part = None;
-                drop(buf);
             }
         }
         true

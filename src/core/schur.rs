@@ -21,7 +21,6 @@
 //! against the reference line by line; cutting them into smaller functions would lose that
 //! correspondence and invite the subtle errors (deflation tests, exceptional shifts, the
 //! complex back substitution) the port exists to avoid.
-
 //!
 //! The solver is written once over [`Real`]: for `f64` it solves one matrix, for [`L4`] four
 //! at once in lock step (one per lane, bit for bit the solves of the four matrices one by

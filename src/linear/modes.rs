@@ -389,11 +389,7 @@ fn sweep_on(
         if let (Some(b), Some(form), Some(chunk)) = (batch.as_mut(), form, speeds.get(i..i + LANES))
         {
             for ((lane, &speed), j) in chunk.iter().enumerate().zip(lanes.iter_mut()) {
-                if lin.validate_at(speed).is_err() || !lin.remainder_vanishes() {
-                    return Ok(None);
-                }
-                form.eval(speed, j);
-                if !j.iter().all(|x| x.is_finite()) {
+                if !form_jacobian(lin, form, speed, j) {
                     return Ok(None);
                 }
                 rec.predictor.predict(speed, &mut shifts);
@@ -419,11 +415,7 @@ fn sweep_on(
         let j = match form {
             None => lin.eval(speed)?,
             Some(form) => {
-                if lin.validate_at(speed).is_err() || !lin.remainder_vanishes() {
-                    return Ok(None);
-                }
-                form.eval(speed, &mut buf);
-                if !buf.iter().all(|x| x.is_finite()) {
+                if !form_jacobian(lin, form, speed, &mut buf) {
                     return Ok(None);
                 }
                 &buf
@@ -445,6 +437,17 @@ fn sweep_on(
         i += 1;
     }
     Ok(Some(rec.out))
+}
+
+/// `J(speed)` from the speed form into `j` (column-major), after the checks the model path
+/// makes at every speed: the `require` conditions, the equilibrium `V(0, 0) = 0` exactly, and
+/// finite entries; `false` where one fails (the form cannot decide that speed).
+fn form_jacobian(lin: &mut Linearizer<'_>, form: &SpeedForm, speed: f64, j: &mut [f64]) -> bool {
+    if lin.validate_at(speed).is_err() || !lin.remainder_vanishes() {
+        return false;
+    }
+    form.eval(speed, j);
+    j.iter().all(|x| x.is_finite())
 }
 
 /// The per-speed bookkeeping of a sweep after the eigen-solve: tracking, shift prediction,
