@@ -5,22 +5,19 @@
 //! shares equal to rounding. So do the two sources of `J(V)`: the speed form fitted from the
 //! model (the default where it applies) and the model's Jacobian at every speed.
 
-use ctc::linear::{EigenSettings, JacobianSource, LeftVectors, eigen_sweep_with, linspace};
+use ctc::linear::{
+    EigenSettings, JacobianSource, LeftVectors, SpeedPoint, eigen_sweep_with, linspace,
+};
 use ctc::registry::Registry;
 
 #[test]
 fn schur_and_inverse_left_vectors_give_the_same_modes() {
     let speeds = linspace(1.0, 61.0, 1501, "speeds").unwrap();
-    for entry in Registry::shipped().entries() {
-        let (name, model) = (entry.name, entry.model);
-        let set = entry.params(None, &[]).unwrap();
-        let p = set.values();
-        let fast = eigen_sweep_with(model, p, &speeds, &EigenSettings::default()).unwrap();
-        let reference = EigenSettings {
-            left_vectors: LeftVectors::Inverse,
-            ..EigenSettings::default()
-        };
-        let slow = eigen_sweep_with(model, p, &speeds, &reference).unwrap();
+    let reference = EigenSettings {
+        left_vectors: LeftVectors::Inverse,
+        ..EigenSettings::default()
+    };
+    for (name, fast, slow) in shipped_sweeps(&speeds, &EigenSettings::default(), &reference) {
         let mut worst = 0.0_f64;
         for (a, b) in fast.iter().zip(&slow) {
             assert_eq!(a.eigenvalues, b.eigenvalues, "{name} at {} m/s", a.speed);
@@ -57,18 +54,35 @@ fn speed_form_and_model_jacobians_give_the_same_modes() {
 /// Sweeps every shipped model over 1…61 m/s (1501 speeds) with `settings` and with
 /// `reference`, and requires the same tracked slots, labels and verdicts, eigenvalues to
 /// `10⁻¹²` of the largest eigenvalue component and shares to `10⁻¹²`.
+/// Every shipped model's name and its sweeps over `speeds` with `settings` and with
+/// `reference` (at its default parameters).
+fn shipped_sweeps(
+    speeds: &[f64],
+    settings: &EigenSettings,
+    reference: &EigenSettings,
+) -> Vec<(&'static str, Vec<SpeedPoint>, Vec<SpeedPoint>)> {
+    (Registry::shipped().entries().iter())
+        .map(|entry| {
+            let set = entry.params(None, &[]).unwrap();
+            let p = set.values();
+            let a = eigen_sweep_with(entry.model, p, speeds, settings).unwrap();
+            let b = eigen_sweep_with(entry.model, p, speeds, reference).unwrap();
+            (entry.name, a, b)
+        })
+        .collect()
+}
+
+/// The largest magnitude of any eigenvalue component of a sweep.
+fn largest_component(points: &[SpeedPoint]) -> f64 {
+    (points.iter())
+        .flat_map(|pt| pt.eigenvalues.iter().flatten())
+        .fold(0.0_f64, |m, x| m.max(x.abs()))
+}
+
 fn same_sweeps(settings: &EigenSettings, reference: &EigenSettings) {
     let speeds = linspace(1.0, 61.0, 1501, "speeds").unwrap();
-    for entry in Registry::shipped().entries() {
-        let (name, model) = (entry.name, entry.model);
-        let set = entry.params(None, &[]).unwrap();
-        let p = set.values();
-        let auto = eigen_sweep_with(model, p, &speeds, settings).unwrap();
-        let exact = eigen_sweep_with(model, p, &speeds, reference).unwrap();
-        let scale = exact
-            .iter()
-            .flat_map(|pt| pt.eigenvalues.iter().flatten())
-            .fold(0.0_f64, |m, x| m.max(x.abs()));
+    for (name, auto, exact) in shipped_sweeps(&speeds, settings, reference) {
+        let scale = largest_component(&exact);
         let (mut worst, mut worst_share) = (0.0_f64, 0.0_f64);
         for (a, b) in auto.iter().zip(&exact) {
             assert_eq!(a.stable, b.stable, "{name} at {} m/s", a.speed);
@@ -122,20 +136,12 @@ fn scattered_speeds_give_the_model_paths_spectra() {
             })
             .fold(0.0_f64, f64::max)
     };
-    for entry in Registry::shipped().entries() {
-        let (name, model) = (entry.name, entry.model);
-        let set = entry.params(None, &[]).unwrap();
-        let p = set.values();
-        let auto = eigen_sweep_with(model, p, &speeds, &EigenSettings::default()).unwrap();
-        let reference = EigenSettings {
-            jacobian: JacobianSource::Model,
-            ..EigenSettings::default()
-        };
-        let exact = eigen_sweep_with(model, p, &speeds, &reference).unwrap();
-        let scale = exact
-            .iter()
-            .flat_map(|pt| pt.eigenvalues.iter().flatten())
-            .fold(0.0_f64, |m, x| m.max(x.abs()));
+    let reference = EigenSettings {
+        jacobian: JacobianSource::Model,
+        ..EigenSettings::default()
+    };
+    for (name, auto, exact) in shipped_sweeps(&speeds, &EigenSettings::default(), &reference) {
+        let scale = largest_component(&exact);
         let mut worst = 0.0_f64;
         for (a, b) in auto.iter().zip(&exact) {
             assert_eq!(a.speed, b.speed);
